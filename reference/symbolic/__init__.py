@@ -1,0 +1,1 @@
+"""Symbolic layer: every formula derived from the exponential series, every claim checked."""

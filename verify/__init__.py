@@ -1,0 +1,1 @@
+"""lieverify.verify: run float implementations against the reference and judge them."""
