@@ -47,8 +47,22 @@ class Form:
 
 
 @dataclass(frozen=True)
+class Product:
+    """``coefficient`` · factors[0] · factors[1] · … (e.g. −J⁻¹ Q J⁻¹ in SE(3)'s J_l⁻¹)."""
+
+    factors: tuple[Form, ...]
+    coefficient: sp.Rational = sp.Integer(1)
+
+    def coefficient_names(self) -> set[str]:
+        return set().union(*(f.coefficient_names() for f in self.factors))
+
+    def __str__(self) -> str:
+        return f"{self.coefficient}·" + "·".join(f"({f})" for f in self.factors)
+
+
+@dataclass(frozen=True)
 class BlockForm:
-    rows: tuple[tuple[Form | None, ...], ...]
+    rows: tuple[tuple[Form | Product | None, ...], ...]
 
     def coefficient_names(self) -> set[str]:
         names: set[str] = set()
@@ -60,7 +74,7 @@ class BlockForm:
 
 
 def evaluate(
-    form: Form,
+    form: Form | Product,
     coefficients: Mapping[str, Any],
     matrices: Mapping[str, Any],
     *,
@@ -77,6 +91,12 @@ def evaluate(
     a form whose words are all non-empty never needs it to be square); the callables supply the
     arithmetic of the backend (sympy, mpmath, Arb, numpy…).
     """
+    if isinstance(form, Product):
+        kw = dict(identity=identity, matmul=matmul, scale=scale, add=add, rational=rational)
+        value = evaluate(form.factors[0], coefficients, matrices, **kw)
+        for factor in form.factors[1:]:
+            value = matmul(value, evaluate(factor, coefficients, matrices, **kw))
+        return scale(rational(sp.Rational(form.coefficient)), value)
     total = None
     for term in form.terms:
         if term.word:
@@ -94,7 +114,7 @@ def evaluate(
     return total
 
 
-def evaluate_sympy(form: Form, coefficients: Mapping[str, sp.Expr],
+def evaluate_sympy(form: Form | Product, coefficients: Mapping[str, sp.Expr],
                    matrices: Mapping[str, sp.Matrix], n: int) -> sp.Matrix:
     """``evaluate`` with sympy matrices (exact, for symbolic checks)."""
     return evaluate(
