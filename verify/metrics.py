@@ -1,0 +1,398 @@
+"""Error metrics: float outputs against the unrounded reference, in eps of the target dtype.
+
+Every metric is fractional (0.37 eps is a meaningful value), measured against the reference's
+double-double value ``hi + lo``, never against a rounded one:
+
+``normwise``       ‖got − exact‖₂ / ‖exact‖₂ / eps. When the exact value is the zero vector,
+                   the absolute error ‖got‖₂ / eps (as if the scale were 1).
+``componentwise``  max over components of |got_i − exact_i| / ulp(exact_i), with each
+                   component's ulp floored at ulp(eps · max_j |exact_j|): small entries (the
+                   sin θ-sized entries of R at θ = 1e-10) are judged relative to themselves,
+                   while an exactly zero entry is judged at 2⁻⁵² below the largest one rather
+                   than at the subnormal spacing.
+``defect``         the group-constraint defect of the output element: ‖GᵀG − I‖_F / eps for
+                   rotation blocks (scale-free for Sim(3)'s sR form), |‖q‖² − 1| / eps for
+                   quaternions; computed without rounding (``verify.dd``).
+``geodesic``       for rotation-valued outputs, the angle of exactᵀ · got in eps (radians / eps):
+                   the rotation error a user sees, free of component bookkeeping.
+
+Double cover and branches. Quaternion outputs are compared with the closer of ±exact; when −exact
+is closer the point is flagged ``SIGN_FLIP`` (the same rotation, the other S³ element). Log outputs
+whose input lies within rounding of the branch cut (``branch_cut`` from the reference) accept the
+antipodal rotation vector φ(1 − 2π/θ) as well (flag ``BRANCH_CUT``); a log output equal to another
+valid branch φ + 2πk·u away from the cut is flagged ``OTHER_BRANCH``: valid but not principal,
+reported apart from wrong answers and kept out of the error statistics.
+
+Conditioning. ``condition`` (optional, from ``condition_numbers``) is the normwise relative
+condition number κ of the operation at the input, so κ·eps is the error that rounding the input
+alone forces; ``excess`` = normwise / max(κ, 1) tells error the implementation adds apart from
+error forced by conditioning.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from enum import IntFlag
+
+import numpy as np
+
+from reference import ops
+from reference.conventions import NOTE, Convention
+from verify.dd import dd_dot, dd_gram_minus_identity
+
+EPS = {"float64": 2.0**-52, "float32": 2.0**-23}
+
+TWO_PI = 2 * np.pi
+
+
+class Flag(IntFlag):
+    NONE = 0
+    SIGN_FLIP = 1
+    BRANCH_CUT = 2
+    OTHER_BRANCH = 4
+
+
+class Failure:
+    """Why a point has no error value (named data, not strings scattered through the code)."""
+
+    OK = ""
+    NAN = "nan"
+    INF = "inf"
+    UNCERTIFIED = "uncertified reference"
+    CRASH = "crash"
+
+
+@dataclass(frozen=True)
+class PointErrors:
+    """Per-point errors of one case; each array has shape (n,), NaN where not applicable."""
+
+    normwise: np.ndarray
+    componentwise: np.ndarray
+    defect: np.ndarray
+    geodesic: np.ndarray
+    excess: np.ndarray
+    flags: np.ndarray  # int, Flag bits
+    failure: np.ndarray  # object array of Failure strings
+    condition: np.ndarray | None = None
+
+    METRICS = ("normwise", "componentwise", "defect", "geodesic", "excess")
+
+    def __len__(self) -> int:
+        return len(self.normwise)
+
+
+# --- where the rotation lives in each kind of value ------------------------------------------
+
+def _quat_perm(convention: Convention) -> list[int]:
+    """Indices taking the convention's quaternion order to wxyz."""
+    return [0, 1, 2, 3] if convention.quaternion_order == "wxyz" else [3, 0, 1, 2]
+
+
+def rotation_part(group: str, kind: str, convention: Convention, values: np.ndarray):
+    """``("matrix", (n, k, k))``, ``("quaternion", (n, 4) wxyz)``, ``("scaled", …)`` or None."""
+    n = values.shape[0]
+    if kind == "quaternion" or (kind == "element" and group == "S3"):
+        return "quaternion", values[:, _quat_perm(convention)]
+    if kind != "element":
+        return None
+    if group in ("SE3", "Sim3") and convention.rotation_form == "quaternion":
+        return "quaternion", values[:, :4][:, _quat_perm(convention)]
+    k = ops.GROUPS[group].matrix_dim
+    m = values.reshape(n, k, k)
+    if group in ("SO2", "SO3"):
+        return "matrix", m
+    d = ops.GROUPS[group].space_dim
+    block = m[:, :d, :d]
+    if group == "Sim3" and convention.sim3_matrix == "sR_t_1":
+        return "scaled", block
+    return "matrix", block
+
+
+def tangent_rotation_slice(group: str, convention: Convention) -> slice:
+    """Where φ (or θ) sits in a tangent vector of ``group``."""
+    dof_rot = 1 if group in ("SO2", "SE2") else 3
+    if group in ("SO2", "SO3", "S3"):
+        return slice(0, dof_rot)
+    if convention.tangent_order == "phi_rho":
+        return slice(0, dof_rot)
+    start = 2 if group == "SE2" else 3
+    return slice(start, start + dof_rot)
+
+
+# --- the metrics --------------------------------------------------------------------------------
+
+def _diff(got: np.ndarray, hi: np.ndarray, lo: np.ndarray) -> np.ndarray:
+    # got − hi is exact when they are close (Sterbenz); one rounding remains, relative 2⁻⁵³
+    return (got - hi) - lo
+
+
+def _norm(x: np.ndarray) -> np.ndarray:
+    scale = np.max(np.abs(x), axis=-1, keepdims=True)
+    safe = np.where(scale > 0, scale, 1.0)
+    return (np.sqrt(np.sum((x / safe) ** 2, axis=-1)) * safe[..., 0]).astype(np.float64)
+
+
+def _normwise(d: np.ndarray, exact: np.ndarray, eps: float) -> np.ndarray:
+    ne = _norm(exact)
+    nd = _norm(d)
+    return np.where(ne > 0, nd / np.where(ne > 0, ne, 1.0), nd) / eps
+
+
+def _componentwise(d: np.ndarray, exact: np.ndarray, dtype: str, eps: float) -> np.ndarray:
+    ulp = np.spacing(np.abs(exact).astype(dtype)).astype(np.float64)
+    floor = np.spacing((eps * np.max(np.abs(exact), axis=-1, keepdims=True)).astype(dtype))
+    ulp = np.maximum(ulp, floor.astype(np.float64))
+    ulp = np.where(ulp > 0, ulp, np.finfo(dtype).smallest_subnormal)
+    return np.max(np.abs(d) / ulp, axis=-1)
+
+
+def _rotation_angle_matrix(exact: np.ndarray, d: np.ndarray) -> np.ndarray:
+    """Angle of exactᵀ(exact + d), from N = exactᵀ d without forming exactᵀ·got."""
+    n_ = np.einsum("nki,nkj->nij", exact, d)
+    k = exact.shape[-1]
+    if k == 2:
+        s = (n_[:, 1, 0] - n_[:, 0, 1]) / 2
+        c = 1 + (n_[:, 0, 0] + n_[:, 1, 1]) / 2
+        return np.abs(np.arctan2(s, c))
+    skew = (n_ - np.transpose(n_, (0, 2, 1))) / 2
+    s = np.sqrt(skew[:, 2, 1] ** 2 + skew[:, 0, 2] ** 2 + skew[:, 1, 0] ** 2)
+    c = 1 + np.trace(n_, axis1=1, axis2=2) / 2
+    return np.arctan2(s, c)
+
+
+def _quat_conj_mul(p: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """conj(p) ⊗ q for wxyz arrays."""
+    pw, pv = p[:, 0], -p[:, 1:]
+    qw, qv = q[:, 0], q[:, 1:]
+    w = pw * qw - np.sum(pv * qv, axis=1)
+    v = pw[:, None] * qv + qw[:, None] * pv + np.cross(pv, qv)
+    return np.concatenate([w[:, None], v], axis=1)
+
+
+def _rotation_angle_quat(exact: np.ndarray, d: np.ndarray) -> np.ndarray:
+    # conj(e) ⊗ (e + d) = 1 + conj(e) ⊗ d for unit e
+    r = _quat_conj_mul(exact, d)
+    s = np.sqrt(np.sum(r[:, 1:] ** 2, axis=1))
+    c = np.abs(1 + r[:, 0])
+    return 2 * np.arctan2(s, c)
+
+
+def _defect(kind: str, block: np.ndarray) -> np.ndarray:
+    if kind == "quaternion":
+        hi, lo = dd_dot(block, block)
+        return np.abs((hi - 1.0) + lo)
+    g = dd_gram_minus_identity(block) if kind == "matrix" else None
+    if kind == "scaled":
+        # (sR)ᵀ(sR) = s² I: the defect of the Gram matrix relative to its mean diagonal
+        gram = dd_gram_minus_identity(block) + np.eye(block.shape[-1])
+        s2 = np.trace(gram, axis1=1, axis2=2) / block.shape[-1]
+        g = gram / s2[:, None, None] - np.eye(block.shape[-1])
+    return np.sqrt(np.sum(g**2, axis=(1, 2)))
+
+
+def measure(*args, **kwargs) -> PointErrors:
+    """Errors of ``got`` (n, m) against the reference ``hi + lo`` for one (group, op).
+
+    ``measure(group, op, got, hi, lo, *, dtype, convention=NOTE, branch_cut=None,
+    certified=None, condition=None)``; NaN and inf outputs become failures, not numbers.
+    """
+    with np.errstate(invalid="ignore", over="ignore", divide="ignore"):
+        return _measure(*args, **kwargs)
+
+
+def _measure(
+    group: str,
+    op_name: str,
+    got: np.ndarray,
+    hi: np.ndarray,
+    lo: np.ndarray,
+    *,
+    dtype: str,
+    convention: Convention = NOTE,
+    branch_cut: np.ndarray | None = None,
+    certified: np.ndarray | None = None,
+    condition: np.ndarray | None = None,
+) -> PointErrors:
+    eps = EPS[dtype]
+    kind = ops.op(group, op_name).output
+    got = np.asarray(got, dtype=np.float64).reshape(hi.shape)
+    n = hi.shape[0]
+    exact = hi + lo  # float64 image, for scales and directions only
+    d = _diff(got, hi, lo)
+    flags = np.zeros(n, dtype=np.int64)
+
+    q = _quaternion_slice(group, kind, convention)
+    if q is not None:
+        d_neg = (got[:, q] + hi[:, q]) + lo[:, q]  # got − (−exact) on the quaternion entries
+        flip = _norm(d_neg) < _norm(d[:, q])
+        flags[flip] |= Flag.SIGN_FLIP
+        d[flip, q] = d_neg[flip]
+        exact[flip, q] = -exact[flip, q]
+    rot = rotation_part(group, kind, convention, exact)
+
+    if kind == "tangent" and op_name == "log":
+        d, flags = _branches(group, convention, got, hi, lo, d, flags, branch_cut)
+
+    normwise = _normwise(d, exact, eps)
+    componentwise = _componentwise(d, exact, dtype, eps)
+
+    defect = np.full(n, np.nan)
+    geodesic = np.full(n, np.nan)
+    if rot is not None:
+        rkind, exact_block = rot
+        _, d_block = rotation_part(group, kind, convention, d)
+        _, got_block = rotation_part(group, kind, convention, got)
+        defect = _defect(rkind, got_block) / eps
+        if rkind == "quaternion":
+            geodesic = _rotation_angle_quat(exact_block, d_block) / eps
+        elif rkind == "matrix":
+            geodesic = _rotation_angle_matrix(exact_block, d_block) / eps
+
+    failure = np.full(n, Failure.OK, dtype=object)
+    failure[np.any(np.isinf(got), axis=1)] = Failure.INF
+    failure[np.any(np.isnan(got), axis=1)] = Failure.NAN
+    if certified is not None:
+        failure[~np.asarray(certified, bool)] = Failure.UNCERTIFIED
+    bad = failure != Failure.OK
+    for arr in (normwise, componentwise, defect, geodesic):
+        arr[bad] = np.nan
+
+    kappa = None if condition is None else np.asarray(condition, np.float64)
+    excess = normwise / np.maximum(kappa, 1.0) if kappa is not None else normwise.copy()
+    return PointErrors(normwise, componentwise, defect, geodesic, excess, flags, failure, kappa)
+
+
+def _quaternion_slice(group: str, kind: str, convention: Convention) -> slice | None:
+    if kind == "quaternion" or (kind == "element" and group == "S3"):
+        return slice(0, 4)
+    if kind == "element" and group in ("SE3", "Sim3") and convention.rotation_form == "quaternion":
+        return slice(0, 4)
+    return None
+
+
+def _branches(group, convention, got, hi, lo, d, flags, branch_cut):
+    """Accept the other branch at the cut; flag other valid branches elsewhere.
+
+    A rotation vector φ and φ + 2πk·u (u = φ/θ) give the same rotation. At the cut (θ within
+    rounding of π) the output may take either: for SO(2), SO(3) and S³ the error is measured
+    against the branch it took; for the groups with a translation part the other branch's ρ
+    differs too, so such a point is flagged and kept out of the statistics, as is a valid
+    non-principal output away from the cut.
+    """
+    sl = tangent_rotation_slice(group, convention)
+    phi = (hi + lo)[:, sl]
+    theta = _norm(phi)
+    u = phi / np.where(theta > 0, theta, 1.0)[:, None]
+    cut = np.zeros(len(theta), bool) if branch_cut is None else np.asarray(branch_cut, bool)
+    rotation_only = group in ("SO2", "SO3", "S3")
+    d = d.copy()
+    for k in (-1.0, 1.0):
+        alt = phi + k * TWO_PI * u
+        d_alt = got[:, sl] - alt
+        closer = (_norm(d_alt) < _norm(d[:, sl])) & (theta > 0)
+        at_cut = closer & cut
+        flags[at_cut] |= Flag.BRANCH_CUT
+        if rotation_only:
+            d[at_cut] = d_alt[at_cut]
+        else:
+            flags[at_cut] |= Flag.OTHER_BRANCH
+        valid = closer & ~cut & (_norm(d_alt) < 1e-6 * np.maximum(theta, 1.0))
+        flags[valid] |= Flag.OTHER_BRANCH
+    return d, flags
+
+
+# --- condition numbers --------------------------------------------------------------------------
+
+def condition_numbers(
+    f: Callable[[Sequence[np.ndarray]], np.ndarray],
+    inputs: Sequence[np.ndarray],
+    *,
+    step: float = 2.0**-30,
+) -> np.ndarray:
+    """Normwise relative condition number of ``f`` at each input point, by central differences.
+
+    ``f`` maps a list of (n, size) input arrays to (n, m) values accurate well beyond ``step``
+    (e.g. a reference's hi + lo). κ = max over input components j of
+    (‖Δy‖/‖y‖) / (|Δx_j|/‖x‖), ‖x‖ the norm of the whole input point; steps are relative to
+    ‖x‖ (absolute where x = 0), so κ·eps is the error an input rounding forces.
+    """
+    xs = [np.asarray(x, np.float64) for x in inputs]
+    x_all = np.concatenate(xs, axis=1)
+    xnorm = _norm(x_all)
+    h = step * np.where(xnorm > 0, xnorm, 1.0)
+    y0 = f(xs)
+    ynorm = _norm(y0)
+    kappa = np.zeros(x_all.shape[0])
+    offset = 0
+    for a, x in enumerate(xs):
+        for j in range(x.shape[1]):
+            plus = [xx.copy() for xx in xs]
+            minus = [xx.copy() for xx in xs]
+            plus[a][:, j] += h
+            minus[a][:, j] -= h
+            dy = _norm(f(plus) - f(minus)) / 2
+            rel_in = h / np.where(xnorm > 0, xnorm, 1.0)
+            rel_out = dy / np.where(ynorm > 0, ynorm, 1.0)
+            kappa = np.maximum(kappa, rel_out / rel_in)
+        offset += x.shape[1]
+    return kappa
+
+
+# --- summaries per regime -----------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class Stat:
+    max: float
+    p99: float
+    rms: float
+
+
+@dataclass(frozen=True)
+class RegimeSummary:
+    regime: str
+    count: int
+    failures: int
+    uncertified: int
+    non_principal: int
+    sign_flips: int
+    stats: dict[str, Stat]
+    worst_index: int | None  # index into the case's points, by normwise error (or a failure)
+    failure_reasons: dict[str, int] = field(default_factory=dict)
+
+
+def _stat(values: np.ndarray) -> Stat:
+    v = values[np.isfinite(values)]
+    if v.size == 0:
+        return Stat(float("nan"), float("nan"), float("nan"))
+    return Stat(float(v.max()), float(np.percentile(v, 99)), float(np.sqrt(np.mean(v**2))))
+
+
+def summarize(errors: PointErrors, regimes: Sequence[str]) -> list[RegimeSummary]:
+    """Per-regime max / p99 / RMS of every metric, counts, and the worst point."""
+    regimes = np.asarray(regimes, dtype=object)
+    out = []
+    for regime in dict.fromkeys(regimes.tolist()):
+        idx = np.flatnonzero(regimes == regime)
+        fail = errors.failure[idx]
+        uncert = fail == Failure.UNCERTIFIED
+        real_fail = (fail != Failure.OK) & ~uncert
+        other = (errors.flags[idx] & Flag.OTHER_BRANCH) != 0
+        keep = idx[(fail == Failure.OK) & ~other]
+        stats = {m: _stat(getattr(errors, m)[keep]) for m in PointErrors.METRICS}
+        if np.any(real_fail):
+            worst = int(idx[np.flatnonzero(real_fail)[0]])
+        elif keep.size:
+            worst = int(keep[np.nanargmax(errors.normwise[keep])])
+        else:
+            worst = None
+        reasons: dict[str, int] = {}
+        for r in fail[real_fail]:
+            reasons[r] = reasons.get(r, 0) + 1
+        out.append(RegimeSummary(
+            regime=str(regime), count=int(idx.size), failures=int(real_fail.sum()),
+            uncertified=int(uncert.sum()), non_principal=int(other.sum()),
+            sign_flips=int(((errors.flags[idx] & Flag.SIGN_FLIP) != 0).sum()),
+            stats=stats, worst_index=worst, failure_reasons=reasons,
+        ))
+    return out
