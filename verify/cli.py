@@ -18,6 +18,7 @@ COMMANDS = {
     "bch": "bch",
     "claims": "claims",
     "vectors": "vectors",
+    "advise": "advise",
 }
 
 
