@@ -1,0 +1,481 @@
+"""The harness side of the worker protocol: start a worker, call it, survive its failures.
+
+``WorkerClient(spec)`` starts ``python -m verify.worker spec`` (``python=`` picks another
+interpreter; the repository is put on its PYTHONPATH, so lieverify need not be installed
+there), or runs any argv speaking PROTOCOL.md. ``call`` returns a ``CallResult``: the output
+array, or a failure kind and a message. After a crash, a timeout or a malformed message the
+worker is killed and the next call starts a fresh one. POSIX only (select on pipes).
+"""
+
+from __future__ import annotations
+
+import collections
+import os
+import select
+import signal
+import subprocess
+import sys
+import threading
+import time
+import weakref
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from verify.errors import UserError
+from verify.targets.base import TargetError, TargetInfo, TargetInputError
+from verify.targets.resolve import resolve_target
+from verify.worker.protocol import (
+    ITEMSIZE,
+    PROTOCOL_VERSION,
+    ProtocolError,
+    encode,
+    from_bytes,
+    read_message,
+    to_bytes,
+)
+
+REPO_ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+FAILURE_KINDS = (
+    "unsupported",  # the target does not offer the op or dtype (no round trip)
+    "exception",  # the library raised; the worker stays alive
+    "bad_request",  # the worker rejected the call
+    "bad_output",  # the op returned something that is not a 2-d float array
+    "wrong_shape",  # a result of another shape or dtype than the op's
+    "crash",  # the worker died (signal, exit) or could not be restarted
+    "timeout",  # no reply within the per-batch timeout; the worker was killed
+    "malformed",  # bytes that are not a protocol message; the worker was killed
+)
+
+STDERR_TAIL_BYTES = 8192
+
+
+class WorkerError(Exception):
+    """The worker process cannot be used."""
+
+
+class WorkerStartError(WorkerError, UserError):
+    """The worker did not complete a valid handshake; the message says why."""
+
+
+@dataclass(frozen=True)
+class CallResult:
+    """The outcome of one batch: ``output`` (n, m) when ``ok``, else ``kind`` and ``failure``."""
+
+    group: str
+    op: str
+    dtype: str
+    n: int
+    output: np.ndarray | None
+    kind: str
+    failure: str | None
+    seconds: float
+    worker_seconds: float | None = None
+
+    @property
+    def ok(self) -> bool:
+        return self.kind == "ok"
+
+
+class _Failed(Exception):
+    def __init__(self, kind: str, message: str, kill: bool) -> None:
+        super().__init__(message)
+        self.kind, self.kill = kind, kill
+
+
+class _Process:
+    """One worker process: its pipes, a stderr tail, deadline-bound reads and writes."""
+
+    def __init__(self, argv: list[str], env: dict[str, str], cwd: str | None) -> None:
+        self.argv = argv
+        try:
+            self.popen = subprocess.Popen(
+                argv, stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                env=env, cwd=cwd, bufsize=0, start_new_session=True,
+            )
+        except OSError as exc:
+            raise WorkerStartError(f"cannot start worker {' '.join(argv)!r}: {exc}") from None
+        self._finalizer = weakref.finalize(self, _kill, self.popen)
+        self._tail: collections.deque[bytes] = collections.deque()
+        self._tail_bytes = 0
+        self._lock = threading.Lock()
+        self._drain = threading.Thread(target=self._read_stderr, daemon=True)
+        self._drain.start()
+        self._in = self.popen.stdin.fileno()
+        self._out = self.popen.stdout.fileno()
+        os.set_blocking(self._in, False)
+        self._buffer = bytearray()
+
+    def _read_stderr(self) -> None:
+        stream = self.popen.stderr
+        while True:
+            chunk = stream.read1(65536) if hasattr(stream, "read1") else stream.read(65536)
+            if not chunk:
+                return
+            with self._lock:
+                self._tail.append(chunk)
+                self._tail_bytes += len(chunk)
+                while self._tail_bytes - len(self._tail[0]) > STDERR_TAIL_BYTES:
+                    self._tail_bytes -= len(self._tail.popleft())
+
+    def stderr_tail(self, limit: int = 2000) -> str:
+        with self._lock:
+            text = b"".join(self._tail).decode("utf-8", "replace")
+        text = text[-limit:].strip()
+        return text
+
+    def write(self, data: bytes, deadline: float) -> None:
+        view = memoryview(data)
+        while view:
+            remaining = deadline - time.monotonic()
+            if remaining <= 0:
+                raise TimeoutError
+            _, ready, _ = select.select([], [self._in], [], remaining)
+            if not ready:
+                continue
+            try:
+                written = os.write(self._in, view[: 1 << 20])
+            except BlockingIOError:
+                continue
+            view = view[written:]
+
+    def read_exact(self, n: int, deadline: float) -> bytes:
+        while len(self._buffer) < n:
+            remaining = deadline - time.monotonic()
+            if remaining <= 0:
+                raise TimeoutError
+            ready, _, _ = select.select([self._out], [], [], remaining)
+            if not ready:
+                continue
+            chunk = os.read(self._out, max(65536, n - len(self._buffer)))
+            if not chunk:
+                if self._buffer:
+                    raise ProtocolError(f"stream ended after {len(self._buffer)} of {n} bytes")
+                raise EOFError
+            self._buffer += chunk
+        data = bytes(self._buffer[:n])
+        del self._buffer[:n]
+        return data
+
+    def receive(self, deadline: float, max_payload: int | None = None):
+        return read_message(lambda n: self.read_exact(n, deadline), max_payload)
+
+    def settle(self, wait: float = 1.0) -> None:
+        """Let the stderr reader catch the last words of a worker that has exited."""
+        if self.popen.poll() is not None:
+            self._drain.join(wait)
+        else:
+            time.sleep(0.05)
+
+    def alive(self) -> bool:
+        return self.popen.poll() is None
+
+    def exit_description(self, wait: float = 2.0) -> str:
+        try:
+            code = self.popen.wait(wait)
+        except subprocess.TimeoutExpired:
+            return "closed its output but is still running"
+        if code < 0:
+            try:
+                name = signal.Signals(-code).name
+            except ValueError:
+                name = f"signal {-code}"
+            return f"died with {name}"
+        return f"exited with status {code}"
+
+    def kill(self) -> None:
+        _kill(self.popen)
+        self._drain.join(1.0)
+
+    def shutdown(self, grace: float = 5.0) -> None:
+        try:
+            self.write(encode({"type": "shutdown"}), time.monotonic() + grace)
+            self.popen.stdin.close()
+            self.popen.wait(grace)
+        except (OSError, ValueError, TimeoutError, subprocess.TimeoutExpired):
+            pass
+        self.kill()
+
+
+def _kill(popen: subprocess.Popen) -> None:
+    if popen.poll() is None:
+        popen.kill()
+        try:
+            popen.wait(5)
+        except subprocess.TimeoutExpired:
+            pass
+    for stream in (popen.stdin, popen.stdout, popen.stderr):
+        try:
+            if stream is not None:
+                stream.close()
+        except OSError:
+            pass
+
+
+class WorkerClient:
+    """A worker serving one target: ``info`` from its handshake, ``call`` for each batch.
+
+    ``target`` is a target spec (run as ``python -m verify.worker SPEC`` under ``python``,
+    default this interpreter) or an argv list for a worker in any language. ``timeout`` bounds
+    each batch in seconds, ``start_timeout`` the handshake. Use as a context manager, or call
+    ``close``.
+    """
+
+    def __init__(
+        self,
+        target: str | Sequence[str],
+        *,
+        python: str | None = None,
+        timeout: float = 60.0,
+        start_timeout: float = 60.0,
+        env: dict[str, str] | None = None,
+        cwd: str | None = None,
+    ) -> None:
+        if isinstance(target, str):
+            self.spec: str | None = target
+            self.argv = [python or sys.executable, "-m", "verify.worker", _absolute(target)]
+        else:
+            if python is not None:
+                raise ValueError("python= applies to a target spec, not to an argv worker")
+            self.spec = None
+            self.argv = [str(a) for a in target]
+            if not self.argv:
+                raise ValueError("empty worker argv")
+        self.timeout = float(timeout)
+        self.start_timeout = float(start_timeout)
+        self._env = _child_env(env)
+        self._cwd = cwd
+        self._process: _Process | None = None
+        self._next_id = 0
+        self.info: TargetInfo | None = None
+        self.worker: dict = {}
+        self.starts = 0
+        self.start()
+
+    @classmethod
+    def for_target(cls, spec: str, **options) -> WorkerClient:
+        """Start a worker for ``spec`` in the interpreter the Target names (``Target.python``)."""
+        if options.get("python") is None:
+            options["python"] = resolve_target(spec).python
+        return cls(spec, **options)
+
+    @property
+    def restarts(self) -> int:
+        return max(0, self.starts - 1)
+
+    @property
+    def pid(self) -> int | None:
+        return self._process.popen.pid if self._process is not None else None
+
+    def __enter__(self) -> WorkerClient:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def __repr__(self) -> str:
+        name = self.info.name if self.info else "?"
+        return f"WorkerClient({name!r}, argv={self.argv!r}, starts={self.starts})"
+
+    def _label(self) -> str:
+        return f"target {self.spec!r}" if self.spec else f"worker {' '.join(self.argv)!r}"
+
+    def start(self) -> TargetInfo:
+        """(Re)start the worker and check its handshake; ``WorkerStartError`` says what failed."""
+        self._stop()
+        process = _Process(self.argv, self._env, self._cwd)
+        self.starts += 1
+        try:
+            info, worker = self._handshake(process)
+        except WorkerStartError:
+            process.kill()
+            raise
+        if self.info is not None and info != self.info:
+            process.kill()
+            raise WorkerStartError(f"{self._label()}: the restarted worker declares a different "
+                                   f"target ({info.name} {info.version}) than before "
+                                   f"({self.info.name} {self.info.version})")
+        self._process, self.info, self.worker = process, info, worker
+        return info
+
+    def _handshake(self, process: _Process):
+        label = self._label()
+        deadline = time.monotonic() + self.start_timeout
+        try:
+            header, _ = process.receive(deadline, max_payload=0)
+        except TimeoutError:
+            raise WorkerStartError(f"{label}: no handshake within {self.start_timeout:g} s"
+                                   f"{_tail(process)}") from None
+        except EOFError:
+            raise WorkerStartError(f"{label}: the worker {process.exit_description()} before "
+                                   f"its handshake{_tail(process)}") from None
+        except ProtocolError as exc:
+            raise WorkerStartError(f"{label}: malformed handshake: {exc}{_tail(process)}"
+                                   ) from None
+        if header["type"] == "fatal":
+            raise WorkerStartError(f"{label}: the worker could not start: "
+                                   f"{header.get('message')}")
+        if header["type"] != "hello":
+            raise WorkerStartError(f"{label}: malformed handshake: expected a 'hello' message, "
+                                   f"got {header['type']!r}")
+        version = header.get("protocol")
+        if version != PROTOCOL_VERSION:
+            raise WorkerStartError(f"{label}: the worker speaks protocol version {version!r}; "
+                                   f"this harness speaks {PROTOCOL_VERSION}")
+        try:
+            info = TargetInfo.from_dict(header.get("target"))
+        except TargetError as exc:
+            raise WorkerStartError(f"{label}: malformed handshake: {exc}") from None
+        worker = header.get("worker")
+        return info, worker if isinstance(worker, dict) else {}
+
+    def call(self, group: str, op: str, inputs: Sequence[np.ndarray],
+             dtype: str = "float64") -> CallResult:
+        """Run one batch: ``inputs`` are (n, size) arrays in the op's input order."""
+        start = time.monotonic()
+        info = self.info
+        assert info is not None
+
+        def result(kind, failure=None, output=None, worker_seconds=None, n=-1):
+            return CallResult(group, op, dtype, n, output, kind, failure,
+                              time.monotonic() - start, worker_seconds)
+
+        if (group, op) not in info.ops:
+            return result("unsupported", f"{info.name} does not offer {group}.{op}")
+        if dtype not in info.dtypes:
+            return result("unsupported", f"{info.name} does not support {dtype} "
+                                         f"(supports {', '.join(info.dtypes)})")
+        sig = info.ops[(group, op)]
+        n = _check_inputs(group, op, inputs, sig.inputs)
+        inputs = [_exactly(a, dtype, f"{group}.{op} input {i}") for i, a in enumerate(inputs)]
+        if self._process is None or not self._process.alive():
+            try:
+                self.start()
+            except WorkerStartError as exc:
+                return result("crash", f"the worker could not be restarted: {exc}", n=n)
+        process = self._process
+        assert process is not None
+        self._next_id += 1
+        call_id = self._next_id
+        payload = b"".join(to_bytes(a, dtype) for a in inputs)
+        message = encode({"type": "call", "id": call_id, "group": group, "op": op,
+                          "dtype": dtype, "n": n, "sizes": list(sig.inputs)}, payload)
+        expected = n * sig.output * ITEMSIZE[dtype]
+        deadline = time.monotonic() + self.timeout
+        try:
+            try:
+                process.write(message, deadline)
+                header, data = process.receive(deadline, max_payload=4 * expected + (1 << 20))
+            except TimeoutError:
+                raise _Failed("timeout", f"no reply within {self.timeout:g} s; the worker was "
+                                         f"killed", kill=True) from None
+            except (EOFError, BrokenPipeError):
+                raise _Failed("crash", f"the worker {process.exit_description()} during "
+                                       f"{group}.{op} (n = {n}){_tail(process)}",
+                              kill=True) from None
+            except ProtocolError as exc:
+                raise _Failed("malformed", f"malformed reply: {exc}; the worker was killed"
+                                           f"{_tail(process)}", kill=True) from None
+            output, worker_seconds = self._reply(header, data, call_id, n, sig.output, dtype)
+        except _Failed as failure:
+            if failure.kill:
+                process.kill()
+            return result(failure.kind, str(failure), n=n)
+        return result("ok", output=output, worker_seconds=worker_seconds, n=n)
+
+    def _reply(self, header, data, call_id, n, m, dtype):
+        kind = header["type"]
+        if kind == "fatal":
+            raise _Failed("crash", f"the worker stopped: {header.get('message')}", kill=True)
+        if header.get("id") != call_id:
+            raise _Failed("malformed", f"reply {kind!r} has id {header.get('id')!r}, expected "
+                                       f"{call_id}; the worker was killed", kill=True)
+        if kind == "error":
+            err = header.get("kind")
+            err = err if err in ("exception", "unsupported", "bad_request", "bad_output") \
+                else "exception"
+            message = str(header.get("message"))
+            tb = header.get("traceback")
+            if isinstance(tb, str) and tb.strip():
+                message += "\n" + tb.strip()[-2000:]
+            raise _Failed(err, message, kill=False)
+        if kind != "result":
+            raise _Failed("malformed", f"unexpected reply type {kind!r}; the worker was killed",
+                          kill=True)
+        rows, cols, got = header.get("n"), header.get("m"), header.get("dtype")
+        if not all(isinstance(v, int) and not isinstance(v, bool) and v >= 0
+                   for v in (rows, cols)) or got not in ITEMSIZE:
+            raise _Failed("malformed", f"result header has n = {rows!r}, m = {cols!r}, dtype = "
+                                       f"{got!r}; the worker was killed", kill=True)
+        if len(data) != rows * cols * ITEMSIZE[got]:
+            raise _Failed("malformed", f"result of {rows}×{cols} {got} carries {len(data)} "
+                                       f"bytes; the worker was killed", kill=True)
+        if (rows, cols, got) != (n, m, dtype):
+            raise _Failed("wrong_shape", f"returned shape ({rows}, {cols}) {got}, expected "
+                                         f"({n}, {m}) {dtype}", kill=False)
+        seconds = header.get("seconds")
+        return from_bytes(data, dtype, n, m), seconds if isinstance(seconds, float) else None
+
+    def stderr_tail(self) -> str:
+        return self._process.stderr_tail() if self._process is not None else ""
+
+    def _stop(self) -> None:
+        if self._process is not None:
+            self._process.kill()
+            self._process = None
+
+    def close(self) -> None:
+        """Ask the worker to shut down (end of input), then make sure it is gone."""
+        if self._process is not None:
+            self._process.shutdown()
+            self._process = None
+
+
+def _check_inputs(group, op, inputs, sizes) -> int:
+    if len(inputs) != len(sizes):
+        raise TargetInputError(f"{group}.{op} takes {len(sizes)} input array(s), "
+                               f"got {len(inputs)}")
+    n = None
+    for i, (array, size) in enumerate(zip(inputs, sizes)):
+        shape = np.shape(array)
+        if len(shape) != 2 or shape[1] != size or (n is not None and shape[0] != n):
+            raise TargetInputError(f"{group}.{op} input {i} must have shape "
+                                   f"({'n' if n is None else n}, {size}), got {shape}")
+        n = shape[0]
+    return int(n or 0)
+
+
+def _exactly(array, dtype: str, where: str) -> np.ndarray:
+    """``array`` in ``dtype``, refusing to round: the reference answers for the exact input."""
+    converted = np.asarray(array, dtype=dtype)
+    original = np.asarray(array)
+    if original.dtype != converted.dtype:
+        same = (converted == original) | (np.isnan(converted) & np.isnan(original))
+        if not np.all(same):
+            raise TargetInputError(f"{where} has dtype {original.dtype} with values not exactly "
+                                   f"representable in {dtype}; round the samples first")
+    return converted
+
+
+def _tail(process: _Process) -> str:
+    process.settle()
+    tail = process.stderr_tail()
+    return f"\nworker stderr (last lines):\n{tail}" if tail else ""
+
+
+def _absolute(spec: str) -> str:
+    """A ``path/to/file.py:object`` spec with the path made absolute (the worker's cwd may
+    differ); other specs unchanged."""
+    where, sep, attr = spec.strip().rpartition(":")
+    if sep and (where.endswith(".py") or "/" in where) and os.path.isfile(where):
+        return f"{os.path.abspath(where)}:{attr}"
+    return spec
+
+
+def _child_env(env: dict[str, str] | None) -> dict[str, str]:
+    child = dict(os.environ if env is None else env)
+    paths = [REPO_ROOT] + [p for p in child.get("PYTHONPATH", "").split(os.pathsep) if p]
+    child["PYTHONPATH"] = os.pathsep.join(dict.fromkeys(paths))
+    return child
