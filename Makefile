@@ -6,7 +6,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: setup test lint report seed-claims bench clean
+.PHONY: setup test lint report seed-claims derivations bench clean
 
 setup: $(STAMP)
 
@@ -25,7 +25,10 @@ test: lint
 seed-claims: setup
 	$(VENV)/bin/lieverify claims --report reports/seed-claims.md
 
-report: seed-claims
+derivations: setup
+	$(VENV)/bin/lieverify derive report --out reports/derivations.md
+
+report: derivations seed-claims
 
 bench: setup
 	$(PY) -m pytest tests/benchmarks --benchmark-only --benchmark-json=.benchmarks/latest.json -q
