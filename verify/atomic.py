@@ -1,29 +1,5 @@
-"""Atomic file writes: nothing the user gave us or we computed is lost to a half-written file."""
+"""Atomic file writes (see ``reference.atomic``): nothing written is ever half a file."""
 
-from __future__ import annotations
+from reference.atomic import write_bytes, write_text
 
-import os
-import tempfile
-from pathlib import Path
-
-
-def write_bytes(path: str | os.PathLike, data: bytes) -> None:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise
-
-
-def write_text(path: str | os.PathLike, text: str) -> None:
-    write_bytes(path, text.encode("utf-8"))
+__all__ = ["write_bytes", "write_text"]

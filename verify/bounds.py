@@ -9,6 +9,7 @@ Bounds live in ``[tool.lieverify]`` of a ``pyproject.toml`` or at the top level 
     baseline = "lieverify-baseline.json"
     baseline_tolerance = 1.5       # fail when max error grows past 1.5 × the baseline …
     baseline_slack = 0.5           # … and by more than 0.5 eps
+    allow_non_principal = false    # a valid but non-principal Log fails the gate unless true
 
     [tool.lieverify.bounds]
     "SO3.log.float64.near_pi" = 1e8          # GROUP.OP.DTYPE.REGIME, fnmatch wildcards
@@ -45,6 +46,7 @@ class Bounds:
     baseline: str | None = None
     baseline_tolerance: float = 1.5
     baseline_slack: float = 0.5
+    allow_non_principal: bool = False
     source: str = "<defaults>"
     extra: dict = field(default_factory=dict)
 
@@ -75,8 +77,15 @@ def _number(value, where: str) -> float:
     return float(value)
 
 
+def _flag(value, where: str) -> bool:
+    if not isinstance(value, bool):
+        raise UserError(f"{where}: expected true or false, got {value!r}")
+    return value
+
+
 def parse(table: dict, source: str) -> Bounds:
-    known = {"default", "metric", "bounds", "baseline", "baseline_tolerance", "baseline_slack"}
+    known = {"default", "metric", "bounds", "baseline", "baseline_tolerance", "baseline_slack",
+             "allow_non_principal"}
     unknown = sorted(set(table) - known)
     if unknown:
         raise UserError(f"{source}: unknown key(s) {', '.join(unknown)} in [tool.lieverify]; "
@@ -106,6 +115,8 @@ def parse(table: dict, source: str) -> Bounds:
         baseline_tolerance=_number(table.get("baseline_tolerance", 1.5),
                                    f"{source}: baseline_tolerance"),
         baseline_slack=_number(table.get("baseline_slack", 0.5), f"{source}: baseline_slack"),
+        allow_non_principal=_flag(table.get("allow_non_principal", False),
+                                  f"{source}: allow_non_principal"),
         source=source,
     )
 

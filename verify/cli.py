@@ -19,6 +19,8 @@ COMMANDS = {
     "claims": "claims",
     "vectors": "vectors",
     "advise": "advise",
+    "check": "check",
+    "gate": "gate",
 }
 
 

@@ -46,7 +46,7 @@ class Check:
     regime: str
     passed: bool
     message: str
-    kind: str  # "bound", "failures", "baseline", "case", "skipped"
+    kind: str  # "bound", "failures", "branch", "baseline", "case", "skipped", "speed"
 
 
 @dataclass(frozen=True)
@@ -93,6 +93,10 @@ def judge(
                 checks.append(Check(case.name, s.regime, False,
                                     f"{where}: {s.failures} of {s.count} points failed "
                                     f"({reasons}){hint}", "failures"))
+            if s.non_principal and not bounds.allow_non_principal:
+                checks.append(Check(case.name, s.regime, False,
+                                    f"{where}: {s.non_principal} of {s.count} outputs are a valid "
+                                    f"but non-principal branch{hint}", "branch"))
             for metric, bound in bounds.bound(case.group, case.op, case.dtype, s.regime).items():
                 stat = s.stats.get(metric)
                 if stat is None or math.isnan(stat.max):

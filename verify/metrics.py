@@ -23,10 +23,10 @@ antipodal rotation vector φ(1 − 2π/θ) as well (flag ``BRANCH_CUT``); a log 
 valid branch φ + 2πk·u away from the cut is flagged ``OTHER_BRANCH``: valid but not principal,
 reported apart from wrong answers and kept out of the error statistics.
 
-Conditioning. ``condition`` (optional, from ``condition_numbers``) is the normwise relative
+Conditioning. ``condition`` (optional; NaN where not computed) is the normwise relative
 condition number κ of the operation at the input, so κ·eps is the error that rounding the input
 alone forces; ``excess`` = normwise / max(κ, 1) tells error the implementation adds apart from
-error forced by conditioning.
+error forced by conditioning (where κ is NaN, excess = normwise: an upper bound).
 """
 
 from __future__ import annotations
@@ -259,7 +259,8 @@ def _measure(
         arr[bad] = np.nan
 
     kappa = None if condition is None else np.asarray(condition, np.float64)
-    excess = normwise / np.maximum(kappa, 1.0) if kappa is not None else normwise.copy()
+    # κ is NaN where it was not computed: there excess = normwise, an upper bound
+    excess = normwise / np.fmax(kappa, 1.0) if kappa is not None else normwise.copy()
     return PointErrors(normwise, componentwise, defect, geodesic, excess, flags, failure, kappa)
 
 

@@ -29,7 +29,8 @@ class Truth:
     the target dtype; ``radius`` bounds |exact − (hi + lo)| (certified for the Arb backend,
     estimated for mpmath); ``prec`` is the working precision in bits that achieved it;
     ``branch_cut`` marks inputs (Log only) within rounding of the principal branch cut ‖φ‖ = π,
-    where either branch is a valid answer.
+    where either branch is a valid answer; ``decimal`` (only when asked for) holds each
+    component's value as a decimal string, row by row.
     """
 
     hi: np.ndarray  # (n, m) float64
@@ -39,6 +40,7 @@ class Truth:
     prec: np.ndarray  # (n,) int32
     status: np.ndarray  # (n,) int8, values of Status
     branch_cut: np.ndarray  # (n,) bool
+    decimal: list[list[str]] | None = None  # (n, m) decimal strings, when asked for
 
     def __len__(self) -> int:
         return self.hi.shape[0]

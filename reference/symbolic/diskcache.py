@@ -11,11 +11,12 @@ from __future__ import annotations
 import hashlib
 import json
 import os
-import tempfile
 from pathlib import Path
 from typing import Any
 
 import sympy as sp
+
+from reference import atomic
 
 FORMAT = "lieverify-derived"
 
@@ -58,18 +59,7 @@ def store(name: str, version: int, payload: Any, base: Path | None = None) -> Pa
     path = _path(name, base)
     entry = {"format": FORMAT, "key": key, "sha256": _digest(key, payload), "payload": payload}
     text = json.dumps(entry, sort_keys=True, ensure_ascii=True, indent=1)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
+    atomic.write_text(path, text)
     return path
 
 

@@ -1,0 +1,100 @@
+"""Generic Lie-algebra machinery, straight from the definitions.
+
+Every group supplies hat (τ ↦ τ^, a matrix) and vee (its inverse on the algebra). From these:
+
+``ad(τ)``               ad(τ) σ = [τ^, σ^]^∨, column by column on the basis
+``left_jacobian(τ)``    J_l = Σ ad(τ)ⁿ/(n+1)!, the top-right block of expm([[ad(τ), I], [0, 0]])
+``right_jacobian(τ)``   J_r(τ) = J_l(−τ)
+``adjoint(X, X⁻¹)``     Ad(X) σ = (X σ^ X⁻¹)^∨
+``translation_block``   Σ_{n≥1} Σ_{i+j=n−1} Aⁱ cʲ / n!: t = W ρ in expm([[A, ρ], [0, c]]),
+                        the top-right block of expm([[A, I], [0, c I]])
+
+Arb's ``arb_mat.exp`` is a certified enclosure of the matrix exponential, so these are certified
+too; they serve where no derived closed form is wired in (see each group module). Its error
+bound covers every entry, so ``expm`` and ``inverse`` put back the exact zeros the definition
+forces: entry (i, j) of Σ Xᵏ/k! (and of X⁻¹, a polynomial in X) can be non-zero only where
+i = j or some power of X's zero pattern reaches it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+from flint import arb, arb_mat
+
+from reference.precise import linalg as la
+
+
+@dataclass(frozen=True)
+class Algebra:
+    dof: int
+    hat: Callable[[Sequence[arb]], arb_mat]
+    vee: Callable[[arb_mat], list[arb]]
+
+    def basis(self) -> list[arb_mat]:
+        out = []
+        for i in range(self.dof):
+            e = [arb(0)] * self.dof
+            e[i] = arb(1)
+            out.append(self.hat(e))
+        return out
+
+
+def _reach(m: arb_mat) -> list[list[bool]]:
+    """Where I or some power of a matrix with m's exact-zero pattern can be non-zero."""
+    n = m.nrows()
+    pattern = [[not m[i, j].is_zero() for j in range(n)] for i in range(n)]
+    reach = [[pattern[i][j] or i == j for j in range(n)] for i in range(n)]
+    for _ in range(n):
+        reach = [[reach[i][j] or any(reach[i][k] and pattern[k][j] for k in range(n))
+                  for j in range(n)] for i in range(n)]
+    return reach
+
+
+def _masked(m: arb_mat, reach: list[list[bool]]) -> arb_mat:
+    n = m.nrows()
+    zero = arb(0)
+    return arb_mat(n, n, [m[i, j] if reach[i][j] else zero for i in range(n) for j in range(n)])
+
+
+def expm(x: arb_mat) -> arb_mat:
+    """Certified expm(x), with the entries the zero pattern of x forces to 0 exactly 0."""
+    return _masked(x.exp(), _reach(x))
+
+
+def ad(alg: Algebra, tau: Sequence[arb]) -> arb_mat:
+    x = alg.hat(tau)
+    cols = [alg.vee(x * e - e * x) for e in alg.basis()]
+    n = alg.dof
+    return arb_mat(n, n, [cols[j][i] for i in range(n) for j in range(n)])
+
+
+def left_jacobian(alg: Algebra, tau: Sequence[arb]) -> arb_mat:
+    n = alg.dof
+    big = la.block([[ad(alg, tau), la.eye(n)], [la.zeros(n, n), la.zeros(n, n)]])
+    return la.sub(expm(big), 0, n, n, n)
+
+
+def right_jacobian(alg: Algebra, tau: Sequence[arb]) -> arb_mat:
+    return left_jacobian(alg, [-t for t in tau])
+
+
+def adjoint(alg: Algebra, x: arb_mat, x_inv: arb_mat) -> arb_mat:
+    cols = [alg.vee(x * e * x_inv) for e in alg.basis()]
+    n = alg.dof
+    return arb_mat(n, n, [cols[j][i] for i in range(n) for j in range(n)])
+
+
+def translation_block(a: arb_mat, c: arb) -> arb_mat:
+    n = a.nrows()
+    big = la.block([[a, la.eye(n)], [la.zeros(n, n), la.eye(n) * c]])
+    return la.sub(expm(big), 0, n, n, n)
+
+
+def inverse(m: arb_mat) -> arb_mat:
+    """The certified inverse; a singular or undecided matrix raises ``Undetermined``."""
+    try:
+        return _masked(m.inv(), _reach(m))
+    except ZeroDivisionError:
+        raise la.Undetermined("matrix not provably invertible at this precision") from None

@@ -1,0 +1,191 @@
+"""Arb balls ↔ floats: exact input, double-double output, certified rounding.
+
+A float is a dyadic rational, so ``arb(x)`` holds it exactly. An output ball [m ± r] is handed
+over as ``hi + lo`` (``hi`` the float64 nearest m, ``lo`` the float64 nearest m − hi) with a
+radius that bounds |exact − (hi + lo)|: the ball radius, the rounding of m − hi, and the
+rounding of lo (≤ spacing(lo)/2), all rounded upwards.
+
+A component is *certified* for a target dtype when every point of its ball rounds to the same
+value of that dtype, or when its relative radius is at most ``rel_bound``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
+
+import numpy as np
+from flint import arb, ctx
+
+_UP = 1.0 + 2.0**-50  # covers the relative rounding error of one or two float operations
+DTYPES = {"float64": np.float64, "float32": np.float32}
+
+
+@contextmanager
+def working_precision(bits: int) -> Iterator[None]:
+    """Arb's precision is global; set it for a block and restore it afterwards."""
+    saved = ctx.prec
+    ctx.prec = bits
+    try:
+        yield
+    finally:
+        ctx.prec = saved
+
+
+def exact(x: float) -> arb:
+    """The float ``x`` as an exact ball (every finite float is a dyadic rational)."""
+    return arb(float(x))
+
+
+def split(ball: arb) -> tuple[float, float, float]:
+    """(hi, lo, rad) of one ball: hi = fl(m), lo = fl(m − hi), rad ≥ |ball − hi − lo|."""
+    if not ball.is_finite():
+        return float("nan"), 0.0, float("inf")
+    hi = float(ball)
+    rest = ball - hi  # ball arithmetic: its radius covers the input radius and any rounding
+    lo = float(rest)
+    rad = rest.rad()
+    r = float(rad)  # exact (a radius has a 30-bit mantissa) unless out of the float range
+    if r == 0.0 and not rad.is_zero():
+        r = 5e-324  # a radius below the float range is still not an exact ball
+    return hi, lo, r
+
+
+def split_all(balls: Sequence[arb]) -> tuple[list[float], list[float], list[float]]:
+    his: list[float] = []
+    los: list[float] = []
+    rads: list[float] = []
+    for b in balls:
+        hi, lo, r = split(b)
+        his.append(hi)
+        los.append(lo)
+        rads.append(r)
+    return his, los, rads
+
+
+def total_radius(lo: np.ndarray, rad: np.ndarray) -> np.ndarray:
+    """Upper bound of |exact − (hi + lo)|: ball radius plus the rounding of lo (≤ half its
+    spacing; a whole spacing so that a subnormal lo is covered too), rounded up."""
+    with np.errstate(over="ignore", invalid="ignore", under="ignore"):
+        return np.nextafter((rad + np.spacing(np.abs(lo))) * _UP, np.inf)
+
+
+def round_to(hi: np.ndarray, lo: np.ndarray, dtype: str) -> np.ndarray:
+    """hi + lo correctly rounded to ``dtype`` (ties to even), without double rounding."""
+    if dtype == "float64":
+        return hi.copy()
+    f = hi.astype(np.float32)
+    fd = f.astype(np.float64)
+    down = np.nextafter(f, np.float32(-np.inf)).astype(np.float64)
+    up = np.nextafter(f, np.float32(np.inf)).astype(np.float64)
+    with np.errstate(invalid="ignore"):
+        # hi exactly halfway between two float32: lo decides (rounding hi alone would tie)
+        go_down = (hi == (fd + down) / 2) & (lo < 0)
+        go_up = (hi == (fd + up) / 2) & (lo > 0)
+    f = np.where(go_down, np.nextafter(f, np.float32(-np.inf)), f)
+    f = np.where(go_up, np.nextafter(f, np.float32(np.inf)), f)
+    return f
+
+
+def certified(
+    hi: np.ndarray,
+    lo: np.ndarray,
+    radius: np.ndarray,
+    rounded: np.ndarray,
+    *,
+    rel_bound: float,
+    ball_radius: np.ndarray | None = None,
+) -> np.ndarray:
+    """Per component: does hi + lo ± radius round to ``rounded`` only, or is the relative
+    radius of the ball itself (``ball_radius``, default ``radius``) at most ``rel_bound``?
+
+    The relative test reads the ball, not the double-double, whose own rounding (a subnormal
+    lo carries nothing) is part of ``radius`` but says nothing about how well the value is
+    known. Conservative: a False may still be decided by ``round_exactly`` on the ball."""
+    with np.errstate(over="ignore", invalid="ignore", under="ignore"):
+        fd = rounded.astype(np.float64)
+        ftype = rounded.dtype.type
+        inf = ftype(np.inf)
+        up_gap = (np.nextafter(rounded, inf).astype(np.float64) - fd) * 0.5
+        down_gap = (fd - np.nextafter(rounded, -inf).astype(np.float64)) * 0.5
+        d = hi - fd  # exact: hi and fd are within half an ulp of the target dtype
+        slack = (np.abs(d) + np.abs(lo) + radius) * 2.0**-50
+        inside = (d + lo + radius + slack < up_gap) & (d + lo - radius - slack > -down_gap)
+        # near zero the half gap underflows; compare in units of the smallest subnormal
+        tiny = np.abs(fd) < 2.0**-1000
+        scale = 1074 if rounded.dtype == np.float64 else 149
+        tiny_ok = np.ldexp((np.abs(hi) + np.abs(lo) + radius) * _UP, scale) < 0.5
+        inside = np.where(tiny & (fd == 0), tiny_ok, inside)
+        magnitude = np.abs(hi) * (1 - 2.0**-50)
+        br = radius if ball_radius is None else ball_radius
+        ok = inside | (br <= rel_bound * magnitude) | ((br == 0) & np.isfinite(hi))
+        return ok & np.isfinite(hi) & np.isfinite(radius)
+
+
+def digits_ok(hi: np.ndarray, ball_radius: np.ndarray, decimal_digits: int) -> np.ndarray:
+    """Is the ball tight enough for ``decimal_digits`` significant digits? (The double-double
+    carries only ~106 bits, so this reads the ball's own radius.)"""
+    with np.errstate(over="ignore", invalid="ignore", under="ignore"):
+        magnitude = np.abs(hi) * (1 - 2.0**-50)
+        tight = ball_radius <= 0.5 * 10.0**-decimal_digits * magnitude
+        return (tight | (ball_radius == 0)) & np.isfinite(hi)
+
+
+def decimal(ball: arb, digits: int) -> str:
+    """The ball's midpoint to ``digits`` significant decimal digits."""
+    return ball.mid().str(digits, radius=False, more=True)
+
+
+def _neighbours(c: float, dtype: str) -> tuple[float, float]:
+    if dtype == "float64":
+        return math.nextafter(c, -math.inf), math.nextafter(c, math.inf)
+    f = np.float32(c)
+    return (float(np.nextafter(f, np.float32(-np.inf))),
+            float(np.nextafter(f, np.float32(np.inf))))
+
+
+def _is_even(c: float, dtype: str) -> bool:
+    bits = np.array([c], dtype=DTYPES[dtype]).view(np.uint64 if dtype == "float64" else np.uint32)
+    return int(bits[0]) % 2 == 0
+
+
+def round_exactly(b: arb, dtype: str) -> float | None:
+    """The value of ``dtype`` that every point of the ball rounds to (ties to even), found by
+    comparing the ball with the exact rounding boundaries; None if the ball straddles one.
+
+    This decides the points the double-double cannot: a value within ~2⁻¹⁰⁶ of a boundary.
+    """
+    if not b.is_finite():
+        return None
+    c = float(b)  # nearest float64 of the midpoint
+    if dtype == "float32":
+        c = float(np.float32(c))
+    for _ in range(3):
+        if not math.isfinite(c):
+            return None
+        down, up = _neighbours(c, dtype)
+        lower = (arb(c) + arb(down)) / 2  # exact: a half-sum of two floats is dyadic
+        upper = (arb(c) + arb(up)) / 2
+        if b > lower and b < upper:
+            return c
+        if b.is_exact() and (b == lower or b == upper):
+            other = down if b == lower else up
+            return c if _is_even(c, dtype) else other
+        if b < lower:
+            c = down
+        elif b > upper:
+            c = up
+        else:
+            return None
+    return None
+
+
+def relatively_tight(b: arb, bound: float) -> bool:
+    """rad(b) ≤ bound · |b| for every point of b, decided in Arb (radii below the float range
+    included); an exact ball is tight."""
+    if b.is_exact():
+        return True
+    if bound <= 0 or not b.is_finite():
+        return False
+    return bool(b.rad() <= arb(bound) * abs(b).abs_lower())

@@ -1,0 +1,114 @@
+"""The precision loop: evaluate, split into double-double, certify, raise precision.
+
+Every point starts at ``FIRST_PREC`` bits (enough for nearly all points away from singular
+inputs); the points not certified are evaluated again at twice the precision, up to the cap.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+
+import numpy as np
+from flint import arb
+
+from reference.conventions import Convention
+from reference.precise import ball
+from reference.precise.layout import Context
+from reference.precise.linalg import NotInGroup, Undetermined
+from reference.precise.types import Status, Truth
+
+FIRST_PREC = 128
+
+OpFn = Callable[[list[list[arb]], Context], tuple[list[arb], bool]]
+
+
+def schedule(max_prec: int) -> list[int]:
+    precs = []
+    p = min(FIRST_PREC, max_prec)
+    while True:
+        precs.append(p)
+        if p >= max_prec:
+            return precs
+        p = min(2 * p, max_prec)
+
+
+def run(fn: OpFn, arrays: Sequence[np.ndarray], n: int, m: int, conv: Convention, *,
+        dtype: str, rel_bound: float, max_prec: int, decimal_digits: int) -> Truth:
+    cx = Context(conv, dtype)
+    rows = [a.tolist() for a in arrays]
+    hi = np.full((n, m), np.nan)
+    lo = np.zeros((n, m))
+    rad = np.full((n, m), np.inf)
+    prec = np.zeros(n, dtype=np.int32)
+    done = np.zeros(n, dtype=bool)
+    cut = np.zeros(n, dtype=bool)
+    exact_rounded = np.full((n, m), np.nan)  # set where only the balls decide the rounding
+    text: list[list[str]] | None = [[] for _ in range(n)] if decimal_digits > 0 else None
+    pending = list(range(n))
+    for bits in schedule(max_prec):
+        balls: dict[int, list[arb]] = {}
+        with ball.working_precision(bits):
+            for i in pending:
+                args = [[arb(x) for x in r[i]] for r in rows]
+                try:
+                    out, on_cut = fn(args, cx)
+                except (Undetermined, ZeroDivisionError):
+                    prec[i] = bits
+                    continue
+                except NotInGroup as e:
+                    raise ValueError(f"point {i}: {e} (input {_describe(rows, i)})") from None
+                h, low, r = ball.split_all(out)
+                hi[i], lo[i], rad[i] = h, low, r
+                prec[i] = bits
+                cut[i] = on_cut
+                balls[i] = out
+        idx = np.array(pending, dtype=np.intp)
+        radius = ball.total_radius(lo[idx], rad[idx])
+        rnd = ball.round_to(hi[idx], lo[idx], dtype)
+        ok = ball.certified(hi[idx], lo[idx], radius, rnd, rel_bound=rel_bound,
+                            ball_radius=rad[idx])
+        if decimal_digits > 0:
+            digits_ok = ball.digits_ok(hi[idx], rad[idx], decimal_digits)
+        else:
+            digits_ok = np.ones_like(ok)
+        for row, i in enumerate(pending):
+            if i not in balls or (ok[row].all() and digits_ok[row].all()):
+                continue
+            # the floats could not decide (a boundary within the double-double's reach, or a
+            # radius below the float range): decide on the balls themselves
+            with ball.working_precision(bits):
+                for j in np.flatnonzero(~ok[row]):
+                    b = balls[i][j]
+                    value = ball.round_exactly(b, dtype)
+                    if value is not None:
+                        ok[row, j] = True
+                        exact_rounded[i, j] = value
+                    elif ball.relatively_tight(b, rel_bound):
+                        ok[row, j] = True
+                for j in np.flatnonzero(~digits_ok[row]):
+                    tight = ball.relatively_tight(balls[i][j], 0.5 * 10.0**-decimal_digits)
+                    digits_ok[row, j] = tight
+        ok = ok.all(axis=1) & digits_ok.all(axis=1)
+        for i, good in zip(pending, ok):
+            if good:
+                done[i] = True
+                if text is not None:
+                    with ball.working_precision(bits):
+                        text[i] = [ball.decimal(b, decimal_digits) for b in balls[i]]
+        pending = [i for i in pending if not done[i]]
+        if not pending:
+            break
+    if text is not None:
+        for i in pending:
+            text[i] = ["nan"] * m
+    radius = ball.total_radius(lo, rad)
+    status = np.where(done, Status.CERTIFIED, Status.UNCERTIFIED).astype(np.int8)
+    rounded = ball.round_to(hi, lo, dtype)
+    decided = ~np.isnan(exact_rounded)
+    rounded[decided] = exact_rounded[decided]
+    return Truth(hi=hi, lo=lo, rounded=rounded, radius=radius, prec=prec,
+                 status=status, branch_cut=cut, decimal=text)
+
+
+def _describe(rows: Sequence[list[list[float]]], i: int) -> str:
+    return "; ".join(f"{k}: {r[i]}" for k, r in enumerate(rows))

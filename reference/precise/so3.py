@@ -1,0 +1,162 @@
+"""SO(3) on Arb balls. Tangent φ (rotation vector, θ = ‖φ‖); element the 3×3 matrix, row-major.
+
+exp, jl, jr, jl_inv, jr_inv
+           the derived closed forms ``reference.symbolic.so3.FORMS`` (R = I + AΦ + BΦ², …), the
+           coefficients from ``reference.precise.coeffs`` (series with a Cauchy tail near 0);
+           ``GENERIC`` holds the same ops from the definitions (expm(φ^), Σ (±ad φ)ⁿ/(n+1)! and
+           certified inverses), used by the tests as a second, independent path
+log        principal Log of the orthogonal polar factor Q of the input matrix: θ = atan2(s, c)
+           with c = (tr Q − 1)/2 (tr R = 1 + 2 cos θ, ``trace_of_exp``) and s = ‖(Q − Qᵀ)^∨‖/2;
+           away from π (c > −1/2) ``LOG["phi"]``: Φ = log_R (Q − Qᵀ); near π ``LOG["uuT"]``:
+           uuᵀ = near_pi_sym (Q + Qᵀ) + near_pi_I I, u from its largest diagonal entry's
+           column, with the sign of u·(Q − Qᵀ)^∨, and φ = θu
+adjoint    Ad(R) σ = (R σ^ Rᵀ)^∨ for the exact input (= R when R is orthogonal)
+compose    R₁R₂; inverse Rᵀ; act R p (exact input, no projection)
+to_quaternion    the unit quaternion of Q with w ≥ 0: S³ Exp of Log(Q)
+from_quaternion  R(q/‖q‖), column j = u ⊗ e_j ⊗ ū
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from flint import arb, arb_mat
+
+from reference.precise import algebra, coeffs, formeval
+from reference.precise import linalg as la
+from reference.precise.layout import Context, near_pi, quat_in, quat_out
+from reference.symbolic import so3 as sym
+
+ALGEBRA = algebra.Algebra(3, la.skew, la.vee3)
+
+
+def rotation_matrix(flat: Sequence[arb]) -> arb_mat:
+    return la.mat(3, 3, flat)
+
+
+def project(m: arb_mat, scale: arb | None = None) -> arb_mat:
+    """The rotation Log is taken of: the orthogonal polar factor (of m/scale), which must
+    have det +1."""
+    q = la.polar_factor(m, scale)
+    if not m.det() > 0:
+        raise la.NotInGroup("rotation block has det ≤ 0 (a reflection, not a rotation)")
+    return q
+
+
+def log_rotation(q: arb_mat, dtype: str) -> tuple[list[arb], bool]:
+    """Principal Log of an orthogonal Q (ball); also whether θ is on the branch cut."""
+    c = (q[0, 0] + q[1, 1] + q[2, 2] - 1) / 2
+    minus = q - q.transpose()
+    d = la.vee3(minus)  # 2 sin θ · u
+    theta = arb.atan2(la.norm(d) / 2, c)
+    cut = near_pi(theta, dtype)
+    if c.mid() > -0.5:
+        if all(x.is_zero() for x in d):
+            return [arb(0), arb(0), arb(0)], False
+        form = sym.LOG["phi"]
+        co = dict(zip(formeval.coefficient_names(form),
+                      coeffs.at(formeval.coefficient_names(form), theta)))
+        return la.vee3(formeval.matrix(form, co, {"R_minus_RT": minus}, 3)), cut
+    # near π, log_R = θ/(2 sin θ) blows up: take the axis from the symmetric part instead
+    form = sym.LOG["uuT"]
+    names = formeval.coefficient_names(form)
+    co = dict(zip(names, coeffs.at(names, theta)))
+    uu = formeval.matrix(form, co, {"R_plus_RT": q + q.transpose()}, 3)
+    diag = [float(uu[i, i].mid()) for i in range(3)]
+    k = diag.index(max(diag))
+    uk = uu[k, k].sqrt()
+    u = [uk if j == k else uu[j, k] / uk for j in range(3)]
+    if la.sign(la.dot(u, d)) < 0:
+        u = [-x for x in u]
+    return [theta * x for x in u], cut
+
+
+def closed_form(key: str, phi: Sequence[arb]) -> arb_mat:
+    """``reference.symbolic.so3.FORMS[key]`` at φ."""
+    form, names, used = _FORMS[key]
+    co = dict(zip(names, coeffs.at(names, la.norm(phi))))
+    p = la.skew(phi)
+    mats = {"Phi": p}
+    if "PhiT" in used:
+        mats["PhiT"] = p.transpose()
+    if "phiphiT" in used:
+        mats["phiphiT"] = la.col(phi) * la.col(phi).transpose()
+    return formeval.matrix(form, co, mats, 3)
+
+
+_FORMS = {k: (f, formeval.coefficient_names(f), formeval.matrix_names(f))
+          for k, f in sym.FORMS.items()}
+
+
+def _form_op(key: str):
+    def fn(args, cx: Context):
+        return la.flat(closed_form(key, args[0])), False
+    fn.__name__ = key
+    return fn
+
+
+def exp(args, cx: Context):
+    (phi,) = args
+    return la.flat(algebra.expm(ALGEBRA.hat(phi))), False
+
+
+def log(args, cx: Context):
+    (r,) = args
+    phi, cut = log_rotation(project(rotation_matrix(r)), cx.dtype)
+    return phi, cut
+
+
+def jl(args, cx: Context):
+    return la.flat(algebra.left_jacobian(ALGEBRA, args[0])), False
+
+
+def jr(args, cx: Context):
+    return la.flat(algebra.right_jacobian(ALGEBRA, args[0])), False
+
+
+def jl_inv(args, cx: Context):
+    return la.flat(algebra.inverse(algebra.left_jacobian(ALGEBRA, args[0]))), False
+
+
+def jr_inv(args, cx: Context):
+    return la.flat(algebra.inverse(algebra.right_jacobian(ALGEBRA, args[0]))), False
+
+
+def adjoint(args, cx: Context):
+    r = rotation_matrix(args[0])
+    return la.flat(algebra.adjoint(ALGEBRA, r, r.transpose())), False
+
+
+def compose(args, cx: Context):
+    return la.flat(rotation_matrix(args[0]) * rotation_matrix(args[1])), False
+
+
+def inverse(args, cx: Context):
+    return la.flat(rotation_matrix(args[0]).transpose()), False
+
+
+def act(args, cx: Context):
+    return la.flat(rotation_matrix(args[0]) * la.col(args[1])), False
+
+
+def to_quaternion(args, cx: Context):
+    from reference.precise import s3
+
+    phi, cut = log_rotation(project(rotation_matrix(args[0])), cx.dtype)
+    return quat_out(cx.conv, s3.exp_quaternion(phi)), cut
+
+
+def from_quaternion(args, cx: Context):
+    return la.flat(la.rotation_of_quaternion(quat_in(cx.conv, args[0]))), False
+
+
+GENERIC = {
+    "exp": exp, "jl": jl, "jr": jr, "jl_inv": jl_inv, "jr_inv": jr_inv,
+}
+"""The tangent ops straight from their definitions (expm, Σ adⁿ/(n+1)!, inverses)."""
+
+OPS = {
+    **{k: _form_op(k) for k in ("exp", "jl", "jr", "jl_inv", "jr_inv")},
+    "log": log, "adjoint": adjoint, "compose": compose, "inverse": inverse, "act": act,
+    "to_quaternion": to_quaternion, "from_quaternion": from_quaternion,
+}

@@ -1,0 +1,75 @@
+"""Every op the exemplary target offers, in float64 and float32, against the certified
+reference at points across regimes: normwise error in eps (verify.metrics.measure).
+
+The aim is ≤ 2 eps everywhere. Where the implementation does not reach it the bound below is
+the figure it does reach (worst over seeds 0–3, rounded up to the next 0.5 eps), with the
+reason, so that a regression past it fails.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from exemplary_cases import by_regime, errors, inputs_for
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from verify.exemplary import target
+
+AIM = 2.0
+
+SHORTFALL: dict[tuple[str, str, str], tuple[float, str]] = {
+    ("S3", "act", "float32"): (2.5, "R(q/‖q‖) then R p: two roundings of the rotation"),
+    ("SE3", "jl", "float64"): (4.0, "beyond π with |ρ| ≫ 1: the Q block's four terms reach "
+                               "1.5 |Q| and each carries ~1.5 eps"),
+    ("SE3", "jl", "float32"): (2.5, "as in float64"),
+    ("SE3", "jr", "float64"): (4.5, "as jl"),
+    ("SE3", "jr", "float32"): (2.5, "as jl"),
+    ("SE3", "jl_inv", "float32"): (2.5, "−J⁻¹QJ⁻¹: three rounded matrix products"),
+    ("SE3", "jr_inv", "float64"): (2.5, "as jl_inv"),
+    ("SE3", "jr_inv", "float32"): (2.5, "as jl_inv"),
+}
+
+CASES = [(g, o, d) for (g, o) in target.ops for d in ("float64", "float32")]
+
+
+@pytest.mark.parametrize("group,op,dtype", CASES, ids=[f"{g}.{o}-{d}" for g, o, d in CASES])
+def test_error_within_bound(group, op, dtype):
+    rng = np.random.default_rng(0)
+    inputs, labels = inputs_for(group, op, dtype, rng)
+    got = target.run(group, op, inputs, dtype)
+    assert got.dtype == np.dtype(dtype), f"computed in {got.dtype}, not the input's {dtype}"
+    e = errors(group, op, got, inputs, dtype)
+    limit = bound(group, op, dtype)
+    worst = {k: round(v, 2) for k, v in by_regime(e, labels).items() if v > limit}
+    assert not worst, f"{group}.{op} {dtype}: max normwise error over {limit} eps in {worst}"
+
+
+def test_shortfalls_are_real():
+    """Every listed shortfall names an offered op, and exceeds the aim."""
+    for (group, op, dtype), (bound, why) in SHORTFALL.items():
+        assert target.offers(group, op) and dtype in target.dtypes, (group, op, dtype)
+        assert bound > AIM and why
+
+
+def bound(group: str, op: str, dtype: str) -> float:
+    return SHORTFALL.get((group, op, dtype), (AIM, ""))[0]
+
+
+@settings(max_examples=30)
+@given(
+    u=st.tuples(*[st.floats(-1, 1)] * 3).filter(lambda v: sum(x * x for x in v) > 1e-2),
+    log_theta=st.floats(-12, float(np.log10(np.pi))),
+    rho=st.tuples(*[st.floats(-1, 1)] * 3),
+    log_scale=st.floats(-6, 6),
+    dtype=st.sampled_from(["float64", "float32"]),
+)
+def test_se3_any_point(u, log_theta, rho, log_scale, dtype):
+    """SE(3) exp, log and J_l at an arbitrary rotation and translation, against the reference."""
+    u = np.asarray(u) / np.linalg.norm(u)
+    tau = np.concatenate([10.0**log_theta * u, 10.0**log_scale * np.asarray(rho)])
+    tau = tau[None, :].astype(dtype)
+    x = target.run("SE3", "exp", [tau], dtype)
+    for op, inputs in (("exp", [tau]), ("jl", [tau]), ("log", [x])):
+        e = errors("SE3", op, target.run("SE3", op, inputs, dtype), inputs, dtype)
+        assert np.nanmax(e, initial=0) <= bound("SE3", op, dtype), (op, e)

@@ -1,0 +1,195 @@
+"""Every operation × convention × regime of the Arb reference against mpmath expm/logm of the
+Lie-algebra matrix (and plain mpmath matrix algebra) at 50 digits: the certified ball must
+enclose the independent value."""
+
+from __future__ import annotations
+
+import math
+import zlib
+
+import arb_expm_reference as ref
+import mpmath as mp
+import numpy as np
+import pytest
+
+from reference import ops
+from reference.conventions import NOTE, Convention
+from reference.precise import Status, evaluate
+
+PI = math.pi  # the float just below π
+TWO_PI = 2 * math.pi
+ANGLES = [
+    0.0, 5e-324, 1e-300, 1e-12, 1e-6, 0.3, 1.0, 3.0,
+    math.nextafter(PI, 0), PI, math.nextafter(PI, 4), math.nextafter(math.nextafter(PI, 4), 4),
+    math.nextafter(TWO_PI, 0), math.nextafter(TWO_PI, 7), 5.5,
+]
+LAMBDAS = [0.0, 1e-12, 0.7, -3.0, 20.0]
+RNG = np.random.default_rng(20261214)
+AXES = RNG.normal(size=(len(ANGLES), 3))
+AXES /= np.linalg.norm(AXES, axis=1, keepdims=True)
+
+CONVENTIONS = {
+    "SO2": [NOTE],
+    "SE2": [NOTE, NOTE.with_(tangent_order="rho_phi")],
+    "SO3": [NOTE, NOTE.with_(quaternion_order="xyzw")],
+    "S3": [NOTE, NOTE.with_(quaternion_order="xyzw")],
+    "SE3": [NOTE, Convention("rho_phi", "xyzw", "R_t_sinv", "quaternion")],
+    "Sim3": [
+        NOTE,
+        NOTE.with_(sim3_matrix="sR_t_1", tangent_order="rho_phi"),
+        Convention("phi_rho", "xyzw", "R_t_sinv", "quaternion"),
+        Convention("rho_phi", "wxyz", "sR_t_1", "quaternion"),
+    ],
+}
+
+
+def internal_tangents(group: str) -> np.ndarray:
+    """Tangents in the note's order, one per regime angle (λ cycling through its regimes)."""
+    rng = np.random.default_rng(zlib.crc32(group.encode()))  # the same tangents in every test
+    rows = []
+    for k, (theta, axis) in enumerate(zip(ANGLES, AXES)):
+        if group == "SO2":
+            rows.append([theta if k % 2 == 0 else -theta])
+            continue
+        if group == "SE2":
+            rows.append([theta, *rng.normal(size=2)])
+            continue
+        phi = list(theta * axis) if theta > 1e-300 else [theta, 0.0, 0.0]
+        if group in ("SO3", "S3"):
+            rows.append(phi)
+            continue
+        rho = list(rng.normal(size=3) * 10.0 ** rng.integers(-3, 3))
+        row = phi + rho
+        if group == "Sim3":
+            row.append(LAMBDAS[k % len(LAMBDAS)])
+        rows.append(row)
+    return np.array(rows, dtype=np.float64)
+
+
+def tangents(group: str, conv: Convention) -> np.ndarray:
+    t = internal_tangents(group)
+    if conv.tangent_order == "rho_phi" and group in ref.PERM:
+        t = t[:, ref.PERM[group]]
+    return t
+
+
+def elements(group: str, conv: Convention) -> np.ndarray:
+    """Float elements: Exp of the tangents, rounded (so not exactly in the group)."""
+    return evaluate(group, "exp", [tangents(group, conv)], conv).rounded
+
+
+def points(n: int, dim: int) -> np.ndarray:
+    return RNG.normal(size=(n, dim)) * 3
+
+
+def check(truth, expected_rows, *, slack=None, signs=None):
+    """|hi + lo − expected| ≤ radius (+ the reference's own error) for every component."""
+    assert (truth.status == Status.CERTIFIED).all(), truth.status
+    slack = mp.mpf(10) ** -40 if slack is None else slack
+    for i, expected in enumerate(expected_rows):
+        options = [expected] if signs is None or not signs[i] else [expected,
+                                                                   [-x for x in expected]]
+        ok = False
+        for candidate in options:
+            scale = max([1] + [abs(x) for x in candidate])
+            errs = [abs(mp.mpf(truth.hi[i, j]) + mp.mpf(truth.lo[i, j]) - x)
+                    - mp.mpf(truth.radius[i, j]) for j, x in enumerate(candidate)]
+            ok = ok or max(errs) <= slack * scale
+        assert ok, (i, truth.hi[i], [mp.nstr(x, 20) for x in expected])
+
+
+def _cases():
+    """Every op × convention, except that ops on tangents with a non-element output see only
+    the convention fields that change them (tangent order, Sim(3) matrix form)."""
+    out = []
+    for g, convs in CONVENTIONS.items():
+        for o in ops.ops_of(g):
+            seen = set()
+            for c in convs:
+                if o.inputs == ("tangent",) and o.output != "element":
+                    key = (c.tangent_order, c.sim3_matrix)
+                    if key in seen:
+                        continue
+                    seen.add(key)
+                out.append((g, o.name, c))
+    return out
+
+
+CASES = _cases()
+
+
+@pytest.mark.parametrize(("group", "op", "conv"), CASES,
+                         ids=[f"{g}.{o}[{c.key()}]" for g, o, c in CASES])
+def test_against_independent_mpmath(group, op, conv):
+    with mp.workdps(50):
+        kinds = ops.op(group, op).inputs
+        tau = tangents(group, conv)
+        if op == "exp":
+            t = evaluate(group, op, [tau], conv)
+            check(t, [ref.exp(group, conv, row) for row in tau])
+        elif op in ("jl", "jr", "jl_inv", "jr_inv"):
+            t = evaluate(group, op, [tau], conv)
+            side = op[1]
+            inv = op.endswith("_inv")
+            expected = [ref.jacobian(group, conv, row, side, inv) for row in tau]
+            # near 2π J is nearly singular: the reference loses ~16 of its 50 digits there
+            check(t, expected, slack=mp.mpf(10) ** -25 if inv else mp.mpf(10) ** -40)
+        elif op in ("V", "V_inv"):
+            t = evaluate(group, op, [tau], conv)
+            if group == "SE3":
+                phi = [ref.to_internal(group, conv, row)[:3] for row in tau]
+                mats = [ref.series_jacobian(ref.skew(p)) for p in phi]
+            else:
+                mats = [mp.matrix(3, 3) for _ in tau]
+                for m, row in zip(mats, tau):
+                    flat = ref.V(group, conv, row)
+                    for k in range(9):
+                        m[k // 3, k % 3] = flat[k]
+            if op == "V_inv":
+                mats = [mp.inverse(m) for m in mats]
+            check(t, [[m[i, j] for i in range(3) for j in range(3)] for m in mats],
+                  slack=mp.mpf(10) ** -25)
+        elif op in ("log", "to_quaternion"):
+            x = elements("SO3" if op == "to_quaternion" else group, conv)
+            t = evaluate(group, op, [x], conv)
+            if op == "log" and group == "S3":
+                expected = [ref.log(group, conv, row) for row in x]
+            elif op == "log":
+                expected = []
+                for row, hi, lo in zip(x, t.hi, t.lo):
+                    start = [mp.mpf(a) + mp.mpf(b) for a, b in zip(hi, lo)]
+                    tau, residual = ref.log_checked(group, conv, row, start)
+                    assert residual < mp.mpf(10) ** -40, (row, residual)
+                    phi = ref.to_internal(group, conv, tau)[: 1 if group == "SO2" else
+                                                            (1 if group == "SE2" else 3)]
+                    assert mp.sqrt(sum(p * p for p in phi)) <= mp.pi + mp.mpf(10) ** -40
+                    expected.append(tau)
+            else:
+                expected = [ref.to_quaternion(conv, row) for row in x]
+            # at θ within rounding of π either branch is valid
+            check(t, expected, slack=mp.mpf(10) ** -30, signs=t.branch_cut)
+            assert t.branch_cut.sum() >= (1 if group != "SO2" else 0)
+        elif op == "from_quaternion":
+            q = elements("S3", conv)
+            t = evaluate(group, op, [q], conv)
+            check(t, [ref.from_quaternion(conv, row) for row in q])
+        elif op == "adjoint":
+            x = elements(group, conv)
+            t = evaluate(group, op, [x], conv)
+            check(t, [ref.adjoint(group, conv, row) for row in x])
+        elif op == "inverse":
+            x = elements(group, conv)
+            t = evaluate(group, op, [x], conv)
+            check(t, [ref.inverse(group, conv, row) for row in x])
+        elif op == "compose":
+            x = elements(group, conv)
+            y = x[::-1].copy()
+            t = evaluate(group, op, [x, y], conv)
+            check(t, [ref.compose(group, conv, a, b) for a, b in zip(x, y)])
+        elif op == "act":
+            x = elements(group, conv)
+            p = points(len(x), ops.group(group).space_dim)
+            t = evaluate(group, op, [x, p], conv)
+            check(t, [ref.act(group, conv, a, b) for a, b in zip(x, p)])
+        else:
+            pytest.fail(f"untested op {group}.{op} with inputs {kinds}")

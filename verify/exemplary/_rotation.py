@@ -1,0 +1,171 @@
+"""Shared pieces of the rotation groups: norms without underflow, I + aΦ + bΦ², cofactors.
+
+Arrays are batched: a vector batch is (n, 3), a matrix batch (n, 9) row-major, as in
+``reference.ops``. Everything computes in the dtype of its input.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+_UNDERFLOW = {"float64": 1e-150, "float32": 1e-18}
+"""Below this norm the sum of squares may have lost bits to underflow."""
+
+
+def norm3(v: np.ndarray) -> np.ndarray:
+    """‖v‖ for a batch (n, 3) without underflow: sqrt of the sum of squares, and hypot (slow
+    but scaled) where that is small enough to have lost bits to subnormal squares."""
+    out = np.sqrt(v[:, 0] * v[:, 0] + v[:, 1] * v[:, 1] + v[:, 2] * v[:, 2])
+    low = out < _UNDERFLOW[v.dtype.name]
+    if low.any():
+        w = v[low]
+        out[low] = np.hypot(np.hypot(w[:, 0], w[:, 1]), w[:, 2])
+    return out
+
+
+_SPLIT = {"float64": 2.0**27 + 1, "float32": 2.0**12 + 1}
+
+
+def _two_square(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """a² = p + e exactly (Dekker's product, no FMA needed)."""
+    c = a * _SPLIT[a.dtype.name]
+    ah = c - (c - a)
+    al = a - ah
+    p = a * a
+    return p, ((ah * ah - p) + 2 * (ah * al)) + al * al
+
+
+def _two_sum(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    s = a + b
+    bb = s - a
+    return s, (a - (s - bb)) + (b - bb)
+
+
+def norm3_split(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(θ, δ) with θ = fl(‖v‖) and θ + δ = ‖v‖ to about eps²: the rounding of θ itself costs
+    up to θ·eps/2 in every function of θ, which at θ near 2π is more than an eps of the result.
+    Where the squares underflow (subnormal φ) θ comes out 0: every coefficient there equals its
+    value at 0 to well within rounding, so only callers that need θ itself use ``norm3``."""
+    p0, e0 = _two_square(v[:, 0])
+    p1, e1 = _two_square(v[:, 1])
+    p2, e2 = _two_square(v[:, 2])
+    s, f1 = _two_sum(p0, p1)
+    s, f2 = _two_sum(s, p2)
+    err = ((e0 + e1) + (e2 + f1)) + f2
+    with np.errstate(invalid="ignore", divide="ignore"):
+        theta = np.sqrt(s)
+        t2, te = _two_square(theta)
+        delta = ((s - t2) - te + err) / (2 * theta)
+    return theta, np.where(theta > 0, delta, 0).astype(v.dtype)
+
+
+def _two_product(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """a·b = p + e exactly (Dekker, no FMA); a and b must not be near overflow."""
+    split = _SPLIT[a.dtype.name]
+    c = a * split
+    ah = c - (c - a)
+    al = a - ah
+    d = b * split
+    bh = d - (d - b)
+    bl = b - bh
+    p = a * b
+    return p, ((ah * bh - p) + ah * bl + al * bh) + al * bl
+
+
+def dot3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a·b for batches (n, 3)."""
+    return a[:, 0] * b[:, 0] + a[:, 1] * b[:, 1] + a[:, 2] * b[:, 2]
+
+
+def dot_accurate(pairs, addend: np.ndarray | None = None) -> np.ndarray:
+    """Σ aᵢbᵢ (+ addend) over ``pairs`` of arrays, as if computed in twice the precision and
+    rounded once (Ogita, Rump and Oishi's Dot2): no loss when the terms cancel."""
+    s, err = None, None
+    for a, b in pairs:
+        p, e = _two_product(a, b)
+        if s is None:
+            s, err = p, e
+        else:
+            s, f = _two_sum(s, p)
+            err = err + (e + f)
+    if addend is not None:
+        s, f = _two_sum(s, addend)
+        err = err + f
+    return s + err
+
+
+def dot3_accurate(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a·b for batches (n, 3) by ``dot_accurate``."""
+    return dot_accurate([(a[:, j], b[:, j]) for j in range(3)])
+
+
+def affine_accurate(m: np.ndarray, v: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """M v + t for row-major M (n, k·k), v and t (n, k), each row by ``dot_accurate``: the
+    translation of X·Y and of X·p, where R t₂ and t₁ may cancel (X·Y near the identity)."""
+    k = v.shape[1]
+    out = np.empty_like(t)
+    for i in range(k):
+        out[:, i] = dot_accurate([(m[:, i * k + j], v[:, j]) for j in range(k)], t[:, i])
+    return out
+
+
+def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a × b for batches (n, 3)."""
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape), dtype=np.result_type(a, b))
+    out[:, 0] = a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1]
+    out[:, 1] = a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2]
+    out[:, 2] = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+    return out
+
+
+def polynomial_in_phi(phi: np.ndarray, c0, c1, c2, outer=None,
+                      out: np.ndarray | None = None) -> np.ndarray:
+    """c0·I + c1·Φ + c2·Φ² (Φ = φ^), row-major (n, 9); c0 and c1 may be scalars.
+
+    The diagonal of Φ² is taken as −(φ_j² + φ_k²), not φ_i² − θ², which would cancel. With
+    ``outer`` = c0 − c2θ² given (cos θ for R), a diagonal entry whose φ_i² is the smaller part
+    of θ² is taken as outer + c2 φ_i² instead, so the c2 term on the diagonal never exceeds
+    c2θ²/2 (near θ = π, c2(φ_j² + φ_k²) reaches 2 and carries the rounding of c2 twice over).
+    ``out``, an (n, 3, 3) array (a view into a larger element, say), receives the matrix.
+    """
+    x, y, z = phi[:, 0], phi[:, 1], phi[:, 2]
+    xx, yy, zz = x * x, y * y, z * z
+    bxy, bxz, byz = c2 * (x * y), c2 * (x * z), c2 * (y * z)
+    ax, ay, az = c1 * x, c1 * y, c1 * z
+    m = np.empty((phi.shape[0], 3, 3), dtype=phi.dtype) if out is None else out
+    for i, (sq, rest) in enumerate(((xx, yy + zz), (yy, xx + zz), (zz, xx + yy))):
+        m[:, i, i] = c0 - c2 * rest
+        if outer is not None:
+            m[:, i, i] = np.where(sq < rest, outer + c2 * sq, m[:, i, i])
+    m[:, 0, 1] = bxy - az
+    m[:, 0, 2] = bxz + ay
+    m[:, 1, 0] = bxy + az
+    m[:, 1, 2] = byz - ax
+    m[:, 2, 0] = bxz - ay
+    m[:, 2, 1] = byz + ax
+    return m.reshape(-1, 9) if out is None else out
+
+
+def cofactor(m: np.ndarray) -> np.ndarray:
+    """cof(M) = det(M) M⁻ᵀ for a batch (n, 9): (M a^ Mᵀ)^∨ = cof(M) a, which is M itself when M
+    is orthogonal with det +1. Row i is the cross product of rows i+1 and i+2."""
+    r = m.reshape(-1, 3, 3)
+    out = np.empty_like(r)
+    out[:, 0] = cross(r[:, 1], r[:, 2])
+    out[:, 1] = cross(r[:, 2], r[:, 0])
+    out[:, 2] = cross(r[:, 0], r[:, 1])
+    return out.reshape(-1, 9)
+
+
+def matmul3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """A·B for row-major batches (n, 9)."""
+    return np.matmul(a.reshape(-1, 3, 3), b.reshape(-1, 3, 3)).reshape(-1, 9)
+
+
+def matvec3(a: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """A·v for a row-major batch (n, 9) and vectors (n, 3)."""
+    return np.einsum("nij,nj->ni", a.reshape(-1, 3, 3), v)
+
+
+def transpose3(a: np.ndarray) -> np.ndarray:
+    return a.reshape(-1, 3, 3).transpose(0, 2, 1).reshape(-1, 9)

@@ -1,0 +1,65 @@
+"""Unit quaternions S³ in batched numpy: tangent φ (n, 3), element q = (w, x, y, z) (n, 4).
+
+exp       q = (cos(θ/2), ½ A(θ/2) φ)                   (A(h) = sin h/h)
+log       with w ≥ 0 (q and −q are one rotation): φ = (2 atan2(‖v‖, w)/‖v‖) v, scale-free, so a
+          quaternion that is not exactly unit is read as q/‖q‖
+jl, ...   those of SO(3): the tangent is the same rotation vector
+adjoint   R(q/‖q‖); compose q₁ ⊗ q₂; inverse q̄; act R(q/‖q‖) p
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from verify.exemplary import _rotation as rot
+from verify.exemplary import so3
+from verify.exemplary.coefficients import evaluate as coef
+
+
+def exp(phi: np.ndarray) -> np.ndarray:
+    theta, delta, inv = so3.angle(phi)
+    half, dh = theta / 2, delta / 2
+    a = coef("A", half)
+    cos = np.cos(half)
+    # the rounding of θ corrected to first order: cos′ = −sin h = −hA, A′ = (cos h − A)/h
+    q = np.empty((phi.shape[0], 4), dtype=phi.dtype)
+    q[:, 0] = cos - dh * (half * a)
+    q[:, 1:] = ((a + (dh * 2 * inv) * (cos - a)) / 2)[:, None] * phi
+    return q
+
+
+def log(q: np.ndarray) -> np.ndarray:
+    sign = np.where(q[:, 0] < 0, -1, 1).astype(q.dtype)
+    w = sign * q[:, 0]
+    v = sign[:, None] * q[:, 1:]
+    n = rot.norm3(v)
+    k = np.divide(2 * np.arctan2(n, w), n, out=np.zeros_like(n), where=n > 0)
+    return k[:, None] * v
+
+
+jl, jr, jl_inv, jr_inv = so3.jl, so3.jr, so3.jl_inv, so3.jr_inv
+
+
+def adjoint(q: np.ndarray) -> np.ndarray:
+    return so3.from_quaternion(q)
+
+
+def compose(p: np.ndarray, q: np.ndarray) -> np.ndarray:
+    pw, px, py, pz = p[:, 0], p[:, 1], p[:, 2], p[:, 3]
+    qw, qx, qy, qz = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
+    out = np.empty(np.broadcast_shapes(p.shape, q.shape), dtype=np.result_type(p, q))
+    out[:, 0] = pw * qw - px * qx - py * qy - pz * qz
+    out[:, 1] = pw * qx + px * qw + py * qz - pz * qy
+    out[:, 2] = pw * qy - px * qz + py * qw + pz * qx
+    out[:, 3] = pw * qz + px * qy - py * qx + pz * qw
+    return out
+
+
+def inverse(q: np.ndarray) -> np.ndarray:
+    out = -q
+    out[:, 0] = q[:, 0]
+    return out
+
+
+def act(q: np.ndarray, p: np.ndarray) -> np.ndarray:
+    return rot.matvec3(so3.from_quaternion(q), p)

@@ -1,0 +1,167 @@
+"""SO(3) in batched numpy: tangent φ (n, 3), element R (n, 9) row-major, θ = ‖φ‖.
+
+exp       R = I + A Φ + B Φ²                     (A = sin θ/θ, B = (1 − cos θ)/θ²), a diagonal
+          entry as cos θ + B φ_i² where φ_i² < θ²/2 (the B term stays ≤ Bθ²/2)
+log       θ = atan2(‖w‖, (tr R − 1)/2), w = (R − Rᵀ)^∨/2; φ = (θ/‖w‖) w while cos θ ≥ 0, and
+          for cos θ < 0, where θ/‖w‖ amplifies the rounding of w as 1/sin θ, the axis from the
+          symmetric part (1 − cos θ) uuᵀ = (R + Rᵀ)/2 − cos θ I, through its largest diagonal
+          entry, with the sign of u·w
+jl, jr    I ± B Φ + C Φ²                         (C = (θ − sin θ)/θ³)
+jl_inv    I ∓ ½ Φ + D Φ² (jr_inv with +)         (D = (1 − A/(2B))/θ²)
+adjoint   cof(R) = (R a^ Rᵀ)^∨ as a matrix (R itself for an orthogonal R)
+compose   R₁R₂; inverse Rᵀ; act R p
+to_quaternion    Shepperd's method (the largest of 1 + tr R, 1 + 2R_ii − tr R), then w ≥ 0
+from_quaternion  R(q/‖q‖) = I + (2/‖q‖²)(w v^ + v^²), quaternion wxyz
+
+The coefficients come from ``verify.exemplary.coefficients`` (measured switch points).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from verify.exemplary import _rotation as rot
+from verify.exemplary.coefficients import evaluate_at
+
+
+def angle(phi: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(θ, δ, 1/θ): θ = ‖φ‖ rounded, δ its rounding error (θ + δ = ‖φ‖ to ~eps²), 1/θ (0 at 0).
+
+    Coefficients are evaluated at θ and corrected to first order, f(θ + δ) ≈ f + f′δ: without
+    it the rounding of θ alone costs up to θ·eps/2 (2.7 eps in R near θ = 2π).
+    """
+    theta, delta = rot.norm3_split(phi)
+    inv = np.divide(1, theta, out=np.zeros_like(theta), where=theta > 0)
+    return theta, delta, inv
+
+
+def coefficients_of(phi: np.ndarray, *names: str) -> list[np.ndarray]:
+    """The named coefficients at θ = ‖φ‖, the rounding of θ corrected."""
+    theta, delta, _ = angle(phi)
+    return evaluate_at(names, theta, delta)
+
+
+def exp(phi: np.ndarray) -> np.ndarray:
+    theta, delta, _ = angle(phi)
+    a, b = evaluate_at(("A", "B"), theta, delta)
+    return rot.polynomial_in_phi(phi, 1, a, b, outer=cosine(theta, delta, a))
+
+
+def cosine(theta: np.ndarray, delta: np.ndarray, a: np.ndarray) -> np.ndarray:
+    """cos(θ + δ) ≈ cos θ − δ sin θ, sin θ = θA."""
+    return np.cos(theta) - delta * (theta * a)
+
+
+def log_with_angle(r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(φ, θ): the principal Log of R and its angle (callers reuse θ for their coefficients)."""
+    w = np.empty((r.shape[0], 3), dtype=r.dtype)
+    w[:, 0] = (r[:, 7] - r[:, 5]) / 2
+    w[:, 1] = (r[:, 2] - r[:, 6]) / 2
+    w[:, 2] = (r[:, 3] - r[:, 1]) / 2
+    s = rot.norm3(w)
+    c = (r[:, 0] + r[:, 4] + r[:, 8] - 1) / 2
+    theta = np.arctan2(s, c)
+    far = c < 0
+    phi = np.empty_like(w)
+    near = ~far
+    if near.any():
+        sn, tn = s[near], theta[near]
+        k = np.divide(tn, sn, out=np.ones_like(tn), where=sn > 0)
+        phi[near] = k[:, None] * w[near]
+    if far.any():
+        phi[far] = _log_near_pi(r[far], c[far], theta[far], w[far])
+    return phi, theta
+
+
+def _log_near_pi(r, c, theta, w):
+    m = r.reshape(-1, 3, 3)
+    sym = (m + m.transpose(0, 2, 1)) / 2
+    diag = np.stack([r[:, 0], r[:, 4], r[:, 8]], axis=1) - c[:, None]
+    k = np.argmax(diag, axis=1)
+    idx = np.arange(r.shape[0])
+    column = sym[idx, :, k]
+    column[idx, k] = diag[idx, k]
+    u = column / np.sqrt(diag[idx, k] * (1 - c))[:, None]
+    sign = np.where(np.sum(u * w, axis=1) < 0, -1, 1).astype(r.dtype)
+    return (sign * theta)[:, None] * u
+
+
+def log(r: np.ndarray) -> np.ndarray:
+    return log_with_angle(r)[0]
+
+
+def jl(phi: np.ndarray) -> np.ndarray:
+    b, c = coefficients_of(phi, "B", "C")
+    return rot.polynomial_in_phi(phi, 1, b, c)
+
+
+def jr(phi: np.ndarray) -> np.ndarray:
+    b, c = coefficients_of(phi, "B", "C")
+    return rot.polynomial_in_phi(phi, 1, -b, c)
+
+
+def jl_inv(phi: np.ndarray) -> np.ndarray:
+    (d,) = coefficients_of(phi, "D")
+    return rot.polynomial_in_phi(phi, 1, -0.5, d)
+
+
+def jr_inv(phi: np.ndarray) -> np.ndarray:
+    (d,) = coefficients_of(phi, "D")
+    return rot.polynomial_in_phi(phi, 1, 0.5, d)
+
+
+def adjoint(r: np.ndarray) -> np.ndarray:
+    return rot.cofactor(r)
+
+
+def compose(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return rot.matmul3(a, b)
+
+
+def inverse(r: np.ndarray) -> np.ndarray:
+    return rot.transpose3(r)
+
+
+def act(r: np.ndarray, p: np.ndarray) -> np.ndarray:
+    return rot.matvec3(r, p)
+
+
+def from_quaternion(q: np.ndarray) -> np.ndarray:
+    w, x, y, z = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
+    s = 2 / (w * w + x * x + y * y + z * z)
+    xx, yy, zz = x * x, y * y, z * z
+    xy, xz, yz, wx, wy, wz = x * y, x * z, y * z, w * x, w * y, w * z
+    out = np.empty((q.shape[0], 9), dtype=q.dtype)
+    out[:, 0] = 1 - s * (yy + zz)
+    out[:, 1] = s * (xy - wz)
+    out[:, 2] = s * (xz + wy)
+    out[:, 3] = s * (xy + wz)
+    out[:, 4] = 1 - s * (xx + zz)
+    out[:, 5] = s * (yz - wx)
+    out[:, 6] = s * (xz - wy)
+    out[:, 7] = s * (yz + wx)
+    out[:, 8] = 1 - s * (xx + yy)
+    return out
+
+
+def to_quaternion(r: np.ndarray) -> np.ndarray:
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = (r[:, i] for i in range(9))
+    trace = r00 + r11 + r22
+    pivot = np.argmax(np.stack([trace, r00, r11, r22], axis=1), axis=1)
+    q = np.empty((r.shape[0], 4), dtype=r.dtype)
+    # per pivot: the component found by a square root, then the others as (sums of pairs)/(2r)
+    cases = (
+        (0, lambda: 1 + trace, (0, 1, 2, 3), lambda: (r21 - r12, r02 - r20, r10 - r01)),
+        (1, lambda: 1 + r00 - r11 - r22, (1, 0, 2, 3), lambda: (r21 - r12, r01 + r10, r02 + r20)),
+        (2, lambda: 1 + r11 - r00 - r22, (2, 0, 1, 3), lambda: (r02 - r20, r01 + r10, r12 + r21)),
+        (3, lambda: 1 + r22 - r00 - r11, (3, 0, 1, 2), lambda: (r10 - r01, r02 + r20, r12 + r21)),
+    )
+    for p, radicand, slots, others in cases:
+        sel = pivot == p
+        if not sel.any():
+            continue
+        root = np.sqrt(radicand()[sel])
+        q[sel, slots[0]] = root / 2
+        for slot, value in zip(slots[1:], others()):
+            q[sel, slot] = value[sel] / (2 * root)
+    return np.where((q[:, :1] < 0), -q, q)

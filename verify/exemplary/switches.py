@@ -1,0 +1,222 @@
+"""Measuring the switch points: where a coefficient's closed form hands over to its series.
+
+For each coefficient f and dtype, each candidate closed form (``coefficients.FORMS``) and the
+Taylor series truncated to K = 1 … K_max terms in θ² (exact rational coefficients, evaluated by
+Horner in the dtype) are compared with the exact value of f's sympy definition (mpmath, at a
+precision raised until two evaluations agree to 2⁻¹¹⁰) on a grid of dtype-representable θ: 60
+points per decade from 1e-12 up to the coefficient's domain, 1500 evenly spaced from 0.05 up,
+then 400 more around the chosen switch. The error of a triple (form, θ_s, K) is the max over
+the grid of the relative error in eps of the piecewise function (series below θ_s, the closed
+form from θ_s up); the least max error wins, ties (within ``TIE`` eps) going to the default
+form and then to the shorter series, which is cheaper. θ_s is put in the middle (geometrically)
+of the range of switch points that achieve it, rounded to two significant digits, and the table
+records the error re-measured with the rounded switch.
+
+Regenerate the committed table with ``lieverify advise --remeasure --write``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Sequence
+from fractions import Fraction
+from functools import cache
+
+import mpmath
+import numpy as np
+import sympy as sp
+
+from reference.symbolic import coefficients as symbolic
+from verify import atomic
+from verify.exemplary import coefficients as numeric
+
+THETA = symbolic.THETA
+EPS = {"float64": 2.0**-52, "float32": 2.0**-23}
+DTYPES = ("float64", "float32")
+K_MAX = 24
+TIE = 0.05
+PER_DECADE = 60
+GRID_FROM = 1e-12
+REFINE_POINTS = 400
+LINEAR_POINTS = 1500
+
+ORDER = ("A", "B", "C", "E", "D", "Q00", "Q11", "Q21")
+"""Measured in this order: D, Q00, Q11 and Q21 are evaluated through A, B, C and E."""
+
+
+def definition(name: str) -> sp.Expr:
+    """The sympy definition of coefficient ``name`` in θ (reference.symbolic.coefficients)."""
+    return symbolic.coefficient(name).definition
+
+
+@cache
+def series(name: str, terms: int = K_MAX) -> tuple[Fraction, ...]:
+    """Exact Taylor coefficients of ``name`` in x = θ²: f = Σ_k c_k x^k, k < ``terms``."""
+    coeffs = [sp.Rational(c) for c in symbolic.taylor(name, 2 * terms - 1)]
+    if any(c != 0 for c in coeffs[1::2]):
+        raise ValueError(f"coefficient {name} is not even in θ; its series has odd terms")
+    return tuple(Fraction(int(c.p), int(c.q)) for c in coeffs[0::2][:terms])
+
+
+def exact(name: str, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """f(θ) at each (exactly taken) θ as a double-double (hi, lo).
+
+    The definition is evaluated at a working precision that is doubled until two evaluations
+    agree to 2⁻¹¹⁰ relative: the closed forms cancel near 0 and, for B, near 2π as well.
+    """
+    f = sp.lambdify(THETA, definition(name), "mpmath")
+    hi = np.empty(len(theta))
+    lo = np.empty(len(theta))
+    for i, t in enumerate(np.asarray(theta, np.float64)):
+        digits = 40 + 6 * max(0, math.ceil(-math.log10(t)))
+        with mpmath.workdps(digits):
+            v = f(mpmath.mpf(float(t)))
+        while True:
+            digits *= 2
+            with mpmath.workdps(digits):
+                w = f(mpmath.mpf(float(t)))
+                if abs(w - v) <= abs(w) * mpmath.mpf(2) ** -110:
+                    break
+            if digits > 4000:
+                raise ArithmeticError(f"{name}({t!r}) does not settle by {digits} digits")
+            v = w
+        with mpmath.workdps(digits):
+            hi[i] = float(w)
+            lo[i] = float(w - mpmath.mpf(hi[i]))
+    return hi, lo
+
+
+def grid(name: str, dtype: str) -> np.ndarray:
+    """θ values representable in ``dtype``: log-spaced from 1e-12 to the domain's upper end,
+    and ``LINEAR_POINTS`` evenly spaced over [0.05, top], where the closed forms' rounding
+    errors vary fastest and a max needs many samples."""
+    top = numeric.DOMAIN[name]
+    n = int(PER_DECADE * (math.log10(top) - math.log10(GRID_FROM))) + 1
+    theta = np.concatenate([np.geomspace(GRID_FROM, top, n),
+                            np.linspace(0.05, top, LINEAR_POINTS)]).astype(dtype)
+    return np.unique(theta)
+
+
+def _errors(got: np.ndarray, hi: np.ndarray, lo: np.ndarray, dtype: str) -> np.ndarray:
+    with np.errstate(invalid="ignore", over="ignore"):
+        d = (got.astype(np.float64) - hi) - lo
+        err = np.abs(d) / np.abs(hi) / EPS[dtype]
+    return np.where(np.isfinite(err), err, np.inf)
+
+
+def _closed(name: str, theta: np.ndarray, form: str = "default") -> np.ndarray:
+    with np.errstate(all="ignore"):
+        return numeric.FORMS[name][form](theta)
+
+
+def _best_for_order(se: np.ndarray, ce: np.ndarray) -> tuple[float, float, int, int]:
+    """Least max error over switch indices i (series on [:i], closed on [i:]), the mean error
+    there (reported, not used to choose), and the run of indices [i0, i1] that achieve the max
+    within a small tolerance."""
+    prefix = np.concatenate([[0.0], np.maximum.accumulate(se)])
+    suffix = np.concatenate([np.maximum.accumulate(ce[::-1])[::-1], [0.0]])
+    total = np.maximum(prefix, suffix)
+    best = int(np.argmin(total))
+    ok = total <= total[best] + 0.01
+    i0 = best
+    while i0 > 0 and ok[i0 - 1]:
+        i0 -= 1
+    i1 = best
+    while i1 + 1 < len(total) and ok[i1 + 1]:
+        i1 += 1
+    mid = (i0 + i1) // 2
+    mean = float(np.mean(np.concatenate([se[:mid], ce[mid:]])))
+    return float(total[best]), mean, i0, i1
+
+
+def _select(theta: np.ndarray, hi: np.ndarray, lo: np.ndarray, name: str,
+            dtype: str) -> tuple[str, int, float, float]:
+    """(closed form, K, switch, max error) for the grid ``theta`` (ascending)."""
+    x = theta * theta
+    exact_series = series(name)
+    series_errors = [
+        _errors(numeric.horner(tuple(float(c) for c in exact_series[:k]), x), hi, lo, dtype)
+        for k in range(1, K_MAX + 1)
+    ]
+    results = []
+    for f, form in enumerate(numeric.FORMS[name]):
+        ce = _errors(_closed(name, theta, form), hi, lo, dtype)
+        for k, se in enumerate(series_errors, start=1):
+            results.append((form, f, k, *_best_for_order(se, ce)))
+    least = min(r[3] for r in results)
+    # among the least max errors (within TIE eps): the default form, then the shortest series
+    form, _, k, err, _, i0, i1 = min((r for r in results if r[3] <= least + TIE),
+                                     key=lambda r: (r[1], r[2]))
+    # switch index i means θ[i] is the first point on the closed form
+    lo_s = theta[max(i0, 0)] if i0 < len(theta) else theta[-1]
+    hi_s = theta[min(i1, len(theta) - 1)]
+    switch = math.sqrt(float(lo_s) * float(hi_s))
+    return form, k, switch, err
+
+
+def _round2(x: float) -> float:
+    return float(f"{x:.2g}")
+
+
+def piecewise_errors(name: str, dtype: str, theta: np.ndarray, switch: float, k: int,
+                     hi: np.ndarray, lo: np.ndarray, form: str = "default") -> np.ndarray:
+    """Errors in eps of the rule (form, switch, k) at ``theta``, without changing the rules in
+    force."""
+    terms = tuple(float(c) for c in series(name)[:k])
+    small = theta < np.asarray(switch, dtype)
+    got = np.empty_like(theta)
+    got[small] = numeric.horner(terms, theta[small] * theta[small])
+    got[~small] = _closed(name, theta[~small], form)
+    return _errors(got, hi, lo, dtype)
+
+
+def measure(name: str, dtype: str) -> numeric.Rule:
+    """The rule for ``name`` in ``dtype`` (see the module docstring). Coefficients it is
+    evaluated through must already be in force."""
+    theta = grid(name, dtype)
+    hi, lo = exact(name, theta)
+    _, _, switch, _ = _select(theta, hi, lo, name, dtype)
+    around = np.geomspace(switch / 3, min(3 * switch, numeric.DOMAIN[name]), REFINE_POINTS)
+    extra = np.setdiff1d(np.unique(around.astype(dtype)), theta)
+    ehi, elo = exact(name, extra)
+    theta_all = np.concatenate([theta, extra])
+    order = np.argsort(theta_all)
+    theta_all = theta_all[order]
+    hi_all = np.concatenate([hi, ehi])[order]
+    lo_all = np.concatenate([lo, elo])[order]
+    form, k, switch, _ = _select(theta_all, hi_all, lo_all, name, dtype)
+    switch = _round2(switch)
+    err = float(np.max(piecewise_errors(name, dtype, theta_all, switch, k, hi_all, lo_all,
+                                        form)))
+    return numeric.Rule(name, dtype, switch, k, series(name), err,
+                        (float(theta_all[0]), float(theta_all[-1])), form)
+
+
+def measure_all(dtypes: Sequence[str] = DTYPES,
+                names: Sequence[str] = ORDER) -> dict[tuple[str, str], numeric.Rule]:
+    """Measure every rule, putting each in force before the ones evaluated through it."""
+    out = {}
+    for dtype in dtypes:
+        for name in names:
+            rule = measure(name, dtype)
+            numeric.use(rule)
+            out[(name, dtype)] = rule
+    return out
+
+
+def to_json(rules: dict[tuple[str, str], numeric.Rule]) -> str:
+    data: dict = {
+        "generated_by": "lieverify advise --remeasure --write",
+        "grid": {"from": GRID_FROM, "per_decade": PER_DECADE, "linear_points": LINEAR_POINTS,
+                 "refine_points": REFINE_POINTS},
+        "rules": {},
+    }
+    for (name, dtype), rule in rules.items():
+        data["rules"].setdefault(dtype, {})[name] = rule.to_dict()
+    return json.dumps(data, indent=1, sort_keys=False) + "\n"
+
+
+def write(rules: dict[tuple[str, str], numeric.Rule], path=numeric.TABLE_PATH) -> None:
+    """Write the table atomically (a temporary file in the same directory, then rename)."""
+    atomic.write_text(path, to_json(rules))

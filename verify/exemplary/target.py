@@ -1,0 +1,35 @@
+"""The exemplary implementation as a ``Target``: what careful float code achieves, the limit
+column of a report. Note's convention, float64 and float32, computing in the input's dtype."""
+
+from __future__ import annotations
+
+from reference.conventions import NOTE
+from verify.exemplary import s3, se2, se3, sim3, so2, so3
+from verify.targets.base import Target
+
+VERSION = "1"
+
+MODULES = {"SO3": so3, "S3": s3, "SE3": se3, "SO2": so2, "SE2": se2}
+"""Group → module; each offers the catalogue's operations it defines (no stubs)."""
+
+_EXTRA_OPS = {"SO3": ("to_quaternion", "from_quaternion"), "SE3": ("V", "V_inv")}
+SIM3_OPS = ("compose", "inverse", "act", "adjoint")
+"""Sim(3)'s exp, log, Jacobians, V and V_inv are not implemented, so not offered."""
+COMMON_OPS = ("exp", "log", "jl", "jr", "jl_inv", "jr_inv", "adjoint", "compose", "inverse",
+              "act")
+
+
+def build() -> Target:
+    target = Target(
+        "exemplary", VERSION, convention=NOTE, dtypes=("float64", "float32"),
+        description="batched numpy with measured series switch points (verify.exemplary)",
+    )
+    for group, module in MODULES.items():
+        for op in COMMON_OPS + _EXTRA_OPS.get(group, ()):
+            target.add(group, op, getattr(module, op))
+    for op in SIM3_OPS:
+        target.add("Sim3", op, getattr(sim3, op))
+    return target
+
+
+target = build()

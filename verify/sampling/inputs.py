@@ -1,0 +1,244 @@
+"""Inputs for every (group, op) of ``reference.ops``.
+
+Tangents are drawn directly. Elements and quaternions are the correctly rounded reference Exp of
+drawn tangents (``Truth.rounded`` of ``(group, "exp")``), so an element input is as close to
+the group as the dtype allows. Points carry the translation scales.
+
+Building a sample set is two steps so that the reference Exp can be cached like any other
+reference value: ``sources(case, n, seed)`` gives the tangent sample sets whose Exp become
+element or quaternion inputs, and ``assemble(case, n, seed, rounded)`` builds the op's inputs
+from their rounded Exp values. ``sample`` does both with a given Exp function.
+
+All ops of a group with element inputs draw their (first) elements from one stream, so log,
+adjoint, inverse, act, compose and to_quaternion see the same hard elements and the reference
+Exp behind them is computed (and cached) once; compose's second element is a second,
+independent draw, shuffled so that pairs mix regimes.
+"""
+
+from __future__ import annotations
+
+import zlib
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from reference import ops
+from reference.conventions import NOTE, Convention
+from verify.sampling import draws
+from verify.sampling import regimes as rg
+from verify.sampling.sampleset import Case, SampleSet
+
+SAMPLER_VERSION = 1
+"""Bump when the same (case, n, seed) would draw different inputs: it is part of every spec."""
+
+ROTATION_DIM = {"SO2": 1, "SE2": 1, "SO3": 3, "SE3": 3, "Sim3": 3, "S3": 3}
+
+
+@dataclass(frozen=True)
+class Role:
+    """What one input of an operation is made from: a tangent draw over ``regimes``, whose
+    reference Exp in ``exp_group`` is taken when ``exp_group`` is set."""
+
+    name: str
+    regimes: tuple[rg.Regime, ...]
+    exp_group: str | None = None
+    shuffle: bool = False
+
+
+_ALL = rg.ANGLE_REGIMES
+_PRINCIPAL = tuple(r for r in rg.ANGLE_REGIMES if r.name in rg.PRINCIPAL)
+
+
+def roles(case: Case) -> list[Role | str]:
+    """One entry per input kind of the op: a Role, or ``"point"``."""
+    out: list[Role | str] = []
+    n_elements = 0
+    for kind in case.spec.inputs:
+        if kind == "tangent":
+            out.append(Role("tangent", _ALL))
+        elif kind == "element":
+            # the second element of compose is shuffled so that pairs mix regimes
+            out.append(Role(f"element.{n_elements}", _PRINCIPAL, case.group, n_elements > 0))
+            n_elements += 1
+        elif kind == "quaternion":
+            # both hemispheres: q and −q are the same rotation and both are valid inputs
+            out.append(Role("quaternion", _ALL, "S3"))
+        elif kind == "point":
+            out.append("point")
+        else:  # pragma: no cover - the catalogue has no other input kind
+            raise ValueError(f"{case}: no sampler for input kind {kind!r}")
+    return out
+
+
+def needs_reference(case: Case) -> bool:
+    """Whether some input of the op is made by the reference Exp (elements, quaternions)."""
+    return any(isinstance(r, Role) and r.exp_group is not None for r in roles(case))
+
+
+def default_count(group: str, op: str) -> int:
+    """Points per (group, op) in the standard corpus: the regime weights of its first input,
+    which give ≥ 20 points per decade of θ from 1e-12 up and every regime."""
+    first = roles(Case(group, op))[0]
+    regimes = first.regimes if isinstance(first, Role) else _ALL
+    return sum(r.weight for r in regimes)
+
+
+def _rng(seed: int, *path: str) -> np.random.Generator:
+    key = tuple(zlib.crc32(p.encode()) for p in path)
+    return np.random.default_rng(np.random.SeedSequence(seed, spawn_key=key))
+
+
+def _layout(group: str, rot: np.ndarray, rho: np.ndarray | None, lam: np.ndarray | None,
+            convention: Convention) -> np.ndarray:
+    if rho is None:
+        parts = [rot]
+    elif convention.tangent_order == "phi_rho":
+        parts = [rot, rho]
+    else:
+        parts = [rho, rot]
+    if lam is not None:
+        parts.append(lam)  # λ is last in both orders
+    return np.concatenate(parts, axis=1)
+
+
+def rotation_part(group: str, tangents: np.ndarray, convention: Convention = NOTE) -> np.ndarray:
+    """The rotation columns (φ, or θ in the plane) of tangents laid out in ``convention``."""
+    d = ROTATION_DIM[group]
+    if group in ("SE2", "SE3", "Sim3") and convention.tangent_order == "rho_phi":
+        t = ops.group(group).space_dim
+        return tangents[:, t:t + d]
+    return tangents[:, :d]
+
+
+@dataclass(frozen=True)
+class TangentDraw:
+    values: np.ndarray  # (n, dof), of the dtype
+    theta: np.ndarray
+    labels: dict[str, np.ndarray]
+
+
+def draw_tangents(group: str, n: int, seed: int, role: Role, dtype: str = "float64",
+                  convention: Convention = NOTE, *, stream: str | None = None) -> TangentDraw:
+    """``n`` tangents of ``group`` for ``role``: the rotation part over the role's regimes,
+    translations over TRANSLATION_RANGE, λ over LAMBDA_REGIMES; seeded by (seed, stream, role)."""
+    rng = _rng(seed, stream or group, role.name)
+    g = ops.group(group)
+    rot = draws.rotations(rng, n, dtype, ROTATION_DIM[group], role.regimes)
+    labels = {"angle": rot.labels}
+    rho = lam = None
+    if group in ("SE2", "SE3", "Sim3"):
+        t = draws.scaled_vectors(rng, n, dtype, g.space_dim)
+        rho, labels["translation"] = t.values, t.labels
+    if group == "Sim3":
+        lv = draws.lambdas(rng, n, dtype)
+        lam, labels["lambda"] = lv.values, lv.labels
+    values = _layout(group, rot.values, rho, lam, convention).astype(dtype)
+    theta = rot.theta
+    if role.shuffle:
+        p = rng.permutation(n)
+        values, theta = values[p], theta[p]
+        labels = {k: v[p] for k, v in labels.items()}
+    return TangentDraw(values, theta, labels)
+
+
+def _spec(case: Case, n: int, seed: int, what: str) -> dict[str, object]:
+    return {"sampler": SAMPLER_VERSION, "what": what, "group": case.group, "op": case.op,
+            "n": n, "seed": seed}
+
+
+def sources(case: Case, n: int, seed: int = 0) -> list[SampleSet]:
+    """The tangent sample sets (cases ``(exp_group, "exp")``) whose reference Exp, rounded to the
+    dtype, become the op's element and quaternion inputs, in input order."""
+    out = []
+    for role in roles(case):
+        if isinstance(role, Role) and role.exp_group is not None:
+            exp_case = Case(role.exp_group, "exp", case.dtype, case.convention)
+            d = draw_tangents(role.exp_group, n, seed, role, case.dtype, case.convention,
+                              stream=case.group)
+            # no op in the spec: every op of the group shares this draw, and its Exp
+            spec = {"sampler": SAMPLER_VERSION, "what": "source", "stream": case.group,
+                    "role": role.name, "n": n, "seed": seed}
+            out.append(SampleSet(exp_case, (d.values,), d.labels["angle"], d.labels, d.theta,
+                                 seed, spec))
+    return out
+
+
+def assemble(case: Case, n: int, seed: int, rounded: Sequence[np.ndarray],
+             source_sets: Sequence[SampleSet] | None = None) -> SampleSet:
+    """The op's sample set, given the rounded reference Exp of each of ``sources(case, n,
+    seed)`` (pass ``source_sets`` when already built, to skip redrawing them)."""
+    src = list(source_sets) if source_sets is not None else sources(case, n, seed)
+    if len(rounded) != len(src):
+        raise ValueError(f"{case}: {len(rounded)} Exp results for {len(src)} sources")
+    dt = np.dtype(case.dtype)
+    inputs: list[np.ndarray] = []
+    labels: dict[str, np.ndarray] = {}
+    theta = None
+    it = iter(zip(src, rounded))
+    for role in roles(case):
+        if role == "point":
+            rng = _rng(seed, case.group, "point")
+            p = draws.scaled_vectors(rng, n, case.dtype, ops.group(case.group).space_dim)
+            inputs.append(p.values.astype(dt))
+            labels["point"] = p.labels
+            continue
+        assert isinstance(role, Role)
+        if role.exp_group is None:
+            d = draw_tangents(case.group, n, seed, role, case.dtype, case.convention)
+            value, these, th = d.values, d.labels, d.theta
+        else:
+            s, value = next(it)
+            value = np.asarray(value)
+            if value.dtype != dt:
+                raise ValueError(f"{case}: Exp results are {value.dtype}, expected {dt}")
+            these, th = dict(s.labels), s.theta
+        suffix = "" if not any(k.startswith("angle") for k in labels) else ".1"
+        labels.update({k + suffix: v for k, v in these.items()})
+        theta = th if theta is None else theta
+        inputs.append(np.ascontiguousarray(value, dtype=dt))
+    spec = {**_spec(case, n, seed, "op"), "sources": [s.content_hash for s in src]}
+    return SampleSet(case, tuple(inputs), labels["angle"] if "angle" in labels
+                     else labels["point"], labels, theta, seed, spec)
+
+
+ExpFn = Callable[[SampleSet], np.ndarray]
+"""Given a tangent sample set of case (group, "exp"), the rounded reference Exp values."""
+
+
+def reference_exp(source: SampleSet) -> np.ndarray:
+    """The correctly rounded reference Exp (``reference.precise.evaluate``), uncached."""
+    from reference.precise import evaluate
+
+    c = source.case
+    return evaluate(c.group, "exp", list(source.inputs), c.convention, dtype=c.dtype).rounded
+
+
+def sample(case: Case, n: int | None = None, seed: int = 0, *, exp: ExpFn | None = None
+           ) -> SampleSet:
+    """The sample set of ``case``: ``n`` points (default ``default_count``), seeded by ``seed``;
+    element inputs via ``exp`` (default: the uncached reference; ``verify.truth`` caches it)."""
+    n = default_count(case.group, case.op) if n is None else n
+    if n < 1:
+        raise ValueError(f"{case}: sample size {n}; expected at least 1")
+    src = sources(case, n, seed)
+    exp = exp or reference_exp
+    return assemble(case, n, seed, [exp(s) for s in src], src)
+
+
+def from_inputs(case: Case, inputs: Sequence[np.ndarray], *, spec: dict | None = None
+                ) -> SampleSet:
+    """A sample set of given inputs (e.g. a user's own hard cases). Tangent-first ops get angle
+    regime labels from the actual θ; others are labelled ``"input"``."""
+    dt = np.dtype(case.dtype)
+    arrays = tuple(np.ascontiguousarray(a, dtype=dt) for a in inputs)
+    n = arrays[0].shape[0] if arrays else 0
+    theta = None
+    if case.spec.inputs[0] == "tangent":
+        rot = rotation_part(case.group, arrays[0].astype(np.float64), case.convention)
+        theta = draws.norms(rot) if rot.shape[1] > 1 else np.abs(rot[:, 0])
+        regimes = rg.classify(theta, case.dtype)
+    else:
+        regimes = np.full(n, "input", dtype="<U9")
+    return SampleSet(case, arrays, regimes, {"angle": regimes}, theta, None,
+                     {"sampler": SAMPLER_VERSION, "what": "given", **(spec or {})})

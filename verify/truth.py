@@ -1,0 +1,484 @@
+"""Truth sets: reference values for a sample set, cached on disk, computed in parallel.
+
+A ``TruthSet`` holds, for each point of a ``SampleSet``, the reference value as a double-double
+(``value_hi + value_lo``), its correct rounding to the dtype, the bound on the distance from the
+exact value, the working precision and a ``Status`` (only ``CERTIFIED`` points may be used).
+
+Cache. Entries live under ``<cache_dir>/truth/`` (``cache_dir``: the argument, else
+``$LIEVERIFY_CACHE_DIR``, else ``~/.cache/lieverify``), one ``.npz`` per sample set. The file
+name comes from what the values are *of* (sample-set hash, convention, dtype, reference
+settings); the entry stores its full key, which adds what they were computed *by*
+(``reference.__version__`` and ``REFERENCE_FORMAT``), and a sha256 of its payload. An entry that
+cannot be read, fails its checksum or has the wrong shapes is *corrupt*; one whose key differs
+is *stale*; both are recomputed and replaced, never used. Entries are written atomically
+(``verify.atomic``).
+
+Parallelism goes through ``concurrent.futures.Executor``: a process pool over the local cores
+by default (chunks of points per task), or any Executor passed in, such as a ``dask.distributed``
+``Client(...).get_executor()``.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import io
+import json
+import math
+import multiprocessing
+import os
+import sys
+import threading
+from collections import Counter
+from collections.abc import Callable, Iterable, Sequence
+from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
+from contextlib import contextmanager, nullcontext
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+
+import reference
+from reference import ops
+from reference.conventions import NOTE, Convention
+from reference.precise.types import Status, Truth
+from verify import atomic
+from verify.sampling import inputs as sampling
+from verify.sampling.sampleset import Case, SampleSet
+
+REFERENCE_FORMAT = 1
+"""Bump when the meaning or layout of cached reference values changes."""
+
+SERIAL_LIMIT = 32
+"""Jobs of at most this many points run in this process: a pool costs more than it saves."""
+
+CACHE_ENV = "LIEVERIFY_CACHE_DIR"
+
+_ARRAYS = ("value_hi", "value_lo", "rounded", "radius", "prec", "status", "branch_cut")
+
+
+@dataclass(frozen=True)
+class Settings:
+    """Arguments of ``reference.precise.evaluate`` that change the values it returns."""
+
+    backend: str = "arb"
+    rel_bound: float = 2.0**-80
+    max_prec: int = 4096
+    decimal_digits: int = 0
+
+    def kwargs(self) -> dict[str, object]:
+        return asdict(self)
+
+
+@dataclass(frozen=True, eq=False)
+class TruthSet:
+    """Reference values of every point of ``samples`` (arrays are (n, m), or (n,) per point)."""
+
+    samples: SampleSet
+    value_hi: np.ndarray
+    value_lo: np.ndarray
+    rounded: np.ndarray
+    radius: np.ndarray
+    status: np.ndarray
+    prec: np.ndarray
+    branch_cut: np.ndarray
+    decimal: np.ndarray | None = None
+    reference_version: str = reference.__version__
+    settings: Settings = Settings()
+
+    @property
+    def case(self) -> Case:
+        return self.samples.case
+
+    def __len__(self) -> int:
+        return self.samples.n
+
+    @property
+    def certified(self) -> np.ndarray:
+        return self.status == Status.CERTIFIED
+
+    def counts(self) -> dict[str, int]:
+        """Points per status name (Herbie-style: unproven points are counted, not hidden)."""
+        return {s.name.lower(): int(np.sum(self.status == s)) for s in Status}
+
+
+# ---- the cache --------------------------------------------------------------------------------
+
+def default_cache_dir() -> Path:
+    env = os.environ.get(CACHE_ENV)
+    return Path(env).expanduser() if env else Path.home() / ".cache" / "lieverify"
+
+
+def _checksum(arrays: dict[str, np.ndarray]) -> str:
+    h = hashlib.sha256()
+    for name in sorted(arrays):
+        a = np.ascontiguousarray(arrays[name])
+        h.update(f"{name}:{a.dtype.str}:{a.shape};".encode())
+        h.update(a.tobytes())
+    return h.hexdigest()
+
+
+class TruthCache:
+    """The on-disk reference cache (see the module docstring). ``stats`` counts outcomes:
+    ``hit``, ``miss``, ``corrupt``, ``stale``, ``stored``."""
+
+    def __init__(self, cache_dir: str | os.PathLike | None = None):
+        self.root = Path(cache_dir).expanduser() if cache_dir is not None else default_cache_dir()
+        self.directory = self.root / "truth"
+        self.stats: Counter[str] = Counter()
+
+    @staticmethod
+    def key(samples: SampleSet, settings: Settings) -> dict[str, object]:
+        c = samples.case
+        return {
+            "samples": samples.content_hash,
+            "case": f"{c.group}.{c.op}",
+            "convention": c.convention.key(),
+            "dtype": c.dtype,
+            "settings": settings.kwargs(),
+            "reference_version": reference.__version__,
+            "reference_format": REFERENCE_FORMAT,
+        }
+
+    def path(self, key: dict[str, object]) -> Path:
+        slot = {k: v for k, v in key.items() if k not in ("reference_version", "reference_format")}
+        digest = hashlib.sha256(json.dumps(slot, sort_keys=True).encode()).hexdigest()[:32]
+        return self.directory / f"{key['case']}.{key['dtype']}.{digest}.npz"
+
+    def load(self, samples: SampleSet, settings: Settings) -> TruthSet | None:
+        key = self.key(samples, settings)
+        path = self.path(key)
+        if not path.exists():
+            self.stats["miss"] += 1
+            return None
+        try:
+            with np.load(path, allow_pickle=False) as z:
+                meta = json.loads(bytes(z["meta"]).decode())
+                arrays = {name: z[name] for name in z.files if name != "meta"}
+        except Exception:  # truncated, not a zip, bad CRC, not JSON: unusable either way
+            self.stats["corrupt"] += 1
+            return None
+        if meta.get("key") != key:
+            self.stats["stale"] += 1
+            return None
+        if meta.get("checksum") != _checksum(arrays) or not self._shapes_ok(samples, arrays):
+            self.stats["corrupt"] += 1
+            return None
+        self.stats["hit"] += 1
+        decimal = arrays.get("decimal")
+        return TruthSet(samples, **{a: arrays[a] for a in _ARRAYS}, decimal=decimal,
+                        reference_version=str(key["reference_version"]), settings=settings)
+
+    @staticmethod
+    def _shapes_ok(samples: SampleSet, arrays: dict[str, np.ndarray]) -> bool:
+        n, m = samples.n, samples.case.output_size()
+        if any(a not in arrays for a in _ARRAYS):
+            return False
+        per_point = {"prec", "status", "branch_cut"}
+        for a in _ARRAYS:
+            want = (n,) if a in per_point else (n, m)
+            if arrays[a].shape != want:
+                return False
+        return arrays["rounded"].dtype == np.dtype(samples.case.dtype)
+
+    def store(self, truth: TruthSet) -> Path:
+        key = self.key(truth.samples, truth.settings)
+        arrays = {a: np.asarray(getattr(truth, a)) for a in _ARRAYS}
+        if truth.decimal is not None:
+            arrays["decimal"] = np.asarray(truth.decimal)
+        meta = {"key": key, "checksum": _checksum(arrays), "n": truth.samples.n}
+        buf = io.BytesIO()
+        np.savez(buf, meta=np.frombuffer(json.dumps(meta).encode(), dtype=np.uint8), **arrays)
+        path = atomic.write_bytes(self.path(key), buf.getvalue())
+        self.stats["stored"] += 1
+        return path
+
+
+# ---- computing ---------------------------------------------------------------------------------
+
+Compute = Callable[..., Truth]
+"""``reference.precise.evaluate``'s signature: (group, op, inputs, convention, *, dtype, backend,
+rel_bound, max_prec, decimal_digits) -> Truth."""
+
+_LOCK = threading.Lock()  # the reference keeps its working precision in process-global state
+
+
+def _reference_evaluate(*args, **kwargs) -> Truth:
+    from reference.precise import evaluate
+
+    return evaluate(*args, **kwargs)
+
+
+def evaluate_chunk(compute: Compute | None, group: str, op: str, inputs: list[np.ndarray],
+                   convention: Convention, dtype: str, settings: Settings) -> Truth:
+    """One task: the reference at a chunk of points (module-level so that executors pickle it).
+    Serialised within a process so that thread-based executors stay correct."""
+    fn = compute or _reference_evaluate
+    with _LOCK:
+        return fn(group, op, inputs, convention, dtype=dtype, **settings.kwargs())
+
+
+def _warm_up() -> None:
+    import reference.precise  # noqa: F401  (import once per worker, not per task)
+
+
+def default_workers() -> int:
+    return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity")
+               else os.cpu_count() or 1)
+
+
+def process_pool(workers: int | None = None) -> ProcessPoolExecutor:
+    """A process pool over the local cores, its workers started at once.
+
+    On Linux the workers are forked, and forked here, before any progress-bar thread exists (a
+    fork copies locks held by other threads); a fork also needs no importable ``__main__``,
+    so scripts without an ``if __name__ == "__main__"`` guard work. Elsewhere: spawn.
+    """
+    method = "fork" if sys.platform.startswith("linux") else None
+    ctx = multiprocessing.get_context(method)
+    pool = ProcessPoolExecutor(max_workers=workers or default_workers(), mp_context=ctx,
+                               initializer=_warm_up)
+    pool.submit(_warm_up).result()  # with fork, the first submit starts every worker
+    return pool
+
+
+def _chunks(n: int, size: int) -> list[slice]:
+    return [slice(i, min(i + size, n)) for i in range(0, n, size)]
+
+
+def _progress(enabled: bool | None, total: int, description: str):
+    if enabled is None:
+        enabled = sys.stderr.isatty()
+    if not enabled or total == 0:
+        return nullcontext(None)
+    from rich.console import Console
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        TextColumn,
+        TimeElapsedColumn,
+        TimeRemainingColumn,
+    )
+
+    progress = Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
+                        TimeElapsedColumn(), TimeRemainingColumn(),
+                        console=Console(stderr=True), transient=False)
+
+    @contextmanager
+    def run():
+        with progress:
+            task = progress.add_task(description, total=total)
+            yield lambda k: progress.advance(task, k)
+
+    return run()
+
+
+def _assemble_truth(samples: SampleSet, parts: list[Truth], settings: Settings) -> TruthSet:
+    def cat(name):
+        return np.concatenate([np.asarray(getattr(p, name)) for p in parts], axis=0)
+
+    decimal = None
+    if settings.decimal_digits > 0:
+        rows = [row for p in parts for row in (getattr(p, "decimal", None) or [])]
+        if len(rows) != samples.n:
+            raise ValueError(f"{samples.case}: the reference returned no decimal strings")
+        decimal = np.array(rows, dtype=str).reshape(samples.n, samples.case.output_size())
+    return TruthSet(samples, cat("hi"), cat("lo"), cat("rounded"), cat("radius"),
+                    cat("status").astype(np.int8), cat("prec").astype(np.int32),
+                    cat("branch_cut").astype(bool), decimal, reference.__version__, settings)
+
+
+def truth_sets(sample_sets: Sequence[SampleSet], *, settings: Settings | None = None,
+               cache_dir: str | os.PathLike | None = None, cache: TruthCache | None = None,
+               use_cache: bool = True, executor: Executor | None = None,
+               workers: int | None = None, chunk_size: int | None = None,
+               progress: bool | None = None, compute: Compute | None = None,
+               description: str = "reference values") -> list[TruthSet]:
+    """Truth sets of ``sample_sets`` (in order): from the cache where a valid entry exists, else
+    computed in chunks on ``executor`` (default: a process pool over ``workers`` local cores;
+    jobs of ≤ SERIAL_LIMIT points run here) and stored. ``compute`` replaces
+    ``reference.precise.evaluate`` (it must be picklable for a process pool)."""
+    with _Pool(executor, workers) as pool:
+        return _truth_sets(sample_sets, settings or Settings(), cache_dir, cache, use_cache,
+                           pool, chunk_size, progress, compute, description)
+
+
+class _Pool:
+    """The executor to use: the caller's, or a local process pool made only if needed."""
+
+    def __init__(self, executor: Executor | None, workers: int | None):
+        self.given, self.workers, self.made = executor, workers, None
+
+    def get(self, total: int) -> Executor | None:
+        if self.given is not None:
+            return self.given
+        if total <= SERIAL_LIMIT:
+            return None
+        if self.made is None:
+            self.made = process_pool(self.workers)
+        return self.made
+
+    def __enter__(self) -> _Pool:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        if self.made is not None:
+            self.made.shutdown(cancel_futures=True)
+
+
+def _truth_sets(sample_sets: Sequence[SampleSet], settings: Settings, cache_dir, cache,
+                use_cache: bool, pool: _Pool, chunk_size, progress, compute, description
+                ) -> list[TruthSet]:
+    if cache is None and use_cache:
+        cache = TruthCache(cache_dir)
+    results: list[TruthSet | None] = [None] * len(sample_sets)
+    todo: dict[str, list[int]] = {}
+    for i, s in enumerate(sample_sets):
+        hit = cache.load(s, settings) if cache is not None else None
+        if hit is not None:
+            results[i] = hit
+        else:
+            todo.setdefault(s.content_hash, []).append(i)
+    jobs = [sample_sets[idx[0]] for idx in todo.values()]
+    total = sum(s.n for s in jobs)
+    if jobs:
+        computed = _compute(jobs, settings, pool.get(total), chunk_size, progress, compute,
+                            total, description)
+        for s, ts in zip(jobs, computed):
+            if cache is not None:
+                cache.store(ts)
+            for i in todo[s.content_hash]:
+                results[i] = ts if sample_sets[i] is s else TruthSet(
+                    sample_sets[i], ts.value_hi, ts.value_lo, ts.rounded, ts.radius, ts.status,
+                    ts.prec, ts.branch_cut, ts.decimal, ts.reference_version, settings)
+    return results  # type: ignore[return-value]
+
+
+def _compute(jobs: list[SampleSet], settings: Settings, executor: Executor | None,
+             chunk_size: int | None, progress: bool | None, compute: Compute | None,
+             total: int, description: str) -> list[TruthSet]:
+    if chunk_size is None and executor is None:
+        chunk_size = max(s.n for s in jobs)  # in this process a chunk only costs calls
+    if chunk_size is None:
+        workers = getattr(executor, "_max_workers", None) or default_workers()
+        chunk_size = int(min(64, max(4, math.ceil(total / (16 * workers)))))
+    tasks = [(j, sl) for j, s in enumerate(jobs) for sl in _chunks(s.n, chunk_size)]
+    parts: dict[tuple[int, int], Truth] = {}
+    futures = {} if executor is None else {  # submitted before any progress thread starts
+        executor.submit(evaluate_chunk, compute, jobs[j].case.group, jobs[j].case.op,
+                        [a[sl] for a in jobs[j].inputs], jobs[j].case.convention,
+                        jobs[j].case.dtype, settings): (j, sl)
+        for j, sl in tasks
+    }
+    with _progress(progress, total, description) as advance:
+        if executor is None:
+            for j, sl in tasks:
+                parts[(j, sl.start)] = _run_chunk(compute, jobs[j], sl, settings)
+                if advance:
+                    advance(sl.stop - sl.start)
+        for fut in as_completed(futures):
+            j, sl = futures[fut]
+            try:
+                parts[(j, sl.start)] = fut.result()
+            except ValueError as e:
+                for other in futures:
+                    other.cancel()
+                raise ValueError(f"{jobs[j].case}, points {sl.start}–{sl.stop - 1}: {e}"
+                                 ) from None
+            if advance:
+                advance(sl.stop - sl.start)
+    return [
+        _assemble_truth(s, [parts[(j, sl.start)] for sl in _chunks(s.n, chunk_size)], settings)
+        for j, s in enumerate(jobs)
+    ]
+
+
+def _run_chunk(compute, s: SampleSet, sl: slice, settings: Settings) -> Truth:
+    try:
+        return evaluate_chunk(compute, s.case.group, s.case.op, [a[sl] for a in s.inputs],
+                              s.case.convention, s.case.dtype, settings)
+    except ValueError as e:
+        raise ValueError(f"{s.case}, points {sl.start}–{sl.stop - 1}: {e}") from None
+
+
+def truth_set(samples: SampleSet, **kwargs) -> TruthSet:
+    """The truth set of one sample set (see ``truth_sets`` for the options)."""
+    return truth_sets([samples], **kwargs)[0]
+
+
+# ---- sample sets whose inputs need the reference, and the standard corpus ----------------------
+
+def _finite_rows(values: Iterable[np.ndarray], n: int) -> np.ndarray:
+    ok = np.ones(n, dtype=bool)
+    for v in values:
+        ok &= np.all(np.isfinite(v), axis=1)
+    return ok
+
+
+def _assemble(case: Case, n: int, seed: int, src: list[SampleSet], exp: list[TruthSet]
+              ) -> SampleSet:
+    # a point whose Exp the reference could not evaluate has no element input: drop it
+    # (counted in the spec) rather than hand a NaN on
+    rounded = [t.rounded for t in exp]
+    s = sampling.assemble(case, n, seed, rounded, src)
+    ok = _finite_rows(s.inputs, s.n)
+    if ok.all():
+        return s
+    kept = s.take(np.flatnonzero(ok))
+    return SampleSet(kept.case, kept.inputs, kept.regimes, kept.labels, kept.theta, kept.seed,
+                     {**s.spec, "dropped": int((~ok).sum())})
+
+
+def sample_sets(requests: Sequence[tuple[Case, int | None]], seed: int = 0, **kwargs
+                ) -> list[SampleSet]:
+    """Sample sets of ``(case, n)`` (n None: the default count), with element and quaternion
+    inputs from the cached reference Exp (``kwargs`` as for ``truth_sets``)."""
+    plans = []
+    for case, n in requests:
+        n = sampling.default_count(case.group, case.op) if n is None else n
+        if n < 1:
+            raise ValueError(f"{case}: sample size {n}; expected at least 1")
+        plans.append((case, n, sampling.sources(case, n, seed)))
+    flat = [s for _, _, src in plans for s in src]
+    exp = truth_sets(flat, description="element inputs", **kwargs) if flat else []
+    out, k = [], 0
+    for case, n, src in plans:
+        out.append(_assemble(case, n, seed, src, exp[k:k + len(src)]))
+        k += len(src)
+    return out
+
+
+def standard_cases(dtype: str = "float64", convention: Convention = NOTE) -> list[Case]:
+    """Every (group, op) of the catalogue, in catalogue order."""
+    return [Case(g, o, dtype, convention) for (g, o) in ops.OPS]
+
+
+def standard_corpus(dtype: str = "float64", executor: Executor | None = None,
+                    cache_dir: str | os.PathLike | None = None, *, seed: int = 0,
+                    convention: Convention = NOTE, progress: bool | None = None,
+                    workers: int | None = None, cache: TruthCache | None = None,
+                    settings: Settings | None = None) -> dict[tuple[str, str], TruthSet]:
+    """Truth sets of every group and operation at its default count: the standard corpus.
+
+    Two stages on one executor: the reference Exp that makes element inputs together with
+    every tangent-input op, then every op with element or quaternion inputs.
+    """
+    cache = cache or TruthCache(cache_dir)
+    cases = standard_cases(dtype, convention)
+    count = {c: sampling.default_count(c.group, c.op) for c in cases}
+    direct = [c for c in cases if not sampling.needs_reference(c)]
+    sourced = [c for c in cases if sampling.needs_reference(c)]
+    with _Pool(executor, workers) as pool:
+        run = dict(cache_dir=None, cache=cache, use_cache=True, pool=pool, chunk_size=None,
+                   progress=progress, compute=None, settings=settings or Settings())
+        src = {c: sampling.sources(c, count[c], seed) for c in sourced}
+        first_sets = [sampling.sample(c, count[c], seed) for c in direct]
+        first_sets += [s for c in sourced for s in src[c]]
+        first = _truth_sets(first_sets, description="reference: tangent inputs", **run)
+        out = {(c.group, c.op): t for c, t in zip(direct, first)}
+        exp = iter(first[len(direct):])
+        second_sets = [_assemble(c, count[c], seed, src[c], [next(exp) for _ in src[c]])
+                       for c in sourced]
+        second = _truth_sets(second_sets, description="reference: element inputs", **run)
+        out.update({(c.group, c.op): t for c, t in zip(sourced, second)})
+    return {(c.group, c.op): out[(c.group, c.op)] for c in cases}
