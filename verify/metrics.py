@@ -305,38 +305,57 @@ def _branches(group, convention, got, hi, lo, d, flags, branch_cut):
 
 # --- condition numbers --------------------------------------------------------------------------
 
-def condition_numbers(
-    f: Callable[[Sequence[np.ndarray]], np.ndarray],
-    inputs: Sequence[np.ndarray],
-    *,
-    step: float = 2.0**-30,
-) -> np.ndarray:
-    """Normwise relative condition number of ``f`` at each input point, by central differences.
+CONDITION_STEP = 2.0**-51
+"""Relative step of the central differences: two float64 ulps of ‖x‖. The envelope is about
+what rounding can force, so κ is measured at that scale (a step much larger than an ulp would
+step over a pole or a branch cut a few ulps away and miss it); double-double values keep ~55
+bits of the differences."""
 
-    ``f`` maps a list of (n, size) input arrays to (n, m) values accurate well beyond ``step``
-    (e.g. a reference's hi + lo). κ = max over input components j of
-    (‖Δy‖/‖y‖) / (|Δx_j|/‖x‖), ‖x‖ the norm of the whole input point; steps are relative to
-    ‖x‖ (absolute where x = 0), so κ·eps is the error an input rounding forces.
+Values = tuple[np.ndarray, np.ndarray, np.ndarray]  # (hi, lo, usable) per point
+
+
+def condition_numbers(
+    values_at: Callable[[list[list[np.ndarray]]], list[Values]],
+    inputs: Sequence[np.ndarray],
+    exact: np.ndarray,
+    *,
+    step: float = CONDITION_STEP,
+) -> np.ndarray:
+    """Normwise relative condition number at each input point, by central differences.
+
+    ``values_at`` maps a list of perturbed input lists (each a list of (n, size) float64 arrays)
+    to their values as (hi, lo, usable) double-doubles, all at once so a caller can batch them
+    (the runner hands them to the reference as one set of jobs); ``exact`` is the (n, m) value
+    at ``inputs``. Each input component is moved by ±h, h = step·‖x‖ (absolute where x = 0),
+    and the step actually taken after rounding to float64 is used; κ = max over components of
+    (‖Δy‖/‖y‖) / (|Δx_j|/‖x‖), so κ·eps is the error that rounding the input alone forces. A
+    step that rounded away (below a subnormal's spacing) or an unusable value does not raise κ.
     """
     xs = [np.asarray(x, np.float64) for x in inputs]
-    x_all = np.concatenate(xs, axis=1)
-    xnorm = _norm(x_all)
+    xnorm = _norm(np.concatenate(xs, axis=1))
     h = step * np.where(xnorm > 0, xnorm, 1.0)
-    y0 = f(xs)
-    ynorm = _norm(y0)
-    kappa = np.zeros(x_all.shape[0])
-    offset = 0
-    for a, x in enumerate(xs):
-        for j in range(x.shape[1]):
-            plus = [xx.copy() for xx in xs]
-            minus = [xx.copy() for xx in xs]
-            plus[a][:, j] += h
-            minus[a][:, j] -= h
-            dy = _norm(f(plus) - f(minus)) / 2
-            rel_in = h / np.where(xnorm > 0, xnorm, 1.0)
-            rel_out = dy / np.where(ynorm > 0, ynorm, 1.0)
-            kappa = np.maximum(kappa, rel_out / rel_in)
-        offset += x.shape[1]
+    ynorm = _norm(np.asarray(exact, np.float64))
+    moved, steps = [], []
+    for a, arr in enumerate(xs):
+        for j in range(arr.shape[1]):
+            pair = []
+            for sign in (1.0, -1.0):
+                m = [xx.copy() for xx in xs]
+                m[a][:, j] = arr[:, j] + sign * h
+                pair.append(m)
+            steps.append((pair[0][a][:, j] - pair[1][a][:, j]) / 2)  # exact in float64
+            moved += pair
+    results = values_at(moved)
+    kappa = np.zeros(len(xnorm))
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        for k, dx in enumerate(steps):
+            (hp, lp, okp), (hm, lm, okm) = results[2 * k], results[2 * k + 1]
+            dy = (hp - hm) + (lp - lm)
+            rel_out = _norm(dy) / 2 / np.where(ynorm > 0, ynorm, 1.0)
+            rel_in = np.abs(dx) / np.where(xnorm > 0, xnorm, 1.0)
+            usable = np.asarray(okp, bool) & np.asarray(okm, bool) & (rel_in > 0)
+            ratio = np.where(usable, rel_out / np.where(rel_in > 0, rel_in, 1.0), 0.0)
+            kappa = np.maximum(kappa, ratio)
     return kappa
 
 

@@ -73,63 +73,24 @@ def reproducer(cr: CaseRun, index: int) -> dict:
     return out
 
 
-def _norm(x: np.ndarray) -> np.ndarray:
-    scale = np.max(np.abs(x), axis=1)
-    safe = np.where(scale > 0, scale, 1.0)
-    return scale * np.sqrt(np.sum((x / safe[:, None]) ** 2, axis=1))
-
-
-CONDITION_STEP = 2.0**-51
-"""Relative step of the central differences: two float64 ulps of ‖x‖. The envelope is about
-what rounding can force, so κ is measured at that scale (a step much larger than an ulp would
-step over a pole or the branch cut a few ulps away and miss it); the reference's double-double
-values keep ~55 bits of the differences."""
-
-
 def condition(cr: CaseRun, index: np.ndarray | None = None, *, cache_dir=None,
               executor=None) -> np.ndarray:
-    """κ at the case's points (or at ``index``): the normwise relative condition number,
-    by central differences of the reference.
-
-    Each input component is moved by ±h (h = 2⁻⁵¹‖x‖, the step actually taken after rounding
-    to float64); κ = max_j (‖Δy‖/‖y‖) / (|Δx_j|/‖x‖). κ·eps is the error that rounding the input
-    alone forces, so errors up to a small multiple of it are the problem's, not the code's.
-    Perturbed points are reference sample sets like any other (cached)."""
+    """κ at the case's points (or at ``index``): ``metrics.condition_numbers`` with the
+    reference as the function; the perturbed points are reference sample sets like any other
+    (one batch of jobs, cached)."""
     s = cr.samples
     idx = np.arange(s.n) if index is None else np.asarray(index)
-    x = [np.asarray(a[idx], np.float64) for a in s.inputs]
-    x_all = np.concatenate(x, axis=1)
-    xnorm = _norm(x_all)
-    h = CONDITION_STEP * np.where(xnorm > 0, xnorm, 1.0)
-    y = cr.truth.value_hi[idx] + cr.truth.value_lo[idx]
-    ynorm = _norm(y)
     case64 = Case(cr.case.group, cr.case.op, "float64", cr.case.convention)
-    jobs, steps = [], []
-    for a, arr in enumerate(x):
-        for j in range(arr.shape[1]):
-            pair = []
-            for sign in (1.0, -1.0):
-                moved = [xx.copy() for xx in x]
-                moved[a][:, j] = arr[:, j] + sign * h
-                pair.append(moved)
-            steps.append((pair[0][a][:, j] - pair[1][a][:, j]) / 2)  # exact in float64
-            jobs += [sampling.from_inputs(case64, m, spec={"condition_of": s.content_hash})
-                     for m in pair]
-    truths = truth_sets(jobs, cache_dir=cache_dir, executor=executor, progress=False,
-                        description="condition numbers")
-    kappa = np.zeros(len(idx))
-    for k, step in enumerate(steps):
-        plus, minus = truths[2 * k], truths[2 * k + 1]
-        dy = (plus.value_hi - minus.value_hi) + (plus.value_lo - minus.value_lo)
-        ok = plus.certified & minus.certified
-        rel_out = _norm(dy) / 2 / np.where(ynorm > 0, ynorm, 1.0)
-        rel_in = np.abs(step) / np.where(xnorm > 0, xnorm, 1.0)
-        # a step that rounded away (below a subnormal's spacing) or an uncertified neighbour
-        # tells nothing: it does not raise κ
-        with np.errstate(over="ignore", invalid="ignore"):
-            ratio = np.where(ok & (rel_in > 0), rel_out / np.where(rel_in > 0, rel_in, 1.0), 0.0)
-        kappa = np.maximum(kappa, ratio)
-    return kappa
+
+    def values_at(moved):
+        jobs = [sampling.from_inputs(case64, m, spec={"condition_of": s.content_hash})
+                for m in moved]
+        truths = truth_sets(jobs, cache_dir=cache_dir, executor=executor, progress=False,
+                            description="condition numbers")
+        return [(t.value_hi, t.value_lo, t.certified) for t in truths]
+
+    exact = cr.truth.value_hi[idx] + cr.truth.value_lo[idx]
+    return metrics.condition_numbers(values_at, [a[idx] for a in s.inputs], exact)
 
 
 def _measure(cr: CaseRun, *, kappa: np.ndarray | None = None, cache_dir=None,

@@ -146,20 +146,22 @@ def test_uncertified_reference_points_are_counted_and_unused(so3_exact):
 
 
 def test_condition_number_of_log_grows_near_pi_and_not_near_zero():
-    def log_dd(xs):
-        (m,) = xs
-        out = []
+    def log_dd(m):
+        rows = []
         with mpmath.workdps(40):
             for row in m:
                 r = mpmath.matrix(3, 3)
                 for i in range(9):
                     r[i // 3, i % 3] = mpmath.mpf(float(row[i]))
                 lg = mpmath.logm(r)
-                out.append([float(lg[2, 1].real), float(lg[0, 2].real), float(lg[1, 0].real)])
-        return np.array(out)
+                rows.append([lg[2, 1].real, lg[0, 2].real, lg[1, 0].real])
+        his, los = zip(*(_dd(r) for r in rows))
+        return np.array(his), np.array(los), np.ones(len(rows), bool)
 
     hi, lo = _so3_exp_exact(np.array([[0.0, 0.0, 0.5], [0.0, 0.0, np.pi - 1e-6]]))
-    kappa = condition_numbers(log_dd, [hi])
+    r = hi  # the rotation matrices as floats: the inputs whose conditioning is measured
+    h0, l0, _ = log_dd(r)
+    kappa = condition_numbers(lambda moved: [log_dd(m[0]) for m in moved], [r], h0 + l0)
     assert kappa[0] < 10
     assert kappa[1] > 1e4
 
