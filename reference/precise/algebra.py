@@ -24,6 +24,7 @@ from dataclasses import dataclass
 from flint import arb, arb_mat
 
 from reference.precise import linalg as la
+from reference.precise.layout import jacobian_out, tangent_in
 
 
 @dataclass(frozen=True)
@@ -98,3 +99,17 @@ def inverse(m: arb_mat) -> arb_mat:
         return _masked(m.inv(), _reach(m))
     except ZeroDivisionError:
         raise la.Undetermined("matrix not provably invertible at this precision") from None
+
+
+def jacobian_op(group: str, algebra_of: Callable, sign: int, inv: bool) -> Callable:
+    """The op J_l (sign +1) or J_r(τ) = J_l(−τ) (sign −1), or its inverse, from the definition
+    Σ ad(τ)ⁿ/(n+1)! in ``algebra_of(cx)`` (the generic path shared by the groups)."""
+
+    def fn(args, cx):
+        tau = tangent_in(group, cx.conv, args[0])
+        if sign < 0:
+            tau = [-t for t in tau]
+        j = left_jacobian(algebra_of(cx), tau)
+        return jacobian_out(group, cx.conv, inverse(j) if inv else j), False
+
+    return fn

@@ -88,13 +88,7 @@ def _form_op(key: str):
 
 
 def _jac(sign: int, inv: bool):
-    def fn(args, cx: Context):
-        tau = tangent_in(GROUP, cx.conv, args[0])
-        if sign < 0:
-            tau = [-t for t in tau]
-        j = algebra.left_jacobian(ALGEBRA, tau)
-        return jacobian_out(GROUP, cx.conv, algebra.inverse(j) if inv else j), False
-    return fn
+    return algebra.jacobian_op(GROUP, lambda cx: ALGEBRA, sign, inv)
 
 
 def adjoint(args, cx: Context):

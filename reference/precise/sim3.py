@@ -205,13 +205,7 @@ def V_inv(args, cx: Context):
 
 
 def _jac(sign: int, inv: bool):
-    def fn(args, cx: Context):
-        tau = tangent_in(GROUP, cx.conv, args[0])
-        if sign < 0:
-            tau = [-t for t in tau]
-        j = algebra.left_jacobian(ALGEBRAS[_scaled(cx)], tau)
-        return jacobian_out(GROUP, cx.conv, algebra.inverse(j) if inv else j), False
-    return fn
+    return algebra.jacobian_op(GROUP, lambda cx: ALGEBRAS[_scaled(cx)], sign, inv)
 
 
 def adjoint(args, cx: Context):
