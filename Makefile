@@ -6,15 +6,22 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: setup test lint report seed-claims derivations bench clean
+.PHONY: setup test lint report seed-claims derivations bench clean torch
 
 setup: $(STAMP)
 
-$(STAMP): pyproject.toml
+# The project and its pins, then the libraries under test (envs/install.py: envs/main/*.txt into
+# .venv, each envs/own/*.txt into its own .venvs/<name> for libraries that need another numpy).
+$(STAMP): pyproject.toml envs/constraints.txt envs/install.py $(wildcard envs/main/*.txt envs/own/*.txt)
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e '.[test]'
+	$(PY) -m pip install --quiet -c envs/constraints.txt -e '.[test]'
+	$(PY) envs/install.py main own
 	touch $(STAMP)
+
+# Opt-in: the PyTorch libraries (several GB) in .venvs/torch; `make test-torch` runs their tests.
+torch: setup
+	$(PY) envs/install.py torch
 
 lint: setup
 	$(VENV)/bin/ruff check .
@@ -34,4 +41,4 @@ bench: setup
 	$(PY) -m pytest tests/benchmarks --benchmark-only --benchmark-json=.benchmarks/latest.json -q
 
 clean:
-	rm -rf $(VENV) .pytest_cache .ruff_cache .benchmarks
+	rm -rf $(VENV) .venvs .pytest_cache .ruff_cache .benchmarks

@@ -184,6 +184,7 @@ class Target:
         self.description = description
         self.python = python
         self._ops: dict[tuple[str, str], OpFunction] = {}
+        self._derivatives: dict[tuple[str, str], OpFunction] = {}
 
     def __repr__(self) -> str:
         ops = ", ".join(f"{g}.{o}" for g, o in self._ops)
@@ -212,6 +213,31 @@ class Target:
 
     def offers(self, group: str, op: str) -> bool:
         return (group, op) in self._ops
+
+    @property
+    def derivatives(self) -> Mapping[tuple[str, str], OpFunction]:
+        return MappingProxyType(self._derivatives)
+
+    def add_derivative(self, group: str, op: str, function: OpFunction) -> OpFunction:
+        """For autodiff targets: the library's own derivative of ``group.op`` (``exp`` or
+        ``log``). ``function(x)`` takes the op's single input batch, shape (n, in_size), and
+        returns the derivative of each output entry with respect to each input entry, shape
+        (n, out_size, in_size), as the library's autodiff computes it (``verify.autodiff``)."""
+        if (group, op) not in self._ops:
+            raise TargetError(f"target {self.name!r}: derivative of {group}.{op}, which the "
+                              f"target does not offer")
+        if len(catalogue.op(group, op).inputs) != 1:
+            raise TargetError(f"target {self.name!r}: derivatives are checked for one-input "
+                              f"ops only, not {group}.{op}")
+        if (group, op) in self._derivatives:
+            raise TargetError(f"target {self.name!r}: derivative of {group}.{op} registered "
+                              f"twice")
+        self._derivatives[(group, op)] = function
+        return function
+
+    def derivative(self, group: str, op: str) -> Callable[[OpFunction], OpFunction]:
+        """Decorator form of ``add_derivative``."""
+        return lambda function: self.add_derivative(group, op, function)
 
     def info(self) -> TargetInfo:
         sigs = {key: signature(*key, self.convention) for key in self._ops}

@@ -37,10 +37,16 @@ def resolve_target(spec: str) -> Target:
     if spec in BUILTIN_ALIASES:
         return resolve_target(BUILTIN_ALIASES[spec])
     if ":" not in spec:
+        from verify.targets.libs import adapters
+
+        libraries = adapters()
+        if spec in libraries:
+            return resolve_target(libraries[spec].spec)
         raise TargetSpecError(
             f"target {spec!r} is not a built-in target and not of the form "
             f"'package.module:object' or 'path/to/file.py:object'; built-in targets: "
-            f"{', '.join(sorted({*BUILTIN_TARGETS, *BUILTIN_ALIASES}))}"
+            f"{', '.join(sorted({*BUILTIN_TARGETS, *BUILTIN_ALIASES}))}; library targets: "
+            f"{', '.join(sorted(libraries)) or 'none'}"
         )
     where, _, attr = spec.rpartition(":")
     if not where or not attr:

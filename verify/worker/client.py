@@ -256,7 +256,18 @@ class WorkerClient:
 
     @classmethod
     def for_target(cls, spec: str, **options) -> WorkerClient:
-        """Start a worker for ``spec`` in the interpreter the Target names (``Target.python``)."""
+        """Start a worker for ``spec``: a driver target (``verify.drivers``) runs its program;
+        any other spec runs in the interpreter its Target names (``Target.python``)."""
+        from verify.drivers import drivers
+
+        driver = drivers().get(spec.strip()) if isinstance(spec, str) else None
+        if driver is not None:
+            if options.get("python") is not None:
+                raise ValueError(f"driver target {spec!r} is a program; python= does not apply")
+            options.pop("python", None)
+            client = cls(driver.argv(), **options)
+            client.spec = spec
+            return client
         if options.get("python") is None:
             options["python"] = resolve_target(spec).python
         return cls(spec, **options)

@@ -1,0 +1,83 @@
+"""Install the libraries under test: ``python envs/install.py [main|own|torch ...]``.
+
+Each file ``envs/<kind>/<name>.txt`` is a pip requirements file for one library:
+
+``main/``   installed together into the running interpreter's environment (the project's
+            ``.venv``), under ``envs/constraints.txt`` so nothing there moves the reference's
+            own pins (numpy above all);
+``own/``    one virtual environment per file, ``.venvs/<name>``, for a library that needs another
+            numpy or otherwise cannot share ``.venv``; its target runs there through the worker
+            protocol (``verify.targets.libs.envs.python_for``);
+``torch/``  the heavy opt-in PyTorch libraries, all in one ``.venvs/torch`` (``make torch``).
+
+Idempotent: an environment whose requirement files are unchanged since it was last installed
+(a stamp holds their sha256) is left alone. Runs on the standard library only.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import subprocess
+import sys
+import venv
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+ENVS = ROOT / "envs"
+VENVS = ROOT / ".venvs"
+
+
+def _digest(files: list[Path]) -> str:
+    h = hashlib.sha256()
+    for f in files:
+        h.update(f.name.encode() + b"\0" + f.read_bytes() + b"\0")
+    return h.hexdigest()
+
+
+def _pip(python: Path | str, args: list[str]) -> None:
+    cmd = [str(python), "-m", "pip", "install", "--quiet", "--disable-pip-version-check", *args]
+    print("+", " ".join(cmd), flush=True)
+    subprocess.run(cmd, check=True)
+
+
+def _install(python: Path | str, files: list[Path], stamp: Path, extra: list[str]) -> None:
+    digest = _digest(files)
+    if stamp.exists() and stamp.read_text().strip() == digest:
+        return
+    args = [*extra]
+    for f in files:
+        args += ["-r", str(f)]
+    _pip(python, args)
+    stamp.write_text(digest + "\n")
+
+
+def _venv(name: str) -> Path:
+    path = VENVS / name
+    python = path / "bin" / "python"
+    if not python.exists():
+        venv.EnvBuilder(with_pip=True, clear=True).create(path)
+        _pip(python, ["--upgrade", "pip"])
+    return python
+
+
+def install(kind: str) -> None:
+    files = sorted((ENVS / kind).glob("*.txt"))
+    if not files:
+        return
+    if kind == "main":
+        stamp = Path(sys.prefix) / ".lieverify-libs"
+        _install(sys.executable, files, stamp, ["-c", str(ENVS / "constraints.txt")])
+    elif kind == "own":
+        for f in files:
+            python = _venv(f.stem)
+            _install(python, [f], python.parent.parent / ".installed", [])
+    elif kind == "torch":
+        python = _venv("torch")
+        _install(python, files, python.parent.parent / ".installed", [])
+    else:
+        raise SystemExit(f"envs/install.py: unknown kind {kind!r}; expected main, own or torch")
+
+
+if __name__ == "__main__":
+    for k in sys.argv[1:] or ["main", "own"]:
+        install(k)
