@@ -6,7 +6,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: setup test lint report seed-claims derivations bench clean torch
+.PHONY: setup test lint report seed-claims derivations bench clean torch drivers
 
 setup: $(STAMP)
 
@@ -26,7 +26,14 @@ torch: setup
 lint: setup
 	$(VENV)/bin/ruff check .
 
-test: lint
+# Driver programs in other languages (verify/drivers/*/Makefile), each building into
+# verify/drivers/build/ and installing what it needs.
+DRIVER_DIRS := $(patsubst %/Makefile,%,$(wildcard verify/drivers/*/Makefile))
+
+drivers: setup
+	@for d in $(DRIVER_DIRS); do $(MAKE) -C $$d || exit 1; done
+
+test: lint drivers
 	$(PY) -m pytest --ignore=tests/benchmarks -q
 
 seed-claims: setup

@@ -56,10 +56,20 @@ def split_all(balls: Sequence[arb]) -> tuple[list[float], list[float], list[floa
     his: list[float] = []
     los: list[float] = []
     rads: list[float] = []
-    for b in balls:
-        hi, lo, r = split(b)
+    for b in balls:  # split(), inlined: this loop runs for every output entry of every point
+        if not b.is_finite():
+            his.append(float("nan"))
+            los.append(0.0)
+            rads.append(float("inf"))
+            continue
+        hi = float(b)
+        rest = b - hi
+        rad = rest.rad()
+        r = float(rad)
+        if r == 0.0 and not rad.is_zero():
+            r = 5e-324
         his.append(hi)
-        los.append(lo)
+        los.append(float(rest))
         rads.append(r)
     return his, los, rads
 

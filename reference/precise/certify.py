@@ -71,8 +71,10 @@ def run(fn: OpFn, arrays: Sequence[np.ndarray], n: int, m: int, conv: Convention
             digits_ok = ball.digits_ok(hi[idx], rad[idx], decimal_digits)
         else:
             digits_ok = np.ones_like(ok)
-        for row, i in enumerate(pending):
-            if i not in balls or (ok[row].all() and digits_ok[row].all()):
+        undecided = np.flatnonzero(~(ok.all(axis=1) & digits_ok.all(axis=1)))
+        for row in undecided.tolist():
+            i = pending[row]
+            if i not in balls:
                 continue
             # the floats could not decide (a boundary within the double-double's reach, or a
             # radius below the float range): decide on the balls themselves

@@ -6,7 +6,7 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 
 import sympy as sp
-from flint import arb, arb_mat
+from flint import arb, arb_mat, ctx
 
 from reference.precise import linalg as la
 from reference.symbolic.forms import BlockForm, Form, Product
@@ -27,12 +27,51 @@ def _rational(r: sp.Rational) -> arb:
 
 def matrix(form: Form | Product, coefficients: Mapping[str, arb],
            matrices: Mapping[str, arb_mat], n: int) -> arb_mat:
-    """The form as an n-row matrix (n also sizes the identity of the empty word)."""
-    return _evaluate(
-        form, coefficients, matrices, identity=_eye(n),
-        matmul=lambda a, b: a * b, scale=lambda s, m: m * s, add=lambda a, b: a + b,
-        rational=_rational,
-    )
+    """The form as an n-row matrix (n also sizes the identity of the empty word).
+
+    A plain ``Form`` runs from a plan made once per form and precision (its rational
+    coefficients as balls, its words), doing exactly the arithmetic of the generic
+    ``reference.symbolic.forms.evaluate`` in the same order, with each distinct word product
+    computed once; a ``Product`` goes through the generic evaluator."""
+    if not isinstance(form, Form):
+        return _evaluate(
+            form, coefficients, matrices, identity=_eye(n),
+            matmul=lambda a, b: a * b, scale=lambda s, m: m * s, add=lambda a, b: a + b,
+            rational=_rational,
+        )
+    plan = _plan(form)
+    words: dict[tuple[str, ...], arb_mat] = {}
+    total = None
+    for c, word in plan:
+        if word:
+            value = words.get(word)
+            if value is None:
+                value = matrices[word[0]]
+                for name in word[1:]:
+                    value = value * matrices[name]
+                words[word] = value
+        else:
+            value = _eye(n)
+        value = value * (coefficients[c] if c.__class__ is str else c)
+        total = value if total is None else total + value
+    if total is None:
+        raise ValueError("empty form")
+    return total
+
+
+_PLANS: dict[tuple[int, int], tuple[Form, list]] = {}
+
+
+def _plan(form: Form) -> list:
+    """[(coefficient name or exact-rational ball, word)] of ``form`` at the working precision
+    (the form is kept in the cache entry, so its id cannot be reused while cached)."""
+    key = (id(form), ctx.prec)
+    hit = _PLANS.get(key)
+    if hit is None or hit[0] is not form:
+        plan = [(t.coefficient if isinstance(t.coefficient, str)
+                 else _rational(sp.Rational(t.coefficient)), t.word) for t in form.terms]
+        hit = _PLANS[key] = (form, plan)
+    return hit[1]
 
 
 def block_matrix(form: BlockForm, coefficients: Mapping[str, arb],
