@@ -1,0 +1,180 @@
+"""The transforms3d adapter: declared conventions, a small standard run, the reproducer
+programs, and the defects found, each measured against the reference (or exact arithmetic)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from fractions import Fraction
+
+import numpy as np
+import pytest
+
+try:
+    import transforms3d  # noqa: F401
+except ImportError:
+    pytest.skip("transforms3d not installed: make setup", allow_module_level=True)
+
+from reference.conventions import Convention
+from reference.precise import evaluate
+from verify import runner
+from verify.targets.libs import transforms3d_lib
+from verify.targets.libs.conformance import check_conventions
+from verify.targets.resolve import resolve_target
+
+EPS = 2.0**-52
+CONVENTION = Convention()  # wxyz, the default
+
+# Runs each program given as a JSON list on stdin in a fresh namespace; prints their lines.
+RUN_ALL = """
+import contextlib, io, json, sys
+for source in json.load(sys.stdin):
+    buffer = io.StringIO()
+    with contextlib.redirect_stdout(buffer):
+        exec(compile(source, "<snippet>", "exec"), {"__name__": "__main__"})
+    print(buffer.getvalue().strip())
+"""
+
+
+def _hex_rows(inputs):
+    return [[float(v).hex() for v in row] for row in inputs]
+
+
+def _run_snippets(sources):
+    done = subprocess.run([sys.executable, "-W", "ignore", "-c", RUN_ALL],
+                          input=json.dumps(sources), capture_output=True, text=True,
+                          timeout=120, check=True)
+    return [np.array([float.fromhex(h) for h in json.loads(line)])
+            for line in done.stdout.strip().splitlines()]
+
+
+def _normwise_eps(got, truth):
+    exact = truth.hi + truth.lo
+    return float(np.linalg.norm(got - exact) / np.linalg.norm(exact) / EPS)
+
+
+def _run(group, op, inputs):
+    with np.errstate(all="ignore"):
+        return np.asarray(resolve_target("transforms3d").run(group, op, inputs, "float64"))
+
+
+def test_declared_conventions_fit():
+    mismatches = check_conventions("transforms3d")
+    assert not mismatches, "\n".join(map(str, mismatches))
+
+
+def test_target_metadata():
+    t = resolve_target("transforms3d")
+    assert t.version == "0.4.2"
+    assert t.dtypes == ("float64",)
+    assert t.convention == CONVENTION
+    assert set(t.ops) == set(transforms3d_lib.EXPRESSIONS)
+
+
+def test_standard_run_gives_outputs_for_every_offered_case():
+    run = runner.run("transforms3d", budget="standard", n=16, progress=False)
+    offered = [cr for cr in run.cases if cr.result.skipped is None]
+    assert {(cr.case.group, cr.case.op) for cr in offered} == set(transforms3d_lib.EXPRESSIONS)
+    for cr in offered:
+        assert cr.result.error is None, f"{cr.result.name}: {cr.result.error}"
+        assert cr.outputs is not None, cr.result.name
+        for s in cr.result.summaries:
+            # The only failures: SO(3) Exp's NaN where the axis normalisation divides 0 by 0
+            # (θ = 0) or underflows (subnormal and the smallest tiny rotation vectors).
+            if (cr.case.group, cr.case.op) == ("SO3", "exp") and s.regime in (
+                    "zero", "subnormal", "tiny"):
+                assert set(s.failure_reasons) <= {"nan"}, s.failure_reasons
+            else:
+                assert s.failures == 0, f"{cr.result.name} {s.regime}: {s.failure_reasons}"
+
+
+def test_snippets_compute_what_the_adapter_computes():
+    from verify.sampling.inputs import sample
+    from verify.sampling.sampleset import Case
+
+    keys = sorted(transforms3d_lib.EXPRESSIONS)
+    sources, expected = [], []
+    for group, op in keys:
+        s = sample(Case(group, op, "float64", CONVENTION), 32, 3)
+        point = [a[5:6] for a in s.inputs]
+        expected.append(_run(group, op, point)[0])
+        sources.append(transforms3d_lib.snippet(group, op, "float64",
+                                                _hex_rows([a[0] for a in point])))
+    got = _run_snippets(sources)
+    assert len(got) == len(keys)
+    for (group, op), g, want in zip(keys, got, expected):
+        assert np.array_equal(g, want, equal_nan=True), f"{group}.{op}: {g} != {want}"
+
+
+def test_quaternion_log_returns_zero_for_small_rotations():
+    # qlog takes the angle as arccos(w/‖q‖): for θ = 2·2⁻⁴⁰·… the scalar part rounds to 1
+    # and the rotation vector comes back 0, all digits lost.
+    q = np.array([[1.0, float.fromhex("-0x1.26a7b782dd47ep-41"), 0.0, 0.0]])
+    truth = evaluate("S3", "log", [q], CONVENTION)
+    got = _run("S3", "log", [q])
+    assert np.all(got == 0) and np.any(truth.rounded != 0)
+    assert _normwise_eps(got, truth) > 1e15
+    (again,) = _run_snippets([transforms3d_lib.snippet("S3", "log", "float64", _hex_rows(q))])
+    assert np.array_equal(again, got[0])
+
+
+def test_quaternion_log_is_inaccurate_at_moderate_angles():
+    # θ ≈ 0.03: arccos near 1 amplifies the rounding of w by 1/θ; measured > 1000 eps, while the
+    # reference's own condition number there is below 300.
+    q = np.array([[float.fromhex("0x1.fffe590d69497p-1"), float.fromhex("-0x1.be88aa268fba2p-9"),
+                   float.fromhex("-0x1.e32e3f5ec8492p-9"), float.fromhex("0x1.ef5555d0c5d7ep-14")]])
+    truth = evaluate("S3", "log", [q], CONVENTION)
+    assert _normwise_eps(_run("S3", "log", [q]), truth) > 1000
+
+
+def test_axis_normalisation_underflows_to_nan():
+    from transforms3d.axangles import axangle2mat
+
+    # A tiny rotation vector: SO(3) Exp is I + [φ]× to double precision, transforms3d gives NaN.
+    phi = np.array([[float.fromhex(h) for h in
+                     ("-0x1.78a9d6099ae8fp-998", "-0x1.005a184e90c30p-997",
+                      "-0x1.6248d8e7a8e7fp-997")]])
+    truth = evaluate("SO3", "exp", [phi], CONVENTION)
+    assert np.all(np.isfinite(truth.rounded))
+    assert np.all(np.isnan(_run("SO3", "exp", [phi])))
+    # The same holds for any axis of tiny length with a normal angle: the axis e_x·2⁻⁷⁰⁰ is a
+    # valid direction, and the rotation by 0.5 about e_x is finite (the reference's value).
+    axis = np.array([[0.5, 0.0, 0.0]])
+    want = evaluate("SO3", "exp", [axis], CONVENTION)
+    # (With numpy floats x/0 gives inf and NaN; with Python floats, ZeroDivisionError.)
+    with np.errstate(all="ignore"):
+        assert not np.any(np.isfinite(axangle2mat(np.array([2.0**-700, 0.0, 0.0]), 0.5)))
+    with pytest.raises(ZeroDivisionError):
+        axangle2mat([2.0**-700, 0.0, 0.0], 0.5)
+    assert _normwise_eps(axangle2mat([1.0, 0.0, 0.0], 0.5).reshape(1, 9), want) < 4
+
+
+def test_qinverse_is_wrong_for_non_unit_quaternions():
+    from transforms3d.quaternions import qinverse, qmult
+
+    # q⁻¹ = conj(q)/‖q‖², exactly [1, −1, −1, −1]/4 for q = [1, 1, 1, 1] (computed with
+    # fractions, not the library); transforms3d 0.4.2 divides by ‖q‖ instead.
+    q = [1.0, 1.0, 1.0, 1.0]
+    norm2 = sum(Fraction(x) ** 2 for x in q)
+    exact = [float(Fraction(x) * s / norm2) for x, s in zip(q, (1, -1, -1, -1))]
+    assert exact == [0.25, -0.25, -0.25, -0.25]
+    got = qinverse(q)
+    assert not np.array_equal(got, exact)
+    assert np.array_equal(got, [0.5, -0.5, -0.5, -0.5])
+    assert not np.allclose(qmult(q, got), [1.0, 0.0, 0.0, 0.0])
+
+
+def test_snippet_rejects_what_the_adapter_does_not_offer():
+    with pytest.raises(ValueError, match="does not offer SO3.compose"):
+        transforms3d_lib.snippet("SO3", "compose", "float64", [["0x0p+0"] * 9] * 2)
+    with pytest.raises(ValueError, match="float64 only"):
+        transforms3d_lib.snippet("S3", "exp", "float32", [["0x0p+0"] * 3])
+
+
+def test_missing_library_is_named_with_its_pin(monkeypatch):
+    from verify.targets.libs import LibraryNotInstalled
+
+    monkeypatch.setitem(sys.modules, "transforms3d", None)
+    with pytest.raises(LibraryNotInstalled, match=r"transforms3d==0\.4\.2.*make setup"):
+        transforms3d_lib.target()

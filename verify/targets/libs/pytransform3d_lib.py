@@ -1,0 +1,162 @@
+"""pytransform3d (``rotations``, ``transformations``): SO(3), S³ (wxyz) and SE(3).
+
+Environment: main. pytransform3d 3.18.0 is pure Python on numpy (and scipy, matplotlib, lxml,
+which it pulls in) and runs with the main env's numpy 2.4.6. It computes one point per call,
+so every op loops over the batch in Python (that is part of its speed); its
+``batch_rotations`` module is not measured.
+
+What is measured, op by op (pr = ``pytransform3d.rotations``, pt =
+``pytransform3d.transformations``; φ the rotation vector, τ = [ωθ, vθ] the exponential
+coordinates):
+
+SO3  exp              ``pr.matrix_from_compact_axis_angle(φ)``
+     log              ``pr.compact_axis_angle_from_matrix(R)``
+     jl, jl_inv       ``pr.left_jacobian_SO3(φ)``, ``pr.left_jacobian_SO3_inv(φ)``
+     jr, jr_inv       the same at −φ (J_r(φ) = J_l(−φ); negating the input is exact)
+     to_quaternion    ``pr.quaternion_from_matrix(R)`` (it does not pick a hemisphere; the
+                      harness accepts either sign of a quaternion and counts the flips)
+     from_quaternion  ``pr.matrix_from_quaternion(q)``
+S3   exp              ``pr.quaternion_from_compact_axis_angle(φ)``
+     log              ``pr.compact_axis_angle_from_quaternion(q)``
+     compose          ``pr.concatenate_quaternions(p, q)`` (p ⊗ q)
+     inverse          ``pr.q_conj(q)``
+     act              ``pr.q_prod_vector(q, v)``
+SE3  exp              ``pt.transform_from_exponential_coordinates(τ)``
+     log              ``pt.exponential_coordinates_from_transform(X)``
+     jl, jl_inv       ``pt.left_jacobian_SE3(τ)``, ``pt.left_jacobian_SE3_inv(τ)``
+     jr, jr_inv       the same at −τ (J_r(τ) = J_l(−τ))
+     V, V_inv         ``pr.left_jacobian_SO3(ω)``, ``pr.left_jacobian_SO3_inv(ω)`` of the
+                      rotation part: ``transform_from_exponential_coordinates`` computes its
+                      translation as exactly this matrix times vθ
+     adjoint          ``pt.adjoint_from_transform(X)``
+     compose          ``pt.concat(Y, X)``: ``concat(A2B, B2C)`` returns B2C·A2B (its source:
+                      ``B2C.dot(A2B)``), so X·Y is ``concat(Y, X)``
+     inverse          ``pt.invert_transform(X)`` (``np.linalg.inv`` of the 4×4 matrix in 3.18.0,
+                      not the rigid-motion formula)
+     act              ``pt.transform(X, [p, 1])[:3]`` (homogeneous point; the 1 is appended)
+
+Conventions: exponential coordinates are (ω₁, ω₂, ω₃, v₁, v₂, v₃)·θ, "the first 3 components
+are related to rotation" (``left_jacobian_SE3`` docstring): tangent order ``phi_rho``; the SE(3)
+left Jacobian is [[J, 0], [Q, J]] in that order (the same docstring, Barfoot and Furgale's Q),
+our J_l. Quaternions are (w, x, y, z) ("Unit quaternion to represent rotation: (w, x, y, z)",
+``quaternion_from_axis_angle``). Elements are 4×4 matrices.
+
+Input checks that change nothing here: ``check_matrix``/``check_transform`` (called by default,
+``strict_check=True``) raise for a matrix farther than 1e-6 from orthonormal, which no sampled
+element is; they do not modify the matrix. ``check_quaternion`` (unit=True) normalises the
+quaternion in ``q_prod_vector``, ``matrix_from_quaternion`` and
+``compact_axis_angle_from_quaternion`` — part of what is measured.
+``matrix_from_compact_axis_angle`` and ``quaternion_from_compact_axis_angle`` reduce the angle
+to [0, π] (``norm_angle``) before use, so past π the quaternion returned is −Exp(φ), the other
+sign (same rotation; the harness counts it as a sign flip).
+
+dtypes: float64 only: every ``check_*`` function converts its input with
+``np.asarray(..., dtype=np.float64)``.
+
+Not offered: SO(3) compose, inverse, act, adjoint (pytransform3d has no functions for them
+beyond numpy's ``@`` and ``.T``), S³ Jacobians and adjoint (those of SO(3)), SO(2), SE(2),
+Sim(3).
+"""
+
+from __future__ import annotations
+
+import json
+
+from verify.targets.libs import Adapter, LibraryNotInstalled, version
+
+REQUIREMENT = "pytransform3d==3.18.0"
+
+ADAPTERS = [Adapter(
+    "pytransform3d", __name__, "target", "pytransform3d", env="main",
+    description="pytransform3d rotations/transformations: SO(3), S³ (wxyz), SE(3) with "
+                "Jacobians and adjoint, float64, one point per call",
+    homepage="https://dfki-ric.github.io/pytransform3d/")]
+
+IMPORTS = "import pytransform3d.rotations as pr\nimport pytransform3d.transformations as pt"
+
+# (group, op) -> the library calls on the input batches x0, x1, one point (row) at a time.
+EXPRESSIONS: dict[tuple[str, str], str] = {
+    ("SO3", "exp"): "[pr.matrix_from_compact_axis_angle(v) for v in x0]",
+    ("SO3", "log"): "[pr.compact_axis_angle_from_matrix(m.reshape(3, 3)) for m in x0]",
+    ("SO3", "jl"): "[pr.left_jacobian_SO3(v) for v in x0]",
+    ("SO3", "jr"): "[pr.left_jacobian_SO3(-v) for v in x0]",
+    ("SO3", "jl_inv"): "[pr.left_jacobian_SO3_inv(v) for v in x0]",
+    ("SO3", "jr_inv"): "[pr.left_jacobian_SO3_inv(-v) for v in x0]",
+    ("SO3", "to_quaternion"): "[pr.quaternion_from_matrix(m.reshape(3, 3)) for m in x0]",
+    ("SO3", "from_quaternion"): "[pr.matrix_from_quaternion(q) for q in x0]",
+    ("S3", "exp"): "[pr.quaternion_from_compact_axis_angle(v) for v in x0]",
+    ("S3", "log"): "[pr.compact_axis_angle_from_quaternion(q) for q in x0]",
+    ("S3", "compose"): "[pr.concatenate_quaternions(p, q) for p, q in zip(x0, x1)]",
+    ("S3", "inverse"): "[pr.q_conj(q) for q in x0]",
+    ("S3", "act"): "[pr.q_prod_vector(q, v) for q, v in zip(x0, x1)]",
+    ("SE3", "exp"): "[pt.transform_from_exponential_coordinates(v) for v in x0]",
+    ("SE3", "log"): "[pt.exponential_coordinates_from_transform(m.reshape(4, 4)) for m in x0]",
+    ("SE3", "jl"): "[pt.left_jacobian_SE3(v) for v in x0]",
+    ("SE3", "jr"): "[pt.left_jacobian_SE3(-v) for v in x0]",
+    ("SE3", "jl_inv"): "[pt.left_jacobian_SE3_inv(v) for v in x0]",
+    ("SE3", "jr_inv"): "[pt.left_jacobian_SE3_inv(-v) for v in x0]",
+    ("SE3", "V"): "[pr.left_jacobian_SO3(v[:3]) for v in x0]",
+    ("SE3", "V_inv"): "[pr.left_jacobian_SO3_inv(v[:3]) for v in x0]",
+    ("SE3", "adjoint"): "[pt.adjoint_from_transform(m.reshape(4, 4)) for m in x0]",
+    ("SE3", "compose"):
+        "[pt.concat(b.reshape(4, 4), a.reshape(4, 4)) for a, b in zip(x0, x1)]",
+    ("SE3", "inverse"): "[pt.invert_transform(m.reshape(4, 4)) for m in x0]",
+    ("SE3", "act"):
+        "[pt.transform(m.reshape(4, 4), np.append(p, 1.0))[:3] for m, p in zip(x0, x1)]",
+}
+
+
+def _namespace() -> dict:
+    try:
+        import numpy as np
+        import pytransform3d.rotations as pr
+        import pytransform3d.transformations as pt
+    except ImportError as exc:
+        raise LibraryNotInstalled(
+            f"pytransform3d is not importable ({exc}); install {REQUIREMENT} "
+            f"(envs/main/pytransform3d.txt) with `make setup`") from None
+    return {"np": np, "pr": pr, "pt": pt}
+
+
+def _function(group: str, op: str, expression: str, namespace: dict):
+    from reference.ops import output_size
+
+    m = output_size(group, op)  # matrix form and any tangent order: the same sizes
+    code = compile(f"lambda x0, x1=None: np.array({expression}, dtype=float)"
+                   f".reshape(len(x0), {m})", f"<pytransform3d {group}.{op}>", "eval")
+    return eval(code, namespace)  # our fixed expressions above, never input
+
+
+def target():
+    from reference.conventions import Convention
+    from verify.targets.base import Target
+
+    namespace = _namespace()
+    t = Target(
+        "pytransform3d", version("pytransform3d") or "unknown",
+        # phi_rho: (omega, v) theta; wxyz: (w, x, y, z); 4x4 matrices. See the docstring.
+        convention=Convention(tangent_order="phi_rho", quaternion_order="wxyz",
+                              rotation_form="matrix"),
+        dtypes=("float64",),  # every check_* converts to float64
+        description=ADAPTERS[0].description)
+    for (group, op), expression in EXPRESSIONS.items():
+        t.add(group, op, _function(group, op, expression, namespace))
+    return t
+
+
+def snippet(group: str, op: str, dtype: str, inputs_hex: list[list[str]]) -> str:
+    """A stand-alone program computing ``group.op`` at one point as the adapter does.
+
+    ``inputs_hex`` holds one list per input of the op, that input's entries as hex floats (our
+    layout). The program prints one line: a JSON list of the output entries as hex strings.
+    """
+    if (group, op) not in EXPRESSIONS:
+        raise ValueError(f"pytransform3d adapter does not offer {group}.{op}")
+    if dtype != "float64":
+        raise ValueError(f"pytransform3d adapter computes in float64 only, not {dtype!r}")
+    lines = ["import json", "", "import numpy as np", IMPORTS, ""]
+    for i, values in enumerate(inputs_hex):
+        lines.append(f"x{i} = np.array([[float.fromhex(h) for h in {json.dumps(values)}]])")
+    lines.append(f"out = {EXPRESSIONS[(group, op)]}")
+    lines.append("print(json.dumps([float(v).hex() for v in np.asarray(out).ravel()]))")
+    return "\n".join(lines) + "\n"
