@@ -31,7 +31,7 @@ lint: setup
 DRIVER_DIRS := $(patsubst %/Makefile,%,$(wildcard verify/drivers/*/Makefile))
 
 drivers: setup
-	@for d in $(DRIVER_DIRS); do $(MAKE) -C $$d || exit 1; done
+	@for d in $(DRIVER_DIRS); do $(MAKE) -j2 -C $$d || exit 1; done
 
 test: lint drivers
 	$(PY) -m pytest --ignore=tests/benchmarks -q

@@ -1,0 +1,48 @@
+# The Eigen driver (driver.cpp, protocol.hpp) built three ways into ../build/:
+#   eigen-O2           -O2
+#   eigen-O3-fastmath  -O3 -ffast-math
+#   eigen-broken       -O2 -DLIEVERIFY_BROKEN (SO(3) Log divides by sin θ: wrong near π)
+# Each binary's compiler, flags and Eigen version go into ../build/<name>.json (from the binary
+# itself, `--build-info`) for the report. Eigen 3.4 comes from Debian's libeigen3-dev, installed
+# here only when its headers are missing. Incremental: nothing is rebuilt when nothing changed.
+
+BUILD     := ../build
+EIGEN_INC ?= /usr/include/eigen3
+CXX       ?= g++
+STD       := -std=c++17
+WARN      := -Wall -Wextra
+SOURCES   := driver.cpp protocol.hpp Makefile
+NAMES     := eigen-O2 eigen-O3-fastmath eigen-broken
+
+FLAGS_eigen-O2          := $(STD) -O2
+FLAGS_eigen-O3-fastmath := $(STD) -O3 -ffast-math
+FLAGS_eigen-broken      := $(STD) -O2 -DLIEVERIFY_BROKEN
+
+.PHONY: all clean
+all: $(foreach n,$(NAMES),$(BUILD)/$(n) $(BUILD)/$(n).json)
+
+# Debian's packages, installed quietly as root (or through sudo) when missing.
+APT := DEBIAN_FRONTEND=noninteractive apt-get -qq -y --no-install-recommends
+$(EIGEN_INC)/Eigen/Geometry:
+	@command -v $(CXX) >/dev/null 2>&1 && pkgs=libeigen3-dev || pkgs="libeigen3-dev g++"; \
+	if [ "$$(id -u)" = 0 ]; then sudo=; elif command -v sudo >/dev/null 2>&1; then sudo="sudo -n"; \
+	else echo "eigen driver: $@ is missing and this user cannot install $$pkgs (need root)"; exit 1; fi; \
+	echo "eigen driver: installing $$pkgs"; \
+	$$sudo env $(APT) install $$pkgs >/dev/null 2>&1 || \
+	{ $$sudo apt-get -qq update >/dev/null && $$sudo env $(APT) install $$pkgs >/dev/null; }; \
+	test -f $@ || { echo "eigen driver: $@ still missing after installing $$pkgs"; exit 1; }
+
+$(BUILD):
+	mkdir -p $@
+
+$(BUILD)/%: $(SOURCES) | $(EIGEN_INC)/Eigen/Geometry $(BUILD)
+	$(CXX) $(FLAGS_$*) $(WARN) -I$(EIGEN_INC) -DLIEVERIFY_NAME='"$*"' \
+	  -DLIEVERIFY_FLAGS='"$(FLAGS_$*)"' -o $@.tmp driver.cpp
+	mv -f $@.tmp $@
+
+$(BUILD)/%.json: $(BUILD)/%
+	$< --build-info > $@.tmp
+	mv -f $@.tmp $@
+
+clean:
+	rm -f $(foreach n,$(NAMES),$(BUILD)/$(n) $(BUILD)/$(n).json)
