@@ -1,0 +1,228 @@
+"""The geomstats adapter (own environment .venvs/geomstats): declared conventions, a small
+standard run through the worker protocol, the reproducer programs, and the defects found, each
+measured against the reference."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+
+import numpy as np
+import pytest
+
+from verify.targets.libs import geomstats_lib as lib
+
+ADAPTER = lib.ADAPTERS[0]
+PYTHON = ADAPTER.python()
+if PYTHON is None:
+    pytest.skip("geomstats not installed: make setup", allow_module_level=True)
+
+from reference.conventions import NOTE  # noqa: E402
+from reference.precise import evaluate  # noqa: E402
+from verify import metrics, runner  # noqa: E402
+from verify.targets.libs.conformance import check_conventions  # noqa: E402
+from verify.targets.resolve import resolve_target  # noqa: E402
+from verify.worker.client import WorkerClient  # noqa: E402
+
+NAME = "geomstats"
+EPS = 2.0**-52
+
+# Programs run in one interpreter of .venvs/geomstats (one geomstats import for all): each
+# source is executed in a fresh namespace, and its one printed line is collected.
+RUN_SOURCES = """
+import contextlib, io, json, sys
+out = []
+for source in json.load(sys.stdin):
+    buf = io.StringIO()
+    with contextlib.redirect_stdout(buf):
+        exec(compile(source, "<snippet>", "exec"), {"__name__": "__main__"})
+    out.append(buf.getvalue().strip())
+print(json.dumps(out))
+"""
+
+
+def _programs_output(sources):
+    done = subprocess.run([PYTHON, "-c", RUN_SOURCES], input=json.dumps(sources),
+                          capture_output=True, text=True, timeout=120, check=True)
+    return [np.array([float.fromhex(h) for h in json.loads(line)])
+            for line in json.loads(done.stdout)]
+
+
+def _snippet(group, op, inputs):
+    return lib.snippet(group, op, "float64", [[float(v).hex() for v in row] for row in inputs])
+
+
+@pytest.fixture(scope="module")
+def worker():
+    with WorkerClient.for_target(NAME, timeout=120) as client:
+        yield client
+
+
+def _adapter(worker, group, op, *inputs):
+    res = worker.call(group, op, list(inputs), "float64")
+    assert res.ok, f"{group}.{op}: {res.kind}: {res.failure}"
+    return np.asarray(res.output)
+
+
+def _normwise_eps(got, truth):
+    exact = truth.hi + truth.lo
+    return float(np.linalg.norm(got - exact) / np.linalg.norm(exact) / EPS)
+
+
+def _kappa(group, op, x, truth):
+    def values_at(moved):
+        out = []
+        for m in moved:
+            t = evaluate(group, op, m, NOTE)
+            out.append((t.hi, t.lo, np.ones(len(t), bool)))
+        return out
+
+    return float(metrics.condition_numbers(values_at, [x], truth.hi + truth.lo)[0])
+
+
+def _hex_row(values):
+    return np.array([[float.fromhex(h) for h in values]])
+
+
+def test_declared_conventions_fit():
+    mismatches = check_conventions(NAME)
+    assert not mismatches, "\n".join(map(str, mismatches))
+
+
+def test_target_metadata_and_environment(worker):
+    t = resolve_target(NAME)
+    assert t.python == PYTHON  # the worker runs in .venvs/geomstats
+    assert t.version == "2.8.0"
+    assert t.dtypes == ("float64",)
+    assert t.convention == NOTE
+    assert set(t.ops) == set(lib.EXPRESSIONS)
+    assert worker.info.version == "2.8.0"
+    assert set(worker.info.ops) == set(lib.EXPRESSIONS)
+
+
+def test_own_env_has_the_numpy_geomstats_needs():
+    # The reason for the own environment, checked where it applies: the venv's numpy has
+    # trapz (2.3.x), which geomstats' numpy backend imports and numpy 2.4 removed.
+    done = subprocess.run([PYTHON, "-c", "import numpy; print(numpy.__version__, "
+                                         "hasattr(numpy, 'trapz'))"],
+                          capture_output=True, text=True, timeout=60, check=True)
+    assert done.stdout.split() == ["2.3.5", "True"]
+    assert not hasattr(np, "trapz")  # the main env's numpy 2.4
+
+
+def test_standard_run_gives_outputs_for_every_offered_case():
+    run = runner.run(NAME, budget="standard", n=16, progress=False)
+    offered = [cr for cr in run.cases if cr.result.skipped is None]
+    assert {(cr.case.group, cr.case.op) for cr in offered} == set(lib.EXPRESSIONS)
+    for cr in offered:
+        assert cr.result.error is None, f"{cr.result.name}: {cr.result.error}"
+        assert cr.outputs is not None and np.all(np.isfinite(cr.outputs)), cr.result.name
+        failures = sum(s.failures for s in cr.result.summaries)
+        assert failures == 0, f"{cr.result.name}: {failures} failures"
+
+
+def test_snippets_compute_what_the_adapter_computes(worker):
+    from verify.sampling.inputs import sample
+    from verify.sampling.sampleset import Case
+
+    keys = sorted(lib.EXPRESSIONS)
+    points, sources = [], []
+    for group, op in keys:
+        s = sample(Case(group, op, "float64", NOTE), 32, 3)
+        point = [a[5:6] for a in s.inputs]
+        points.append(point)
+        sources.append(_snippet(group, op, [a[0] for a in point]))
+    printed = _programs_output(sources)
+    for (group, op), point, got in zip(keys, points, printed):
+        assert np.array_equal(got, _adapter(worker, group, op, *point)[0]), f"{group}.{op}"
+
+
+def test_jacobian_near_pi_is_wrong_inside_a_batch(worker):
+    # jacobian_translation sums its Taylor expansion at π over the whole batch (gs.sum without
+    # an axis), so a point within 1e-6 of π gets the other points' terms. Alone it is right.
+    a = np.pi - 1e-9
+    batch = np.array([[0.6 * a, 0.8 * a, 0.0], [1.0, 0.0, 0.0]])
+    for op in ("jr_inv", "jl_inv"):
+        truth = evaluate("SO3", op, [batch[:1]], NOTE)
+        alone = _adapter(worker, "SO3", op, batch[:1])
+        batched = _adapter(worker, "SO3", op, batch)
+        assert _normwise_eps(alone, truth) < 4
+        assert _normwise_eps(batched[:1], truth) > 1e14, op
+        # The second point is not near π and is unaffected.
+        assert _normwise_eps(batched[1:], evaluate("SO3", op, [batch[1:]], NOTE)) < 4
+    # The same with the library's public API alone.
+    program = lib.IMPORTS + (
+        "\nimport json\n"
+        f"x = np.array({[[v.hex() for v in row] for row in batch]!r})\n"
+        "x = np.vectorize(float.fromhex)(x)\n"
+        "print(json.dumps([float(v).hex() for v in "
+        "so3.jacobian_translation(x, left=True)[0].ravel()]))\n")
+    got = _programs_output([program])[0]
+    assert np.array_equal(got, _adapter(worker, "SO3", "jr_inv", batch)[0])
+
+
+def test_se3_exp_past_pi_regularises_the_tangent(worker):
+    # exp_from_identity replaces φ by its representative with ‖φ‖ ≤ π before computing
+    # V(φ) ρ; the rotation is the same, V is not, so the translation of Exp(τ) is wrong for
+    # every ‖φ‖ > π (here θ = 4: 60 % off). κ of SE(3) Exp is moderate here.
+    x = np.array([[4.0, 0.0, 0.0, 0.0, 1.0, 0.0]])
+    truth = evaluate("SE3", "exp", [x], NOTE)
+    got = _adapter(worker, "SE3", "exp", x)
+    kappa = _kappa("SE3", "exp", x, truth)
+    error = _normwise_eps(got, truth)
+    assert kappa < 10
+    assert error > 1e14, f"error {error:.3g} eps, κ {kappa:.3g}"
+    assert np.array_equal(_programs_output([_snippet("SE3", "exp", [x[0]])])[0], got[0])
+
+
+def test_se3_log_cancels_for_small_rotations(worker):
+    # _log_translation_transform computes (1 − ψ)/θ² with ψ = θ sin θ / (2(1 − cos θ)) for
+    # 1e-8 < θ: at θ = 1.27e-7, 1 − cos θ has only a few correct digits, and V⁻¹ t is off by
+    # ~1e-3 relative (2e13 eps) where the problem is perfectly conditioned.
+    x = np.array([[1.27e-7, 0.0, 0.0, 1.0, 2.0, 3.0]])
+    X = evaluate("SE3", "exp", [x], NOTE).rounded
+    truth = evaluate("SE3", "log", [X], NOTE)
+    got = _adapter(worker, "SE3", "log", X)
+    kappa = _kappa("SE3", "log", X, truth)
+    error = _normwise_eps(got, truth)
+    assert kappa < 10
+    assert error > 1e12, f"error {error:.3g} eps, κ {kappa:.3g}"
+    assert np.array_equal(_programs_output([_snippet("SE3", "log", [X[0]])])[0], got[0])
+
+
+def test_so3_log_near_pi(worker):
+    # Within 1e-2 of π rotation_vector_from_matrix uses sqrt((I + R)/2)'s diagonal, which is
+    # exact only at θ = π (error O((π − θ)²)), and picks the sign of the axis from a row of
+    # (I + R)/2, which can give the rotation by −θ: twice the answer's norm off. Below that
+    # window, arccos of the trace loses digits. κ < 1 at all three points.
+    generic = np.array([[0.3, 0.4, 0.5]]) / np.sqrt(0.5) * (np.pi - 5e-3)
+    wrong_sign = _hex_row([
+        "-0x1.517bcd4cd8620p-3", "0x1.e0027eb86177dp-1", "-0x1.39ca7daf06941p-2",
+        "0x1.e078fddbfa1f3p-1", "0x1.b540fcc1cd1adp-5", "-0x1.5d8849040fd47p-2",
+        "-0x1.36f1c5f6a0c17p-2", "-0x1.60112afbfb383p-2", "-0x1.c6f4a1653f7bcp-1"])
+    acos = _hex_row([
+        "0x1.998fde72a9ab7p-4", "-0x1.a5d2512b600e0p-1", "0x1.1da3940b8344dp-1",
+        "-0x1.aab178715390ap-1", "-0x1.80adac8e3fe3ep-2", "-0x1.9f2062f9d037fp-2",
+        "0x1.164f1d46a2826p-1", "-0x1.b295f8389d73fp-2", "-0x1.72c5a1387bafep-1"])
+    R = np.concatenate([evaluate("SO3", "exp", [generic], NOTE).rounded, wrong_sign, acos])
+    truth = evaluate("SO3", "log", [R], NOTE)
+    assert not truth.branch_cut.any()
+    got = _adapter(worker, "SO3", "log", R)
+    exact = truth.hi + truth.lo
+    rows = [evaluate("SO3", "log", [R[i:i + 1]], NOTE) for i in range(3)]
+    errors = [_normwise_eps(got[i:i + 1], t) for i, t in enumerate(rows)]
+    kappas = [_kappa("SO3", "log", R[i:i + 1], t) for i, t in enumerate(rows)]
+    assert max(kappas) < 1
+    assert errors[0] > 1e9  # O(δ²) at δ = 5e-3
+    assert np.allclose(got[1], -exact[1], rtol=1e-4)  # the rotation by −θ
+    assert errors[1] > 1e15
+    assert errors[2] > 100  # arccos of the trace, θ = 3.13
+    printed = _programs_output([_snippet("SO3", "log", [row]) for row in R])
+    assert all(np.array_equal(p, g) for p, g in zip(printed, got))
+
+
+def test_snippet_rejects_what_the_adapter_does_not_offer():
+    with pytest.raises(ValueError, match="does not offer SO3.jl"):
+        lib.snippet("SO3", "jl", "float64", [["0x0p+0"] * 3])
+    with pytest.raises(ValueError, match="float64 only"):
+        lib.snippet("SO3", "exp", "float32", [["0x0p+0"] * 3])

@@ -1,0 +1,212 @@
+"""geomstats (numpy backend): ``SpecialOrthogonal(3)`` and ``SpecialEuclidean(3)``.
+
+Environment: own (``.venvs/geomstats``, numpy 2.3.5). geomstats 2.8.0 installs under the main
+env's numpy 2.4.6 but cannot be imported there: ``import geomstats`` raises
+``ImportError: cannot import name 'trapz' from 'numpy'`` (its numpy backend,
+geomstats/_backend/numpy/__init__.py, imports ``numpy.trapz``, which numpy 2.4 removed). With
+numpy 2.3.5, the last release that has ``trapz``, it imports and computes. The backend is
+chosen by the environment variable ``GEOMSTATS_BACKEND`` before the first import; the adapter
+sets it to ``numpy``.
+
+What is measured, op by op (the public calls a user makes; ``x0``, ``x1`` are the (n, size)
+input batches; ``so3`` is ``SpecialOrthogonal(3, point_type="vector")``, ``so3m``
+``SpecialOrthogonal(3)`` (matrices), ``se3`` ``SpecialEuclidean(3, point_type="vector")``,
+``se3m`` ``SpecialEuclidean(3)`` (4×4 matrices)):
+
+SO3  exp              ``so3.matrix_from_rotation_vector(φ)`` (Rodrigues; it regularises φ to
+                      ‖φ‖ ≤ π first)
+     log              ``so3.rotation_vector_from_matrix(R)`` (θ from arccos of the trace, a
+                      separate formula within 1e-2 of π)
+     to_quaternion    ``so3.quaternion_from_matrix(R)`` (through the rotation vector)
+     from_quaternion  ``so3.matrix_from_quaternion(q)``
+     compose          ``so3m.compose(A, B)``;  inverse ``so3m.inverse(A)`` (the transpose)
+     jr_inv           ``so3.jacobian_translation(φ, left=True)``: coef₁ I + coef₂ φφᵀ + φ^/2
+                      with coef₁ = (θ/2) cot(θ/2), coef₂ = (1 − coef₁)/θ², which is
+                      I + ½φ^ + (1/θ² − (1 + cos θ)/(2θ sin θ)) φ^², our J_r⁻¹(φ)
+     jl_inv           ``so3.jacobian_translation(φ, left=False)`` (− φ^/2): our J_l⁻¹(φ)
+S3   exp              ``so3.quaternion_from_rotation_vector(φ)`` = [cos(θ/2), sin(θ/2)/θ · φ]
+                      after regularising φ: our S³ Exp up to the sign of q for θ > π
+     log              ``so3.rotation_vector_from_quaternion(q)`` (arccos of w, regularised)
+SE3  exp              ``se3.matrix_from_vector(se3.exp_from_identity(τ))``: the group
+                      exponential at the identity gives the vector point [φ, V(φ) ρ], which the
+                      library's ``matrix_from_vector`` turns into the 4×4 matrix
+     log              ``se3.log_from_identity(concatenate(so3.rotation_vector_from_matrix(R),
+                      t))``: the vector point of X = [R t; 0 1] (the library has no matrix →
+                      vector conversion for SE(3); its vector point is [rotation vector,
+                      translation]), then the group logarithm at the identity
+     compose          ``se3m.compose(A, B)``;  inverse ``se3m.inverse(X)`` ([Rᵀ, −Rᵀt])
+
+Conventions (declared in ``target()``): SE(3) vectors are [rotation vector, translation]
+(special_euclidean.py, ``_SpecialEuclideanVectors``: ``rot_vec = vec[..., :rotations.dim]``,
+``trans_vec = vec[..., rotations.dim:]``), and the tangent at the identity is laid out the same
+way (``exp_from_identity``): tangent order ``phi_rho``. Quaternions are [w, x, y, z]
+(``quaternion_from_rotation_vector`` concatenates cos(θ/2) before the vector part). Elements
+are 4×4 matrices.
+
+Constructors that change their input: every ``so3`` function on rotation vectors first
+``regularize``s them (angle brought into [0, π], axis flipped when it was in (π, 2π)), which
+rounds; ``SpecialEuclidean``'s vector functions regularise both parts.
+
+Found (tests/libs/test_geomstats_lib.py; figures from ``lieverify check geomstats --budget
+standard``):
+
+- ``jacobian_translation`` is wrong for a batch that holds a point within 1e-6 of θ = π: its
+  Taylor expansion at π is summed with ``gs.sum`` over the whole batch (special_orthogonal.py,
+  ``approx_at_pi = gs.sum(gs.array([... delta_angle**k ...]))``), so that point's coefficient
+  gets the other points' terms (1e17 eps); the same point alone is right.
+- ``exp_from_identity`` regularises the rotation part of the tangent before computing V(φ) ρ,
+  so SE(3) Exp has the wrong translation for every ‖φ‖ > π (V(φ) ≠ V of the representative).
+- ``_log_translation_transform`` computes (1 − ψ)/θ², ψ = θ sin θ / (2(1 − cos θ)), for
+  θ > 1e-8: catastrophic cancellation, SE(3) Log off by up to 6.8e12 eps at θ ~ 1e-7.
+- ``rotation_vector_from_matrix`` within 1e-2 of π takes the axis from the diagonal of
+  (I + R)/2, exact only at θ = π (O((π − θ)²) error, up to 9e15 eps when the sign it picks
+  gives the rotation by −θ); below that window arccos of the trace loses digits (476 eps).
+- SE(3) Exp switches from series to closed forms at θ² = 1e-6, where (1 − cos θ)/θ² and
+  (θ − sin θ)/θ³ cancel (130 eps at θ = 1.2e-3).
+
+Beyond π the SO(3) Jacobians differ by definition, not by rounding: ``jacobian_translation``
+takes a group element, so it returns J⁻¹ at the regularised rotation vector.
+
+dtypes: float64 only: the numpy backend builds its constants (``gs.eye``, Taylor coefficients)
+in float64, so float32 inputs come back float64 (checked), which would not be a float32
+computation.
+
+Not offered: the Jacobians J_l, J_r (the library has only their inverses), V, V⁻¹, adjoints,
+act, Sim(3), SO(2), SE(2) (only SO(3) and SE(3) here).
+
+The adapter does no arithmetic: each op is the expression in ``EXPRESSIONS``, evaluated on the
+input batches, its output only reshaped (and, for SE(3) Log, the rotation block and translation
+column picked). ``snippet`` prints the same expression as a program.
+"""
+
+from __future__ import annotations
+
+import glob
+import importlib.metadata
+import json
+import os
+
+from verify.targets.libs import VENVS, Adapter, LibraryNotInstalled, in_env
+
+REQUIREMENT = "geomstats==2.8.0 with numpy==2.3.5"
+
+ADAPTERS = [Adapter(
+    "geomstats", __name__, "target", "geomstats", env="own", env_name="geomstats",
+    description="geomstats SpecialOrthogonal(3) / SpecialEuclidean(3), numpy backend, float64",
+    homepage="https://geomstats.github.io")]
+
+IMPORTS = """import os
+
+os.environ["GEOMSTATS_BACKEND"] = "numpy"
+
+import numpy as np
+from geomstats.geometry.special_euclidean import SpecialEuclidean
+from geomstats.geometry.special_orthogonal import SpecialOrthogonal
+
+so3 = SpecialOrthogonal(3, point_type="vector")
+so3m = SpecialOrthogonal(3)
+se3 = SpecialEuclidean(3, point_type="vector")
+se3m = SpecialEuclidean(3)"""
+
+_M3 = "x0.reshape(-1, 3, 3)"
+_M4 = "x0.reshape(-1, 4, 4)"
+
+# (group, op) -> the library call on the input batches x0, x1, reshaped to (n, output size).
+EXPRESSIONS: dict[tuple[str, str], str] = {
+    ("SO3", "exp"): "so3.matrix_from_rotation_vector(x0).reshape(-1, 9)",
+    ("SO3", "log"): f"so3.rotation_vector_from_matrix({_M3})",
+    ("SO3", "to_quaternion"): f"so3.quaternion_from_matrix({_M3})",
+    ("SO3", "from_quaternion"): "so3.matrix_from_quaternion(x0).reshape(-1, 9)",
+    ("SO3", "compose"): f"so3m.compose({_M3}, x1.reshape(-1, 3, 3)).reshape(-1, 9)",
+    ("SO3", "inverse"): f"so3m.inverse({_M3}).reshape(-1, 9)",
+    ("SO3", "jr_inv"): "so3.jacobian_translation(x0, left=True).reshape(-1, 9)",
+    ("SO3", "jl_inv"): "so3.jacobian_translation(x0, left=False).reshape(-1, 9)",
+    ("S3", "exp"): "so3.quaternion_from_rotation_vector(x0)",
+    ("S3", "log"): "so3.rotation_vector_from_quaternion(x0)",
+    ("SE3", "exp"): "se3.matrix_from_vector(se3.exp_from_identity(x0)).reshape(-1, 16)",
+    ("SE3", "log"):
+        f"se3.log_from_identity(np.concatenate([so3.rotation_vector_from_matrix("
+        f"np.ascontiguousarray({_M4}[:, :3, :3])), {_M4}[:, :3, 3]], axis=1))",
+    ("SE3", "compose"): f"se3m.compose({_M4}, x1.reshape(-1, 4, 4)).reshape(-1, 16)",
+    ("SE3", "inverse"): f"se3m.inverse({_M4}).reshape(-1, 16)",
+}
+
+
+def _venv_version() -> str:
+    """The geomstats version installed in .venvs/geomstats, read from its metadata."""
+    paths = glob.glob(str(VENVS / "geomstats" / "lib" / "python*" / "site-packages"))
+    for dist in importlib.metadata.distributions(name="geomstats", path=paths):
+        return dist.version
+    return "unknown"
+
+
+def _namespace() -> dict:
+    backend = os.environ.get("GEOMSTATS_BACKEND", "numpy")
+    if backend != "numpy":
+        raise LibraryNotInstalled(f"the geomstats adapter measures the numpy backend, but "
+                                  f"GEOMSTATS_BACKEND={backend!r}; unset it or set it to numpy")
+    os.environ["GEOMSTATS_BACKEND"] = "numpy"
+    namespace: dict = {}
+    try:
+        exec(compile(IMPORTS, "<geomstats imports>", "exec"), namespace)  # fixed text above
+    except ImportError as exc:
+        raise LibraryNotInstalled(
+            f"geomstats is not importable ({exc}); install {REQUIREMENT} "
+            f"(envs/own/geomstats.txt, .venvs/geomstats) with `make setup`") from None
+    return namespace
+
+
+def _function(group: str, op: str, expression: str, namespace: dict):
+    np = namespace["np"]
+    code = compile(f"lambda x0, x1=None: {expression}", f"<geomstats {group}.{op}>", "eval")
+    f = eval(code, namespace)  # our fixed expressions above, never input
+    return lambda *inputs: f(*(np.ascontiguousarray(x, dtype=np.float64) for x in inputs))
+
+
+def target():
+    from reference.conventions import Convention
+    from verify.targets.base import Target
+
+    adapter = ADAPTERS[0]
+    # phi_rho: SE(3) vectors are [rot_vec, translation]; wxyz: cos(θ/2) first.
+    convention = Convention(tangent_order="phi_rho", quaternion_order="wxyz",
+                            rotation_form="matrix")
+    if not in_env(adapter):
+        python = adapter.python()
+        if python is None:
+            raise LibraryNotInstalled(
+                f"geomstats runs in its own environment .venvs/geomstats ({REQUIREMENT}, "
+                f"envs/own/geomstats.txt), which is missing: run `make setup`")
+        t = Target("geomstats", _venv_version(), convention=convention, dtypes=("float64",),
+                   description=adapter.description, python=python)
+        for group, op in EXPRESSIONS:
+            t.add(group, op, _runs_in_own_env)
+        return t
+    namespace = _namespace()
+    t = Target("geomstats", importlib.metadata.version("geomstats"), convention=convention,
+               dtypes=("float64",),  # numpy backend constants are float64
+               description=adapter.description)
+    for (group, op), expression in EXPRESSIONS.items():
+        t.add(group, op, _function(group, op, expression, namespace))
+    return t
+
+
+def _runs_in_own_env(*inputs):
+    raise LibraryNotInstalled("geomstats ops run in .venvs/geomstats through the worker "
+                              "protocol (WorkerClient.for_target('geomstats')), not here")
+
+
+def snippet(group: str, op: str, dtype: str, inputs_hex: list[list[str]]) -> str:
+    """A stand-alone program computing ``group.op`` at one point as the adapter does (run it
+    with .venvs/geomstats/bin/python); it prints one line, a JSON list of the output entries as
+    hex strings (our layout)."""
+    if (group, op) not in EXPRESSIONS:
+        raise ValueError(f"geomstats adapter does not offer {group}.{op}")
+    if dtype != "float64":
+        raise ValueError(f"geomstats adapter computes in float64 only, not {dtype!r}")
+    lines = ["import json", IMPORTS, ""]
+    for i, values in enumerate(inputs_hex):
+        lines.append(f"x{i} = np.array([[float.fromhex(h) for h in {json.dumps(values)}]])")
+    lines.append(f"out = {EXPRESSIONS[(group, op)]}")
+    lines.append("print(json.dumps([float(v).hex() for v in np.asarray(out).ravel()]))")
+    return "\n".join(lines) + "\n"

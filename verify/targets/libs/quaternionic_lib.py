@@ -1,0 +1,158 @@
+"""quaternionic: numba-compiled quaternion arrays (``quaternionic.array``), SO(3) and S³.
+
+Environment: main. quaternionic 1.0.18 needs numba (≥ 0.61); pip resolves numba 0.68.1 with
+llvmlite 0.50.0 under the main env's numpy 2.4.6, and both import and compile there: checked by
+running every op below on numpy 2.4.6 (no ImportError, no crash, finite outputs). The ufuncs are
+compiled on first use (numba's ``cache=True`` keeps them in ``__pycache__`` afterwards).
+
+What is measured, op by op (the public calls a user makes; ``x0``, ``x1`` are the (n, size)
+input batches; ``A`` is ``quaternionic.array``, whose constructor views the (n, 4) floats as n
+quaternions without changing them):
+
+SO3  exp              ``A.from_rotation_vector(φ).to_rotation_matrix``
+     log              ``A.from_rotation_matrix(R).to_rotation_vector``
+     to_quaternion    ``A.from_rotation_matrix(R).ndarray`` (sign as the library returns it)
+     from_quaternion  ``A(q).to_rotation_matrix``
+S3   exp              ``A.from_rotation_vector(φ).ndarray``: the library halves φ itself and
+                      takes ``np.exp`` of the pure quaternion (0, φ/2) (its source:
+                      ``quats[..., 1:] = 0.5 * vec[...]; return np.exp(cls(quats))``), which is
+                      exactly our S³ Exp (reference/precise/s3.py); no rescaling in the adapter
+     log              ``A(q).to_rotation_vector`` = ``2 * np.log(q.normalized).vector``; no
+                      w ≥ 0 representative is taken, so for w < 0 the output is the other
+                      branch (‖φ‖ > π), reported by the harness as valid but not principal
+     compose          ``(A(p) * A(q)).ndarray``
+     inverse          ``np.conjugate(A(q)).ndarray``: the conjugate, our S³ inverse (exact)
+     act              ``A(q_i).rotate(v_i)`` per point (``rotate`` of two batches is an outer
+                      product, so the adapter loops in Python)
+     adjoint          ``A(q).to_rotation_matrix``: R(q/‖q‖) (it divides by ‖q‖²), the adjoint
+                      of S³ on rotation vectors
+
+Conventions (declared in ``target()``): scalar-first [w, x, y, z] (properties.py: ``w`` is
+"The first (scalar) component of the quaternion", ``self.ndarray[..., 0]``; the README lists
+``scalar``, ``vector`` as "equivalent to `w`, [`x`, `y`, `z`]"); ``to_rotation_matrix``
+multiplies column vectors from the left (its docstring: "v' = ℛ * v"). No SE(3)/Sim(3): the
+other convention fields are defaults.
+
+Constructors that change their input: ``from_rotation_matrix`` (default ``nonorthogonal=True``)
+takes the nearest unit quaternion by Bar-Itzhack's method (an eigenvector from
+``scipy.linalg.eigh``, sign as eigh returns it); ``to_rotation_vector`` normalises first.
+
+Found (tests/libs/test_quaternionic_lib.py; figures from ``lieverify check quaternionic
+--budget standard``):
+
+- ``np.exp`` of a quaternion drops the vector part when its norm is ≤ 1e-14
+  (``_quaternion_resolution = 10 * np.finfo(float).resolution``) and
+  ``np.log`` when it is ≤ 1e-14·|w|: S³ Exp of θ ≤ 2e-14 is exactly 1 (43 eps at
+  θ = 1.9e-14, κ < 1), S³ and SO(3) Log of such rotations exactly 0 (a 100 % error,
+  4.5e15 eps).
+- ``from_rotation_matrix`` returns w < 0 for about half the inputs (the sign ``eigh`` gives),
+  and ``as_rotation_vector`` keeps it, so SO(3) Log returns the other branch, ‖φ‖ > π, about
+  half the time (71 of 144 small, 44 of 80 medium, 26 of 60 near π); for a rotation by
+  θ < 2e-14 that comes back as q ≈ −1 it returns [2π, 0, 0], a full turn about x.
+- SO(3) Log is accurate only in absolute terms for small θ: the eigenvector has errors of
+  order eps in its small components, so the relative error grows as eps/θ (7.3e7 eps at
+  θ ≈ 2e-8; within 2κ for the normwise κ ≈ 1/θ, which the runner reports as forced by
+  conditioning; 106 eps at θ ≈ 1.8e-2, κ 48, not forced).
+
+The code is numpy-quaternion's, ported to numba, and the standard run's table is
+identical to numpy-quaternion's, cell by cell.
+
+dtypes: float64 only: the ufuncs are compiled for float64 and ``quaternionic.array`` of a
+float32 array holds float64 (checked), so float32 is not computed.
+
+Not offered: Jacobians, SE(3), Sim(3), SO(2), SE(2) (none in the library); SO(3) compose,
+inverse and act of matrices (the library works on quaternions).
+
+The adapter does no arithmetic: each op is the expression in ``EXPRESSIONS``, evaluated on the
+input batches, its output only reshaped. ``snippet`` prints the same expression as a program.
+"""
+
+from __future__ import annotations
+
+import json
+
+from verify.targets.libs import Adapter, LibraryNotInstalled, version
+
+REQUIREMENT = "quaternionic==1.0.18"
+
+ADAPTERS = [Adapter(
+    "quaternionic", __name__, "target", "quaternionic", env="main",
+    description="quaternionic's numba quaternion arrays: SO(3) conversions and S³, float64",
+    homepage="https://github.com/moble/quaternionic")]
+
+IMPORTS = "import quaternionic"
+
+_A0 = "quaternionic.array(x0)"
+_A1 = "quaternionic.array(x1)"
+_R0 = "quaternionic.array.from_rotation_matrix(x0.reshape(-1, 3, 3))"
+
+# (group, op) -> the library call on the input batches x0, x1, reshaped to (n, output size).
+EXPRESSIONS: dict[tuple[str, str], str] = {
+    ("SO3", "exp"):
+        "quaternionic.array.from_rotation_vector(x0).to_rotation_matrix.reshape(-1, 9)",
+    ("SO3", "log"): f"{_R0}.to_rotation_vector",
+    ("SO3", "to_quaternion"): f"{_R0}.ndarray",
+    ("SO3", "from_quaternion"): f"{_A0}.to_rotation_matrix.reshape(-1, 9)",
+    ("S3", "exp"): "quaternionic.array.from_rotation_vector(x0).ndarray",
+    ("S3", "log"): f"{_A0}.to_rotation_vector",
+    ("S3", "compose"): f"({_A0} * {_A1}).ndarray",
+    ("S3", "inverse"): f"np.conjugate({_A0}).ndarray",
+    ("S3", "act"): "np.array([quaternionic.array(q).rotate(v) for q, v in zip(x0, x1)])"
+                   ".reshape(-1, 3)",
+    ("S3", "adjoint"): f"{_A0}.to_rotation_matrix.reshape(-1, 9)",
+}
+
+
+def _namespace() -> dict:
+    try:
+        import numpy as np
+        import quaternionic
+    except ImportError as exc:
+        raise LibraryNotInstalled(
+            f"quaternionic is not importable ({exc}); install {REQUIREMENT} "
+            f"(envs/main/quaternionic.txt) with `make setup`") from None
+    return {"np": np, "quaternionic": quaternionic}
+
+
+def _function(group: str, op: str, expression: str, namespace: dict):
+    np = namespace["np"]
+    code = compile(f"lambda x0, x1=None: {expression}", f"<quaternionic {group}.{op}>", "eval")
+    f = eval(code, namespace)  # our fixed expressions above, never input
+
+    def call(*inputs):
+        # from_rotation_matrix does np.array(rot, copy=False), which numpy 2 allows only when
+        # no copy is needed: hand it C-contiguous float64 rows.
+        return f(*(np.ascontiguousarray(x, dtype=np.float64) for x in inputs))
+
+    return call
+
+
+def target():
+    from reference.conventions import Convention
+    from verify.targets.base import Target
+
+    namespace = _namespace()
+    t = Target(
+        "quaternionic", version("quaternionic") or namespace["quaternionic"].__version__,
+        # wxyz: properties.py, w is ndarray[..., 0], "the first (scalar) component".
+        convention=Convention(quaternion_order="wxyz"),
+        dtypes=("float64",),  # ufuncs compiled for float64 only
+        description=ADAPTERS[0].description)
+    for (group, op), expression in EXPRESSIONS.items():
+        t.add(group, op, _function(group, op, expression, namespace))
+    return t
+
+
+def snippet(group: str, op: str, dtype: str, inputs_hex: list[list[str]]) -> str:
+    """A stand-alone program computing ``group.op`` at one point as the adapter does; it prints
+    one line, a JSON list of the output entries as hex strings (our layout)."""
+    if (group, op) not in EXPRESSIONS:
+        raise ValueError(f"quaternionic adapter does not offer {group}.{op}")
+    if dtype != "float64":
+        raise ValueError(f"quaternionic adapter computes in float64 only, not {dtype!r}")
+    lines = ["import json", "", "import numpy as np", IMPORTS, ""]
+    for i, values in enumerate(inputs_hex):
+        lines.append(f"x{i} = np.array([[float.fromhex(h) for h in {json.dumps(values)}]])")
+    lines.append(f"out = {EXPRESSIONS[(group, op)]}")
+    lines.append("print(json.dumps([float(v).hex() for v in np.asarray(out).ravel()]))")
+    return "\n".join(lines) + "\n"
