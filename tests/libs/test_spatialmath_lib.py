@@ -1,0 +1,162 @@
+"""The spatialmath adapter: declared conventions, a standard run, and the defects found.
+
+Every expected value comes from the reference (``reference.precise.evaluate``), never from the
+library. The defect tests run the adapter's ``snippet`` (the library's public API only) in a
+fresh interpreter, so they also prove each reproducer reproduces.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from reference import ops as catalogue
+from reference.precise import evaluate
+from reference.precise.types import Status
+from verify import metrics, runner
+from verify.targets.libs import LibraryNotInstalled
+from verify.targets.libs import spatialmath_lib as lib
+from verify.targets.libs.conformance import check_conventions
+
+NAME = "spatialmath"
+PI = float(np.pi)
+EPS = 2.0**-52
+
+# Cases whose batch raises in the standard run, by a defect asserted below: the library
+# raises at a point where the operation is defined (θ = 0 and θ ≤ 20 eps for EulerVec; every
+# θ whose cos θ rounds to 1 for rotvelxform).
+RAISING = {("S3", "exp"): "ValueError", ("SO3", "jl_inv"): "ZeroDivisionError"}
+
+
+@pytest.fixture(scope="module")
+def target():
+    try:
+        return lib.target()
+    except LibraryNotInstalled:
+        pytest.skip("spatialmath not installed: make setup")
+
+
+def _snippet(group: str, op: str, inputs: list[np.ndarray]) -> subprocess.CompletedProcess:
+    source = lib.snippet(group, op, "float64", [[float(v).hex() for v in x] for x in inputs])
+    return subprocess.run([sys.executable, "-W", "ignore", "-c", source], capture_output=True,
+                          text=True, timeout=120)
+
+
+def _snippet_output(group: str, op: str, inputs: list[np.ndarray]) -> np.ndarray:
+    done = _snippet(group, op, inputs)
+    assert done.returncode == 0, done.stderr
+    return np.array([float.fromhex(h) for h in json.loads(done.stdout.strip().splitlines()[-1])])
+
+
+def _truth(group: str, op: str, inputs: list[np.ndarray]):
+    truth = evaluate(group, op, [x[None, :] for x in inputs], lib._convention())
+    assert truth.status[0] == Status.CERTIFIED
+    return truth
+
+
+def _error_eps(group: str, op: str, inputs: list[np.ndarray], got: np.ndarray) -> float:
+    """The harness's normwise error of ``got`` at one point, in eps, against the reference."""
+    truth = _truth(group, op, inputs)
+    e = metrics.measure(group, op, got[None, :], truth.hi, truth.lo, dtype="float64",
+                        convention=lib._convention(), branch_cut=truth.branch_cut,
+                        certified=truth.status == Status.CERTIFIED)
+    return float(e.normwise[0])
+
+
+def _element(group: str, tangent: list[float]) -> np.ndarray:
+    """The correctly rounded reference Exp of ``tangent`` (how the harness builds elements)."""
+    return evaluate(group, "exp", [np.array([tangent])], lib._convention()).rounded[0]
+
+
+def test_declared_conventions_fit(target):
+    # S³ compose is compared up to sign below: the library returns the w ≥ 0 representative
+    # of the product (its constructor's qunit), which the point check here does not allow for.
+    ops = [key for key in lib.EXPRESSIONS if key != ("S3", "compose")]
+    mismatches = check_conventions(NAME, ops=ops)
+    assert not mismatches, "\n".join(str(m) for m in mismatches)
+
+
+def test_s3_compose_is_the_product_up_to_sign(target):
+    p = _element("S3", [0.0, 0.2, 2.0])
+    q = _element("S3", [0.1, 0.0, 1.9])  # p q has w < 0
+    want = _truth("S3", "compose", [p, q]).rounded[0]
+    assert want[0] < 0
+    got = _snippet_output("S3", "compose", [p, q])
+    assert np.max(np.abs(got + want)) < 1e-15
+
+
+def test_standard_run_produces_outputs_for_every_offered_case(target):
+    run = runner.run(NAME, budget="standard", n=16, progress=False)
+    measured = [cr for cr in run.cases if cr.result.skipped is None]
+    assert {(cr.case.group, cr.case.op) for cr in measured} == set(lib.EXPRESSIONS)
+    for cr in measured:
+        key = (cr.case.group, cr.case.op)
+        if cr.result.error is not None:
+            # a failed batch must be one of the library's raising defects, nothing else
+            assert key in RAISING and RAISING[key] in cr.result.error, \
+                f"{cr.result.name}: {cr.result.error}"
+            continue
+        size = catalogue.output_size(cr.case.group, cr.case.op, cr.case.convention)
+        assert cr.outputs.shape == (cr.samples.n, size), cr.result.name
+        assert cr.result.summaries, cr.result.name
+
+
+@pytest.mark.parametrize("theta", [1e-12, 1e-9])
+def test_so3_log_returns_zero_below_1e_8(target, theta):
+    # trlog: θ = acos((tr R − 1)/2); (tr R − 1)/2 rounds to 1 once θ ≲ 1e-8, so θ = 0,
+    # sin θ = 0 and the function returns the zero vector: a relative error of 1.
+    R = _element("SO3", [0.6 * theta, 0.8 * theta, 0.0])
+    got = _snippet_output("SO3", "log", [R])
+    assert np.all(got == 0)
+    assert _error_eps("SO3", "log", [R], got) > 0.99 / EPS
+
+
+def test_so3_log_near_pi_loses_most_digits(target):
+    # acos near −1 and (R − Rᵀ)/(2 sin θ) with sin θ ~ 1e-7: relative error ~ 4e-4
+    R = _element("SO3", [0.0, PI - 1e-7, 0.0])
+    got = _snippet_output("SO3", "log", [R])
+    assert _error_eps("SO3", "log", [R], got) > 1e11
+
+
+def test_so3_log_is_accurate_at_a_generic_angle(target):
+    R = _element("SO3", [0.3, -0.4, 1.2])  # the control for the two defects above
+    got = _snippet_output("SO3", "log", [R])
+    assert _error_eps("SO3", "log", [R], got) < 16
+
+
+@pytest.mark.parametrize("theta", [0.0, 1e-9])
+def test_so3_jl_inv_raises_where_cos_theta_rounds_to_one(target, theta):
+    # rotvelxform(..., "exp", inverse=True) divides by 1 − cos θ (and by θ²) without a guard
+    phi = np.array([0.6 * theta, 0.8 * theta, 0.0])
+    _truth("SO3", "jl_inv", [phi])  # defined (J_l⁻¹(0) = I) and certified
+    done = _snippet("SO3", "jl_inv", [phi])
+    assert done.returncode != 0 and "ZeroDivisionError" in done.stderr
+
+
+def test_so3_jl_inv_cancels_catastrophically_for_small_angles(target):
+    # 1 − (θ/2) sin θ / (1 − cos θ) ≈ θ²/12 is formed by cancellation, then divided by θ²
+    phi = np.array([6e-8, 8e-8, 0.0])
+    got = _snippet_output("SO3", "jl_inv", [phi])
+    assert _error_eps("SO3", "jl_inv", [phi], got) > 1e11
+
+
+@pytest.mark.parametrize("theta", [0.0, 1e-16])
+def test_s3_exp_raises_for_a_zero_or_tiny_rotation_vector(target, theta):
+    # EulerVec uses unitvec(w), which raises for ‖w‖ ≤ 20 eps (the zero rotation included)
+    phi = np.array([theta, 0.0, 0.0])
+    want = _truth("S3", "exp", [phi]).rounded[0]  # defined: [1, θ/2, 0, 0] rounded
+    assert want[0] == 1.0 and want[1] == theta / 2
+    done = _snippet("S3", "exp", [phi])
+    assert done.returncode != 0 and "zero norm vector" in done.stderr
+
+
+def test_se3_exp_loses_the_first_order_term_for_small_angles(target):
+    # trexp: V = θI + (1 − cos θ)ω^ + (θ − sin θ)ω^² on the unit twist; 1 − cos θ rounds to 0
+    # for θ ≲ 1e-8, so V misses ½ φ^ (relative error ≈ θ/2 ≫ eps)
+    tau = np.array([1.0, 2.0, 3.0, 6e-9, 8e-9, 0.0])
+    got = _snippet_output("SE3", "exp", [tau])
+    assert _error_eps("SE3", "exp", [tau], got) > 1e6

@@ -1,0 +1,152 @@
+"""Lielab (Sandia National Laboratories): SO(2), SE(2), SO(3), SE(3) with dexp/dexpinv and Ad.
+
+Environment: main. lielab 0.5.2 ships a manylinux wheel of its C++/Eigen core (pybind11) that
+imports and computes with the main env's numpy 2.4.6 (checked: exp, log, dexp, Ad of so(3) and
+se(3) at generic points agree with the reference). Every function takes one element, so every
+op loops over the batch in Python (that is part of its speed).
+
+What is measured, op by op (``x0``, ``x1`` the (n, size) input batches, one row at a time;
+``D`` is ``lielab.domain``, ``F`` is ``lielab.functions``; ``alg`` is ``D.so`` or ``D.se`` and
+``G`` is ``D.SO`` or ``D.SE``):
+
+all  exp      ``F.exp(alg.from_vector(τ)).get_matrix()``
+     log      ``F.log(G(X)).get_vector()``
+     jl       ``F.dexp(alg.from_vector(τ)).get_matrix()``: Σ ad_τ^k/(k+1)! in closed form
+              (``dexp.cpp``: Iserles et al. for so(3), Eade's "Derivative of the exponential
+              map" for se(2), se(3)), our left Jacobian J_l
+     jl_inv   ``F.dexpinv(alg.from_vector(τ)).get_matrix()``, our J_l⁻¹
+     adjoint  column i is ``F.Ad(G(X), alg.basis(i, n)).get_vector()``: Lielab's Ad maps an
+              algebra element, X τ^ X⁻¹; applied to the library's own basis elements it gives
+              the columns of the matrix Ad(X) (no arithmetic of ours: the columns are stacked)
+     compose  ``(G(A) * G(B)).get_matrix()``
+     inverse  ``G(A).inverse().get_matrix()``
+SO3  to_quaternion    ``D.SO(R).to_quaternion()``
+     from_quaternion  ``D.SO.from_quaternion(w, x, y, z).get_matrix()``
+
+The constructors ``D.SO(matrix)``, ``D.SE(matrix)`` store the matrix as given (no check, no
+re-orthogonalisation: checked with a non-orthogonal matrix); ``from_vector`` copies the vector.
+
+Conventions (declared in ``target()``): se(3) vectors are [x, w], translation first
+(``exp.cpp``/``dexp.cpp``: ``xbar = ybar(seqN(0, 3))``, ``theta`` from ``ybar(3..5)``), se(2)
+[x, y, θ]: tangent order ``rho_phi``; dexp, dexpinv and Ad act on vectors in that order.
+Quaternions are [w, x, y, z] (``to_quaternion`` of a small rotation about x returns
+[≈1, ≈θ/2, 0, 0]; ``from_quaternion(w, x, y, z)`` inverts it). Elements are matrices.
+
+dtypes: float64 only (the library's Eigen types are double).
+
+Not offered: jr, jr_inv (Lielab has only the left-trivialised dexp, and dlog/dloginv are the
+same maps of the opposite element), V, V⁻¹ (not exposed apart from dexp), act (Lielab's actions
+are of a group on a manifold, ``left_Lie_group_action`` on ``CompositeManifold``, not on points
+of R²/R³), S³ (Lielab has SU(2); its su(2) coordinates were not mapped onto our rotation vector
+here), Sim(3).
+
+The adapter does no arithmetic: each op is the expression below, evaluated on the input
+batches; outputs are only reshaped to (n, size). ``snippet`` prints the same expression as a
+stand-alone program.
+"""
+
+from __future__ import annotations
+
+import json
+
+from verify.targets.libs import Adapter, LibraryNotInstalled, version
+
+REQUIREMENT = "lielab==0.5.2"
+
+ADAPTERS = [Adapter(
+    "lielab", __name__, "target", "lielab", env="main",
+    description="Lielab (Sandia): SO2/SE2/SO3/SE3 exp, log, dexp (J_l), dexpinv, Ad, compose, "
+                "inverse, SO(3) quaternions; float64, one point per call",
+    homepage="https://github.com/sandialabs/Lielab")]
+
+IMPORTS = "import lielab\nD = lielab.domain\nF = lielab.functions"
+
+
+def _loop(call: str, *args: str) -> str:
+    """One library call per row; ``args`` name the rows of x0, x1 inside ``call``."""
+    rows = ", ".join(args)
+    source = "x0" if len(args) == 1 else "zip(x0, x1)"
+    return f"np.array([np.asarray({call}).ravel() for {rows} in {source}])"
+
+
+# group -> (algebra class, group class, matrix size, basis size parameter n, dof)
+_GROUPS = {"SO2": ("D.so", "D.SO", 2, 2, 1), "SE2": ("D.se", "D.SE", 3, 2, 3),
+           "SO3": ("D.so", "D.SO", 3, 3, 3), "SE3": ("D.se", "D.SE", 4, 3, 6)}
+
+# (group, op) -> the library calls on the input batches x0, x1, one point (row) at a time.
+EXPRESSIONS: dict[tuple[str, str], str] = {}
+for _g, (_alg, _grp, _d, _n, _dof) in _GROUPS.items():
+    _X = f"{_grp}(m.reshape({_d}, {_d}))"
+    EXPRESSIONS[(_g, "exp")] = _loop(f"F.exp({_alg}.from_vector(v)).get_matrix()", "v")
+    EXPRESSIONS[(_g, "log")] = _loop(f"F.log({_X}).get_vector()", "m")
+    EXPRESSIONS[(_g, "jl")] = _loop(f"F.dexp({_alg}.from_vector(v)).get_matrix()", "v")
+    EXPRESSIONS[(_g, "jl_inv")] = _loop(f"F.dexpinv({_alg}.from_vector(v)).get_matrix()", "v")
+    EXPRESSIONS[(_g, "adjoint")] = _loop(
+        f"np.column_stack([F.Ad({_X}, {_alg}.basis(i, {_n})).get_vector() "
+        f"for i in range({_dof})])", "m")
+    EXPRESSIONS[(_g, "compose")] = _loop(
+        f"({_grp}(a.reshape({_d}, {_d})) * {_grp}(b.reshape({_d}, {_d}))).get_matrix()",
+        "a", "b")
+    EXPRESSIONS[(_g, "inverse")] = _loop(f"{_X}.inverse().get_matrix()", "m")
+del _g, _alg, _grp, _d, _n, _dof, _X
+EXPRESSIONS[("SO3", "to_quaternion")] = _loop("D.SO(m.reshape(3, 3)).to_quaternion()", "m")
+EXPRESSIONS[("SO3", "from_quaternion")] = _loop(
+    "D.SO.from_quaternion(*(float(c) for c in q)).get_matrix()", "q")
+
+
+def _convention():
+    from reference.conventions import Convention
+
+    # [x, w] (translation first) se vectors; [w, x, y, z]; matrices. See the docstring.
+    return Convention(tangent_order="rho_phi", quaternion_order="wxyz", rotation_form="matrix")
+
+
+def _namespace() -> dict:
+    try:
+        import lielab
+        import numpy as np
+    except ImportError as exc:
+        raise LibraryNotInstalled(
+            f"lielab is not importable ({exc}); install {REQUIREMENT} "
+            f"(envs/main/lielab.txt) with `make setup`") from None
+    return {"np": np, "D": lielab.domain, "F": lielab.functions}
+
+
+def _function(group: str, op: str, expression: str, namespace: dict, convention):
+    from reference.ops import output_size
+
+    m = output_size(group, op, convention)
+    code = compile(f"lambda x0, x1=None: ({expression}).reshape(len(x0), {m})",
+                   f"<lielab {group}.{op}>", "eval")
+    return eval(code, namespace)  # our fixed expressions above, never input
+
+
+def target():
+    from verify.targets.base import Target
+
+    namespace = _namespace()
+    convention = _convention()
+    t = Target("lielab", version("lielab") or "unknown", convention=convention,
+               dtypes=("float64",),  # Eigen double throughout
+               description=ADAPTERS[0].description)
+    for (group, op), expression in EXPRESSIONS.items():
+        t.add(group, op, _function(group, op, expression, namespace, convention))
+    return t
+
+
+def snippet(group: str, op: str, dtype: str, inputs_hex: list[list[str]]) -> str:
+    """A stand-alone program computing ``group.op`` at one point as the adapter does.
+
+    ``inputs_hex`` holds one list per input of the op, that input's entries as hex floats (our
+    layout). The program prints one line: a JSON list of the output entries as hex strings.
+    """
+    if (group, op) not in EXPRESSIONS:
+        raise ValueError(f"lielab adapter does not offer {group}.{op}")
+    if dtype != "float64":
+        raise ValueError(f"lielab adapter computes in float64 only, not {dtype!r}")
+    lines = ["import json", "", "import numpy as np", IMPORTS, ""]
+    for i, values in enumerate(inputs_hex):
+        lines.append(f"x{i} = np.array([[float.fromhex(h) for h in {json.dumps(values)}]])")
+    lines.append(f"out = {EXPRESSIONS[(group, op)]}")
+    lines.append("print(json.dumps([float(v).hex() for v in np.asarray(out).ravel()]))")
+    return "\n".join(lines) + "\n"

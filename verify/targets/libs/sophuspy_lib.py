@@ -1,0 +1,169 @@
+"""sophuspy: the pybind11 binding of the C++ Sophus library (SO(2), SE(2), SO(3), SE(3)).
+
+Environment: own (``.venvs/sophuspy``, numpy 1.26.4; envs/own/sophuspy.txt). Measured with the
+main env's numpy 2.4.6 (sophuspy 1.2.0, CPython 3.11): ``import sophuspy`` succeeds and output
+conversions work (``SO3().matrix()`` returns the identity), but the first call that passes a
+numpy array or a list into the binding — ``SO3.exp(np.array([0.1, 0.2, 0.3]))``, likewise
+``SO3.exp([0.1, 0.2, 0.3])`` — dies with SIGSEGV (exit status 139, faulthandler: "Fatal Python
+error: Segmentation fault" at the call). Its pybind11/Eigen input casters were built against the
+numpy 1 C API. So the library runs in its own venv, through the worker protocol.
+
+What is measured, op by op (``x0``, ``x1`` the (n, size) input batches, one row at a time):
+
+SO2  exp      ``SO2.exp(θ).matrix()`` (the binding takes θ as a Python float)
+     log      ``SO2(R).log()``
+SE2  exp      ``SE2.exp(τ).matrix()``
+     log      ``SE2(T).log()``
+SO3  exp      ``SO3.exp(φ).matrix()``
+     log      ``SO3(R).log()``
+SE3  exp      ``SE3.exp(τ).matrix()``
+     log      ``SE3(T).log()``
+all  compose  ``(G(A) * G(B)).matrix()``
+     inverse  ``G(A).inverse().matrix()``
+     act      ``G(A) * p``
+
+Constructors (part of what is measured: a user goes through them): Sophus stores SO(3) as a
+unit quaternion and SO(2) as a unit complex number. ``SO3(R)`` converts R to a quaternion with
+Eigen's ``Quaternion(Matrix3)``; ``SO2(R)`` takes (½(R₀₀ + R₁₁), ½(R₁₀ − R₀₁)); ``matrix()``
+converts back. Both constructors check orthogonality (‖RRᵀ − I‖ < 1e-10) with
+``SOPHUS_ENSURE``, which in this build prints a message and calls ``abort()``: a failed check
+kills the worker (a crash), it does not raise. SE(2)/SE(3) matrices go through the same
+rotation constructors with the translation copied.
+
+Conventions (declared in ``target()``): SE(3) tangents are [υ, ω], translation first (Sophus
+``se3.hpp``: ``upsilon_omega.head<3>()`` is the translation part, ``tail<3>()`` the rotation);
+SE(2) tangents [υ, θ] likewise (``se2.hpp``): tangent order ``rho_phi``. Elements are matrices
+acting on column vectors (``matrix()``).
+
+dtypes: float64 only (the binding wraps ``SO3d``/``SE3d``, double).
+
+Not offered: Jacobians and adjoints (sophuspy does not bind ``Adj``, ``leftJacobian`` or
+``Dx_exp_x``), S³ (no quaternion accessors are bound), Sim(3).
+
+The adapter does no arithmetic: each op is the expression below, evaluated on the input
+batches; outputs are only reshaped to (n, size); θ for SO(2) is the one input entry, passed as
+a float. ``snippet`` prints the same expression as a stand-alone program (run it with
+``.venvs/sophuspy/bin/python``).
+"""
+
+from __future__ import annotations
+
+import json
+
+from verify.targets.libs import VENVS, Adapter, LibraryNotInstalled, in_env, version
+
+REQUIREMENT = "sophuspy==1.2.0 with numpy==1.26.4"
+
+ADAPTERS = [Adapter(
+    "sophuspy", __name__, "target", "sophuspy", env="own", env_name="sophuspy",
+    description="sophuspy (pybind11 binding of C++ Sophus): SO2/SE2/SO3/SE3 exp, log, compose, "
+                "inverse, act; float64; own venv (numpy 1.26: it segfaults on numpy 2)",
+    homepage="https://github.com/craigstar/SophusPy")]
+
+IMPORTS = "import sophuspy as sp"
+
+
+def _loop(call: str, *args: str) -> str:
+    """One library call per row; ``args`` name the rows of x0, x1 inside ``call``."""
+    rows = ", ".join(args)
+    source = "x0" if len(args) == 1 else "zip(x0, x1)"
+    return f"np.array([np.asarray({call}).ravel() for {rows} in {source}])"
+
+
+_GROUPS = {"SO2": ("sp.SO2", 2), "SE2": ("sp.SE2", 3), "SO3": ("sp.SO3", 3), "SE3": ("sp.SE3", 4)}
+
+# (group, op) -> the library calls on the input batches x0, x1, one point (row) at a time.
+EXPRESSIONS: dict[tuple[str, str], str] = {
+    ("SO2", "exp"): _loop("sp.SO2.exp(float(t[0])).matrix()", "t"),
+    ("SE2", "exp"): _loop("sp.SE2.exp(t).matrix()", "t"),
+    ("SO3", "exp"): _loop("sp.SO3.exp(v).matrix()", "v"),
+    ("SE3", "exp"): _loop("sp.SE3.exp(v).matrix()", "v"),
+}
+for _g, (_cls, _d) in _GROUPS.items():
+    _m = f"{_cls}(m.reshape({_d}, {_d}))"
+    EXPRESSIONS[(_g, "log")] = _loop(f"{_m}.log()", "m")
+    EXPRESSIONS[(_g, "compose")] = _loop(
+        f"({_cls}(a.reshape({_d}, {_d})) * {_cls}(b.reshape({_d}, {_d}))).matrix()", "a", "b")
+    EXPRESSIONS[(_g, "inverse")] = _loop(f"{_m}.inverse().matrix()", "m")
+    EXPRESSIONS[(_g, "act")] = _loop(f"{_m} * p", "m", "p")
+del _g, _cls, _d, _m
+
+
+def _convention():
+    from reference.conventions import Convention
+
+    # [υ, ω]: translation first (se3.hpp, se2.hpp); matrices. See the docstring.
+    return Convention(tangent_order="rho_phi", rotation_form="matrix")
+
+
+def _venv_version() -> str:
+    """sophuspy's version as installed in .venvs/sophuspy (read from its metadata)."""
+    import importlib.metadata
+
+    paths = [str(p) for p in (VENVS / "sophuspy").glob("lib/python*/site-packages")]
+    for dist in importlib.metadata.distributions(path=paths):
+        if dist.metadata["Name"] == "sophuspy":
+            return dist.version
+    return "unknown"
+
+
+def _namespace() -> dict:
+    try:
+        import numpy as np
+        import sophuspy as sp
+    except ImportError as exc:
+        raise LibraryNotInstalled(
+            f"sophuspy is not importable in .venvs/sophuspy ({exc}); install {REQUIREMENT} "
+            f"(envs/own/sophuspy.txt) with `make setup`") from None
+    return {"np": np, "sp": sp}
+
+
+def _function(group: str, op: str, expression: str, namespace: dict, convention):
+    from reference.ops import output_size
+
+    m = output_size(group, op, convention)
+    code = compile(f"lambda x0, x1=None: ({expression}).reshape(len(x0), {m})",
+                   f"<sophuspy {group}.{op}>", "eval")
+    return eval(code, namespace)  # our fixed expressions above, never input
+
+
+def target():
+    from verify.targets.base import Target
+
+    adapter = ADAPTERS[0]
+    convention = _convention()
+    if not in_env(adapter):
+        python = adapter.python()
+        if python is None:
+            raise LibraryNotInstalled(
+                f"sophuspy runs in its own environment .venvs/sophuspy, which does not exist; "
+                f"create it ({REQUIREMENT}, envs/own/sophuspy.txt) with `make setup`")
+        # The worker protocol runs this same factory under that interpreter (in_env there).
+        return Target("sophuspy", _venv_version(), convention=convention, dtypes=("float64",),
+                      description=adapter.description, python=python)
+    namespace = _namespace()
+    t = Target("sophuspy", version("sophuspy") or "unknown", convention=convention,
+               dtypes=("float64",),  # SO3d/SE3d: double only
+               description=adapter.description)
+    for (group, op), expression in EXPRESSIONS.items():
+        t.add(group, op, _function(group, op, expression, namespace, convention))
+    return t
+
+
+def snippet(group: str, op: str, dtype: str, inputs_hex: list[list[str]]) -> str:
+    """A stand-alone program computing ``group.op`` at one point as the adapter does.
+
+    ``inputs_hex`` holds one list per input of the op, that input's entries as hex floats (our
+    layout). The program prints one line: a JSON list of the output entries as hex strings.
+    Run it with ``.venvs/sophuspy/bin/python`` (numpy 1.26).
+    """
+    if (group, op) not in EXPRESSIONS:
+        raise ValueError(f"sophuspy adapter does not offer {group}.{op}")
+    if dtype != "float64":
+        raise ValueError(f"sophuspy adapter computes in float64 only, not {dtype!r}")
+    lines = ["import json", "", "import numpy as np", IMPORTS, ""]
+    for i, values in enumerate(inputs_hex):
+        lines.append(f"x{i} = np.array([[float.fromhex(h) for h in {json.dumps(values)}]])")
+    lines.append(f"out = {EXPRESSIONS[(group, op)]}")
+    lines.append("print(json.dumps([float(v).hex() for v in np.asarray(out).ravel()]))")
+    return "\n".join(lines) + "\n"

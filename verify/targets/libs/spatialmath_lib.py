@@ -1,0 +1,204 @@
+"""spatialmath-python (Peter Corke's Spatial Maths for Python): SO(2), SE(2), SO(3), SE(3), S³.
+
+Environment: main. spatialmath-python 1.1.19 is pure Python on numpy/scipy and runs with the main
+env's numpy 2.4.6 (it pulls scipy, pinned by envs/main/scipy.txt, and two small pure-Python
+packages, pinned in envs/main/spatialmath.txt). Every function takes one point, so every op
+loops over the batch in Python (that is part of its speed).
+
+What is measured, op by op (each is the public call a user makes; ``x0``, ``x1`` are the
+(n, size) input batches, ``m`` one row reshaped to a matrix):
+
+SO2  exp              ``SO2.Exp(θ).A`` (``base.trexp2``: ``rot2(θ)``)
+     log              ``SO2(m, check=False).log(twist=True)`` (``base.trlog2``: atan2)
+     adjoint          ``base.tr2adjoint2(m)`` (the 1×1 identity)
+     compose          ``(SO2(a, check=False) * SO2(b, check=False)).A``
+     inverse          ``SO2(m, check=False).inv().A``
+     act              ``SO2(m, check=False) * p``
+SE2  exp              ``SE2.Exp(τ).A`` (``base.trexp2``, unit twist × θ)
+     log              ``SE2(m, check=False).log(twist=True)`` (``base.trlog2``)
+     adjoint          ``SE2(m, check=False).Ad()`` (``base.tr2adjoint2``)
+     compose, inverse, act as for SO2
+SO3  exp              ``SO3.Exp(φ).A`` (``base.trexp`` → Rodrigues with the unit axis)
+     log              ``SO3(m, check=False).log(twist=True)`` (``base.trlog``: acos of the
+                      trace, a separate branch within 20 eps of trace = −1)
+     jl               ``base.exp2jac(φ)``: "Jacobian from exponential coordinate rates to angular
+                      velocity", I + (1 − cos θ)/θ² φ^ + (θ − sin θ)/θ³ φ^², our J_l
+     jl_inv           ``base.rotvelxform(φ, representation="exp", inverse=True)``: "angular
+                      velocity -> analytical rates", the inverse of the above, our J_l⁻¹
+     adjoint          ``base.tr2adjoint(m)`` (R itself)
+     compose, inverse, act as for SO2
+     to_quaternion    ``SO3(m, check=False).UnitQuaternion().vec`` (``base.r2q``, then the
+                      constructor's ``qunit``: normalised, w ≥ 0)
+     from_quaternion  ``UnitQuaternion(q).R`` (``base.q2r``)
+SE3  exp              ``SE3.Exp(τ).A`` (``base.trexp``, unit twist × θ)
+     log              ``SE3(m, check=False).log(twist=True)`` (``base.trlog``)
+     adjoint          ``SE3(m, check=False).Ad()`` (``base.tr2adjoint``)
+     compose, inverse, act as for SO2 (act: ``h2e(T @ e2h(p))``, the division by the
+                      homogeneous 1 is exact)
+S3   exp              ``UnitQuaternion.EulerVec(φ).vec``: [cos(θ/2), sin(θ/2) φ/θ], the
+                      quaternion of rotation vector φ, our S³ Exp
+     log              ``2 * UnitQuaternion(q).log().v``: ``Quaternion.log`` returns the pure
+                      quaternion (0, φ/2) (atan2 of ‖v‖ and w, times v/‖v‖); the factor 2 is
+                      exact (a power of two)
+     compose          ``(UnitQuaternion(p) * UnitQuaternion(q)).vec``
+     inverse          ``UnitQuaternion(q).inv().vec``
+     act              ``UnitQuaternion(q) * v`` (``base.qvmul``)
+
+Conventions (declared in ``target()``): SE(2)/SE(3) twists are [v, ω], translation first
+(``BasePoseMatrix.log`` docstring: "the twist coordinates vector ... containing the unique
+elements with translational elements first"; ``trexp``: "t = tw[0:3], w = tw[3:6]"): tangent
+order ``rho_phi``; the adjoint is in the same order (``tr2adjoint``: [[R, [t]×R], [0, R]]).
+Quaternions are [s, v] = [w, x, y, z] (``Quaternion`` docstring: "s + <v1, v2, v3>";
+``UnitQuaternion.vec`` is [s, v]). Elements are matrices (``.A``).
+
+Constructors: element inputs are wrapped with ``check=False``, which skips spatialmath's
+validity test (the matrix is stored as given, never changed, with or without the check); the
+ops themselves still run their own checks (``trlog``'s default ``check=True``). ``SE2.Exp`` and
+``SO2.Exp`` read a Python list as a list of twists, so they are passed numpy arrays.
+``UnitQuaternion(q)`` is the default constructor, which re-normalises q and flips it to
+w ≥ 0 (``base.qunit``); a user goes through it, so that rounding is part of what is measured.
+The same ``qunit`` runs on every product and on ``EulerVec``'s result, so S³ outputs are
+w ≥ 0 (the harness compares quaternions up to sign).
+
+dtypes: float64 only: spatialmath takes θ with ``math.sin``/``math.cos`` and norms in double,
+so a float32 case would measure a float64 computation rounded once.
+
+Not offered: jr, jr_inv (no function), SE(2)/SE(3) Jacobians, V, V⁻¹ (none public), Sim(3).
+``Twist3``/``Twist2`` wrap the same ``trexp``/``trlog``.
+
+The adapter does no arithmetic: each op is the expression below, evaluated on the input
+batches; outputs are only reshaped to (n, size). ``snippet`` prints the same expression as a
+stand-alone program.
+"""
+
+from __future__ import annotations
+
+import json
+
+from verify.targets.libs import Adapter, LibraryNotInstalled, version
+
+REQUIREMENT = "spatialmath-python==1.1.19"
+
+ADAPTERS = [Adapter(
+    "spatialmath", __name__, "target", "spatialmath-python", env="main",
+    description="spatialmath-python SO2/SE2/SO3/SE3 pose classes, UnitQuaternion, base "
+                "functions (trexp, trlog, exp2jac, rotvelxform), float64, one point per call",
+    homepage="https://github.com/bdaiinstitute/spatialmath-python")]
+
+IMPORTS = ("import spatialmath.base as smb\n"
+           "from spatialmath import SE2, SE3, SO2, SO3, UnitQuaternion")
+
+
+def _loop(call: str, *args: str) -> str:
+    """One library call per row; ``args`` name the rows of x0, x1 inside ``call``."""
+    rows = ", ".join(args)
+    source = "x0" if len(args) == 1 else "zip(x0, x1)"
+    return f"np.array([np.asarray({call}).ravel() for {rows} in {source}])"
+
+
+# (group, op) -> the library calls on the input batches x0, x1, one point (row) at a time.
+EXPRESSIONS: dict[tuple[str, str], str] = {
+    ("SO2", "exp"): _loop("SO2.Exp(t).A", "t"),
+    ("SO2", "log"): _loop("SO2(m.reshape(2, 2), check=False).log(twist=True)", "m"),
+    ("SO2", "adjoint"): _loop("smb.tr2adjoint2(m.reshape(2, 2))", "m"),
+    ("SO2", "compose"):
+        _loop("(SO2(a.reshape(2, 2), check=False) * SO2(b.reshape(2, 2), check=False)).A",
+              "a", "b"),
+    ("SO2", "inverse"): _loop("SO2(m.reshape(2, 2), check=False).inv().A", "m"),
+    ("SO2", "act"): _loop("SO2(m.reshape(2, 2), check=False) * p", "m", "p"),
+    ("SE2", "exp"): _loop("SE2.Exp(t).A", "t"),
+    ("SE2", "log"): _loop("SE2(m.reshape(3, 3), check=False).log(twist=True)", "m"),
+    ("SE2", "adjoint"): _loop("SE2(m.reshape(3, 3), check=False).Ad()", "m"),
+    ("SE2", "compose"):
+        _loop("(SE2(a.reshape(3, 3), check=False) * SE2(b.reshape(3, 3), check=False)).A",
+              "a", "b"),
+    ("SE2", "inverse"): _loop("SE2(m.reshape(3, 3), check=False).inv().A", "m"),
+    ("SE2", "act"): _loop("SE2(m.reshape(3, 3), check=False) * p", "m", "p"),
+    ("SO3", "exp"): _loop("SO3.Exp(v).A", "v"),
+    ("SO3", "log"): _loop("SO3(m.reshape(3, 3), check=False).log(twist=True)", "m"),
+    ("SO3", "jl"): _loop("smb.exp2jac(v)", "v"),
+    ("SO3", "jl_inv"): _loop("smb.rotvelxform(v, representation='exp', inverse=True)", "v"),
+    ("SO3", "adjoint"): _loop("smb.tr2adjoint(m.reshape(3, 3))", "m"),
+    ("SO3", "compose"):
+        _loop("(SO3(a.reshape(3, 3), check=False) * SO3(b.reshape(3, 3), check=False)).A",
+              "a", "b"),
+    ("SO3", "inverse"): _loop("SO3(m.reshape(3, 3), check=False).inv().A", "m"),
+    ("SO3", "act"): _loop("SO3(m.reshape(3, 3), check=False) * p", "m", "p"),
+    ("SO3", "to_quaternion"):
+        _loop("SO3(m.reshape(3, 3), check=False).UnitQuaternion().vec", "m"),
+    ("SO3", "from_quaternion"): _loop("UnitQuaternion(q).R", "q"),
+    ("SE3", "exp"): _loop("SE3.Exp(v).A", "v"),
+    ("SE3", "log"): _loop("SE3(m.reshape(4, 4), check=False).log(twist=True)", "m"),
+    ("SE3", "adjoint"): _loop("SE3(m.reshape(4, 4), check=False).Ad()", "m"),
+    ("SE3", "compose"):
+        _loop("(SE3(a.reshape(4, 4), check=False) * SE3(b.reshape(4, 4), check=False)).A",
+              "a", "b"),
+    ("SE3", "inverse"): _loop("SE3(m.reshape(4, 4), check=False).inv().A", "m"),
+    ("SE3", "act"): _loop("SE3(m.reshape(4, 4), check=False) * p", "m", "p"),
+    ("S3", "exp"): _loop("UnitQuaternion.EulerVec(v).vec", "v"),
+    ("S3", "log"): _loop("2 * UnitQuaternion(q).log().v", "q"),
+    ("S3", "compose"): _loop("(UnitQuaternion(p) * UnitQuaternion(q)).vec", "p", "q"),
+    ("S3", "inverse"): _loop("UnitQuaternion(q).inv().vec", "q"),
+    ("S3", "act"): _loop("UnitQuaternion(q) * v", "q", "v"),
+}
+
+
+def _convention():
+    from reference.conventions import Convention
+
+    # [v, ω] twists (translation first); [s, v] quaternions; 4×4 matrices: see the docstring.
+    return Convention(tangent_order="rho_phi", quaternion_order="wxyz", rotation_form="matrix")
+
+
+def _namespace() -> dict:
+    try:
+        import numpy as np
+        import spatialmath.base as smb
+        from spatialmath import SE2, SE3, SO2, SO3, UnitQuaternion
+    except ImportError as exc:
+        raise LibraryNotInstalled(
+            f"spatialmath is not importable ({exc}); install {REQUIREMENT} "
+            f"(envs/main/spatialmath.txt) with `make setup`") from None
+    return {"np": np, "smb": smb, "SO2": SO2, "SE2": SE2, "SO3": SO3, "SE3": SE3,
+            "UnitQuaternion": UnitQuaternion}
+
+
+def _function(group: str, op: str, expression: str, namespace: dict, convention):
+    from reference.ops import output_size
+
+    m = output_size(group, op, convention)
+    code = compile(f"lambda x0, x1=None: ({expression}).reshape(len(x0), {m})",
+                   f"<spatialmath {group}.{op}>", "eval")
+    return eval(code, namespace)  # our fixed expressions above, never input
+
+
+def target():
+    from verify.targets.base import Target
+
+    namespace = _namespace()
+    convention = _convention()
+    t = Target("spatialmath", version("spatialmath-python") or "unknown",
+               convention=convention,
+               dtypes=("float64",),  # math.sin/cos in double: see the docstring
+               description=ADAPTERS[0].description)
+    for (group, op), expression in EXPRESSIONS.items():
+        t.add(group, op, _function(group, op, expression, namespace, convention))
+    return t
+
+
+def snippet(group: str, op: str, dtype: str, inputs_hex: list[list[str]]) -> str:
+    """A stand-alone program computing ``group.op`` at one point as the adapter does.
+
+    ``inputs_hex`` holds one list per input of the op, that input's entries as hex floats (our
+    layout). The program prints one line: a JSON list of the output entries as hex strings.
+    """
+    if (group, op) not in EXPRESSIONS:
+        raise ValueError(f"spatialmath adapter does not offer {group}.{op}")
+    if dtype != "float64":
+        raise ValueError(f"spatialmath adapter computes in float64 only, not {dtype!r}")
+    lines = ["import json", "", "import numpy as np", IMPORTS, ""]
+    for i, values in enumerate(inputs_hex):
+        lines.append(f"x{i} = np.array([[float.fromhex(h) for h in {json.dumps(values)}]])")
+    lines.append(f"out = {EXPRESSIONS[(group, op)]}")
+    lines.append("print(json.dumps([float(v).hex() for v in np.asarray(out).ravel()]))")
+    return "\n".join(lines) + "\n"
