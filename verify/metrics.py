@@ -4,7 +4,10 @@ Every metric is fractional (0.37 eps is a meaningful value), measured against th
 double-double value ``hi + lo``, never against a rounded one:
 
 ``normwise``       ‖got − exact‖₂ / ‖exact‖₂ / eps. When the exact value is the zero vector,
-                   the absolute error ‖got‖₂ / eps (as if the scale were 1).
+                   the absolute error ‖got‖₂ / eps (as if the scale were 1); when it is below
+                   the dtype's smallest normal, relative to that smallest normal (a subnormal
+                   result has a fixed spacing, so one unit of it counts as at most 1 eps rather
+                   than as a huge relative error).
 ``componentwise``  max over components of |got_i − exact_i| / ulp(exact_i), with each
                    component's ulp floored at ulp(eps · max_j |exact_j|): small entries (the
                    sin θ-sized entries of R at θ = 1e-10) are judged relative to themselves,
@@ -23,10 +26,14 @@ antipodal rotation vector φ(1 − 2π/θ) as well (flag ``BRANCH_CUT``); a log 
 valid branch φ + 2πk·u away from the cut is flagged ``OTHER_BRANCH``: valid but not principal,
 reported apart from wrong answers and kept out of the error statistics.
 
-Conditioning. ``condition`` (optional; NaN where not computed) is the normwise relative
-condition number κ of the operation at the input, so κ·eps is the error that rounding the input
-alone forces; ``excess`` = normwise / max(κ, 1) tells error the implementation adds apart from
-error forced by conditioning (where κ is NaN, excess = normwise: an upper bound).
+Conditioning. ``condition`` (optional; NaN where not computed) is the mixed condition number κ
+of the operation at the input — relative change of the output, normwise, per relative change of
+one input component, componentwise — so κ·eps is the error that rounding each input component
+to the dtype forces (floats are rounded component by component: a normwise κ would excuse, say,
+an SO(3) Log losing digits in the θ-sized entries of R near the identity, or an SE(3) Exp losing
+the rotation when ‖ρ‖ ≫ ‖φ‖); ``excess`` = normwise / max(κ, 1) tells error the implementation
+adds apart from error forced by conditioning (where κ is NaN, excess = normwise: an upper
+bound).
 """
 
 from __future__ import annotations
@@ -133,10 +140,11 @@ def _norm(x: np.ndarray) -> np.ndarray:
     return (np.sqrt(np.sum((x / safe) ** 2, axis=-1)) * safe[..., 0]).astype(np.float64)
 
 
-def _normwise(d: np.ndarray, exact: np.ndarray, eps: float) -> np.ndarray:
+def _normwise(d: np.ndarray, exact: np.ndarray, eps: float, tiny: float) -> np.ndarray:
     ne = _norm(exact)
     nd = _norm(d)
-    return np.where(ne > 0, nd / np.where(ne > 0, ne, 1.0), nd) / eps
+    scale = np.where(ne > 0, np.maximum(ne, tiny), 1.0)
+    return nd / scale / eps
 
 
 def _componentwise(d: np.ndarray, exact: np.ndarray, dtype: str, eps: float) -> np.ndarray:
@@ -234,7 +242,7 @@ def _measure(
     if kind == "tangent" and op_name == "log":
         d, flags = _branches(group, convention, got, hi, lo, d, flags, branch_cut)
 
-    normwise = _normwise(d, exact, eps)
+    normwise = _normwise(d, exact, eps, float(np.finfo(dtype).tiny))
     componentwise = _componentwise(d, exact, dtype, eps)
 
     defect = np.full(n, np.nan)
@@ -321,38 +329,40 @@ def condition_numbers(
     *,
     step: float = CONDITION_STEP,
 ) -> np.ndarray:
-    """Normwise relative condition number at each input point, by central differences.
+    """Mixed condition number at each input point (normwise in the output, componentwise in
+    the input), by central differences.
 
     ``values_at`` maps a list of perturbed input lists (each a list of (n, size) float64 arrays)
     to their values as (hi, lo, usable) double-doubles, all at once so a caller can batch them
     (the runner hands them to the reference as one set of jobs); ``exact`` is the (n, m) value
-    at ``inputs``. Each input component is moved by ±h, h = step·‖x‖ (absolute where x = 0),
-    and the step actually taken after rounding to float64 is used; κ = max over components of
-    (‖Δy‖/‖y‖) / (|Δx_j|/‖x‖), so κ·eps is the error that rounding the input alone forces. A
-    step that rounded away (below a subnormal's spacing) or an unusable value does not raise κ.
+    at ``inputs``. Each input component x_j is moved by ±h_j, h_j = step·|x_j|, and the step
+    actually taken after rounding to float64 is used; κ = max over components of
+    (‖Δy‖/‖y‖) / (|Δx_j|/|x_j|), so κ·eps is the error that rounding each input component alone
+    forces. An exactly zero component (which rounding leaves alone), a step that rounded away
+    (below a subnormal's spacing) or an unusable value does not raise κ.
     """
     xs = [np.asarray(x, np.float64) for x in inputs]
-    xnorm = _norm(np.concatenate(xs, axis=1))
-    h = step * np.where(xnorm > 0, xnorm, 1.0)
     ynorm = _norm(np.asarray(exact, np.float64))
-    moved, steps = [], []
+    moved, steps, scales = [], [], []
     for a, arr in enumerate(xs):
         for j in range(arr.shape[1]):
+            h = step * np.abs(arr[:, j])
             pair = []
             for sign in (1.0, -1.0):
                 m = [xx.copy() for xx in xs]
                 m[a][:, j] = arr[:, j] + sign * h
                 pair.append(m)
             steps.append((pair[0][a][:, j] - pair[1][a][:, j]) / 2)  # exact in float64
+            scales.append(np.abs(arr[:, j]))
             moved += pair
     results = values_at(moved)
-    kappa = np.zeros(len(xnorm))
+    kappa = np.zeros(len(ynorm))
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-        for k, dx in enumerate(steps):
+        for k, (dx, xj) in enumerate(zip(steps, scales)):
             (hp, lp, okp), (hm, lm, okm) = results[2 * k], results[2 * k + 1]
             dy = (hp - hm) + (lp - lm)
             rel_out = _norm(dy) / 2 / np.where(ynorm > 0, ynorm, 1.0)
-            rel_in = np.abs(dx) / np.where(xnorm > 0, xnorm, 1.0)
+            rel_in = np.where(xj > 0, np.abs(dx) / np.where(xj > 0, xj, 1.0), 0.0)
             usable = np.asarray(okp, bool) & np.asarray(okm, bool) & (rel_in > 0)
             ratio = np.where(usable, rel_out / np.where(rel_in > 0, rel_in, 1.0), 0.0)
             kappa = np.maximum(kappa, ratio)
@@ -385,7 +395,9 @@ def _stat(values: np.ndarray) -> Stat:
     v = values[np.isfinite(values)]
     if v.size == 0:
         return Stat(float("nan"), float("nan"), float("nan"))
-    return Stat(float(v.max()), float(np.percentile(v, 99)), float(np.sqrt(np.mean(v**2))))
+    top = float(v.max())
+    rms = top * float(np.sqrt(np.mean((v / top) ** 2))) if top > 0 and np.isfinite(top) else top
+    return Stat(top, float(np.percentile(v, 99)), rms)  # RMS scaled by the max: no overflow
 
 
 def summarize(errors: PointErrors, regimes: Sequence[str]) -> list[RegimeSummary]:

@@ -158,12 +158,46 @@ def test_condition_number_of_log_grows_near_pi_and_not_near_zero():
         his, los = zip(*(_dd(r) for r in rows))
         return np.array(his), np.array(los), np.ones(len(rows), bool)
 
-    hi, lo = _so3_exp_exact(np.array([[0.0, 0.0, 0.5], [0.0, 0.0, np.pi - 1e-6]]))
+    # κ is componentwise in the input: about a coordinate axis the angle near π comes from
+    # entries known to their own relative precision (θ = atan2(R₁₀, R₀₀) stays well
+    # conditioned), about a generic axis it comes from the order-one entries of uuᵀ − I
+    u = np.array([1.0, 2.0, 3.0]) / np.sqrt(14.0)
+    near = np.pi - 1e-6
+    hi, lo = _so3_exp_exact(np.array([[0.0, 0.0, 0.5], [0.0, 0.0, near], near * u]))
     r = hi  # the rotation matrices as floats: the inputs whose conditioning is measured
     h0, l0, _ = log_dd(r)
     kappa = condition_numbers(lambda moved: [log_dd(m[0]) for m in moved], [r], h0 + l0)
     assert kappa[0] < 10
-    assert kappa[1] > 1e4
+    assert kappa[1] < 10
+    assert kappa[2] > 1e4
+
+
+def test_condition_number_is_componentwise_in_the_input():
+    """SE(3) Exp with ‖ρ‖ ≫ ‖φ‖: the rotation block is still well conditioned, because each
+    input component is rounded relative to itself (a normwise κ would be ~‖ρ‖/‖φ‖)."""
+    from reference.precise import evaluate
+
+    tau = np.array([[1e-3, 2e-3, -1e-3, 1e4, -2e4, 3e4]])
+
+    def exp_dd(moved):
+        out = []
+        for m in moved:
+            t = evaluate("SE3", "exp", [m[0]])
+            out.append((t.hi, t.lo, np.ones(len(t.hi), bool)))
+        return out
+
+    t0 = evaluate("SE3", "exp", [tau])
+    kappa = condition_numbers(exp_dd, [tau], t0.hi + t0.lo)
+    assert kappa[0] < 10
+
+
+def test_normwise_error_of_a_subnormal_result_is_relative_to_the_smallest_normal():
+    tiny = np.finfo(np.float64).tiny
+    exact = np.array([[3 * 2.0**-1074, 0.0, 0.0]])  # a subnormal result
+    got = exact + np.array([[2.0**-1074, 0.0, 0.0]])  # one unit of the subnormal spacing off
+    e = measure("SO3", "log", got, exact, np.zeros_like(exact), dtype="float64")
+    assert e.normwise[0] == pytest.approx(2.0**-1074 / tiny / 2.0**-52)
+    assert e.normwise[0] <= 1.0
 
 
 def test_summary_statistics_per_regime(so3_exact):

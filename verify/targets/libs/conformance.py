@@ -40,6 +40,28 @@ def _all_conventions() -> list[Convention]:
     return [Convention(**dict(zip(names, combo))) for combo in itertools.product(*values)]
 
 
+def _double_cover(group: str, op: str, conv: Convention, got: np.ndarray,
+                  want: np.ndarray) -> np.ndarray:
+    """``got`` with each quaternion turned to the sign of ``want``'s (q and −q are one
+    rotation) and, for SO(3)/S³ Log, each other-branch output φ(1 − 2π/θ) mapped back to φ, so
+    that only a wrong convention, not the double cover, shows as a mismatch."""
+    from reference import ops as catalogue
+
+    kind = catalogue.op(group, op).output
+    out = np.array(got, np.float64, copy=True)
+    if kind == "quaternion" or (kind == "element" and (
+            group == "S3" or (group in ("SE3", "Sim3") and conv.rotation_form == "quaternion"))):
+        flip = np.sum(out[:, :4] * want[:, :4], axis=1) < 0
+        out[flip, :4] *= -1
+    if op == "log" and group in ("SO3", "S3"):
+        theta = np.linalg.norm(want, axis=1, keepdims=True)
+        other = want * (1 - 2 * np.pi / np.where(theta > 0, theta, 1.0))
+        near = np.linalg.norm(out - other, axis=1) <= TOLERANCE * np.maximum(
+            np.linalg.norm(other, axis=1), np.finfo(np.float64).tiny)
+        out[near] = want[near]
+    return out
+
+
 def _relerr(got: np.ndarray, want: np.ndarray) -> float:
     num = np.linalg.norm(got - want, axis=1)
     den = np.maximum(np.linalg.norm(want, axis=1), np.finfo(np.float64).tiny)
@@ -85,7 +107,8 @@ def check_conventions(spec: str, *, n: int = 4, seed: int = 7, ops=None,
                                     f"{info.name} {group}.{op}: {res.kind}: {res.failure}"))
                 continue
             got = np.asarray(res.output, np.float64)
-            err = _relerr(got, _reference(group, op, inputs, conv))
+            want = _reference(group, op, inputs, conv)
+            err = _relerr(_double_cover(group, op, conv, got, want), want)
             if err <= TOLERANCE:
                 continue
             fits = []
