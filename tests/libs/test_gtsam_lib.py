@@ -1,0 +1,182 @@
+"""The GTSAM adapters (targets ``gtsam`` and ``gtsam-se2``): declared conventions, a small run of
+every offered case, the reproducer snippets, and the defects the standard run found."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+try:
+    import gtsam  # noqa: F401
+except ImportError:
+    pytest.skip("gtsam not installed: make setup", allow_module_level=True)
+
+from reference import ops as catalogue
+from reference.precise import evaluate
+from verify import runner
+from verify.sampling.inputs import sample
+from verify.sampling.sampleset import Case
+from verify.targets.libs import adapters, gtsam_lib
+from verify.targets.libs.conformance import check_conventions
+
+NAMES = ("gtsam", "gtsam-se2")
+PIN = Path(__file__).resolve().parents[2] / "envs" / "main" / "gtsam.txt"
+EPS = np.finfo(np.float64).eps
+# inf outputs, a real defect (see NOT_FINITE below): Pose2::LogmapDerivative at θ = ±fl(2π).
+KNOWN_FAILURES = {("SE2", "jl_inv"): {"near_2pi"}, ("SE2", "jr_inv"): {"near_2pi"}}
+
+
+def _run_snippets(sources: list[str]) -> list[list[float]]:
+    """Run each stand-alone snippet (one interpreter, each in a fresh namespace); its outputs."""
+    driver = ("import contextlib, io, json, sys\n"
+              "for src in json.load(sys.stdin):\n"
+              "    buf = io.StringIO()\n"
+              "    with contextlib.redirect_stdout(buf):\n"
+              "        exec(compile(src, '<snippet>', 'exec'), {'__name__': '__main__'})\n"
+              "    print(buf.getvalue().strip())\n")
+    done = subprocess.run([sys.executable, "-c", driver], input=json.dumps(sources),
+                          capture_output=True, text=True, timeout=120, check=True)
+    return [[float.fromhex(h) for h in json.loads(line)] for line in done.stdout.splitlines()]
+
+
+def test_adapters_are_listed_with_the_pinned_version():
+    pinned = next(line.split("==")[1].strip() for line in PIN.read_text().splitlines()
+                  if line.startswith("gtsam=="))
+    found = adapters()
+    for name in NAMES:
+        assert found[name].module == gtsam_lib.__name__
+        made = getattr(gtsam_lib, found[name].factory)()
+        assert made.name == name and made.version == pinned
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_declared_conventions_fit_the_reference(name):
+    mismatches = check_conventions(name)
+    assert not mismatches, "\n".join(map(str, mismatches))
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_a_small_standard_run_gives_outputs_for_every_offered_case(name):
+    run = runner.run(name, budget="standard", n=16, progress=False)
+    offered = [cr for cr in run.cases if cr.result.skipped is None]
+    assert len(offered) == len(getattr(gtsam_lib, adapters()[name].factory)().ops)
+    for cr in offered:
+        assert cr.result.error is None, f"{cr.case.key()}: {cr.result.error}"
+        size = catalogue.output_size(cr.case.group, cr.case.op, cr.case.convention)
+        assert cr.outputs.shape == (cr.samples.n, size), cr.case.key()
+        failed = {s.regime for s in cr.result.summaries if s.failures}
+        allowed = KNOWN_FAILURES.get((cr.case.group, cr.case.op), set())
+        assert failed <= allowed, f"{cr.case.key()}: failures in {sorted(failed - allowed)}"
+
+
+def test_snippets_reproduce_the_adapter_bit_for_bit():
+    """Every op's stand-alone snippet prints exactly what the adapter returns at that point."""
+    targets = {name: getattr(gtsam_lib, adapters()[name].factory)() for name in NAMES}
+    sources, expected = [], []
+    for t in targets.values():
+        for group, op in t.ops:
+            s = sample(Case(group, op, "float64", t.convention), 24, 3)
+            i = int(np.flatnonzero(s.regimes == "medium")[0]) if (s.regimes == "medium").any() \
+                else 0
+            point = [a[i:i + 1] for a in s.inputs]
+            expected.append(t.run(group, op, point, "float64")[0])
+            sources.append(gtsam_lib.snippet(group, op, "float64",
+                                             [[float(v).hex() for v in a[0]] for a in point]))
+    for want, got in zip(expected, _run_snippets(sources)):
+        assert np.array_equal(np.asarray(got), want)
+
+
+# Defects found by `lieverify check gtsam --budget standard` (and gtsam-se2): the worst inputs of
+# the run, as hex, with the error (normwise, in eps, against the reference) each must keep
+# showing. The run's measured errors are in the comments; the bounds sit well below them.
+DEFECTS = [
+    # so3::DexpFunctor's near-π branch (δ² < 1e-6) replaces D(θ) by its first-order Taylor
+    # polynomial about π: 4.6e6 eps at θ = π − 5.8e-4 (κ = 1.7).
+    ("gtsam", "SO3", "jr_inv", [["-0x1.9219ca70063c6p+1", "0x0.0p+0", "0x0.0p+0"]], 1e6),
+    # Pose3::Logmap applies the same kernel's left inverse to t: 2.3e7 eps (κ = 881).
+    ("gtsam", "SE3", "log", [[
+        "-0x1.4ecedbbbdc50cp-2", "-0x1.39bbe7743ec33p-1", "-0x1.705cc76cc3fbcp-1",
+        "0x1.3cea6a963faa0p+11", "-0x1.3a007a06e88bdp-1", "-0x1.c43d6d7dc466fp-2",
+        "0x1.4f492c17086e0p-1", "-0x1.f892b17a7c4a9p+9", "-0x1.7022553054142p-1",
+        "0x1.4f89572512eb4p-1", "-0x1.d9e755a6e3441p-3", "0x1.2d4a589056ac6p+7",
+        "0x0.0p+0", "0x0.0p+0", "0x0.0p+0", "0x1.0000000000000p+0"]], 1e7),
+    # J_r⁻¹ at θ = fl(2π) (y axis): the exact value is finite (entries −6.3e16), GTSAM's has
+    # entries 2.3e32: 3.7e31 eps (κ = 2.2e14).
+    ("gtsam", "SO3", "jr_inv", [["0x0.0p+0", "0x1.921fb54442d18p+2", "0x0.0p+0"]], 1e25),
+    # Similarity3::GetV for |λ| ≤ 3.2e-5 sets alpha = 0 instead of 1/(1 + θ²/λ²) ≈ λ²/θ²:
+    # 7.7e4 eps at θ = 3.1, λ = −1.1e-5 (κ = 95).
+    ("gtsam", "Sim3", "exp", [[
+        "-0x1.9295a8ac4d4efp+0", "-0x1.9344cf45133e8p+0", "0x1.15b2523ec51d3p+1",
+        "0x1.535794c437f49p+6", "-0x1.51eb938a462aep+5", "0x1.1b64f9c0d1e26p+7",
+        "-0x1.736313f404813p-17"]], 1e4),
+    # Pose2::Expmap computes t = (v⊥ − R v⊥)/θ: cancellation, relative error ≈ eps/θ:
+    # 3.7e9 eps at θ = −1.1e-10 (κ = 4.7).
+    ("gtsam-se2", "SE2", "exp",
+     [["0x1.19e8ca8be2d6dp+3", "-0x1.64ff82a8c6d3ep+1", "-0x1.f4452d1311f21p-34"]], 1e9),
+    # Pose2::Logmap, the same cancellation: 2.1e9 eps at θ = 1.7e-10 (κ = 211).
+    ("gtsam-se2", "SE2", "log", [[
+        "0x1.0000000000000p+0", "-0x1.7086d23af9391p-33", "0x1.30f51eec22c92p+9",
+        "0x1.7086d23af9391p-33", "0x1.0000000000000p+0", "-0x1.226ac6afe3d94p+9",
+        "0x0.0p+0", "0x0.0p+0", "0x1.0000000000000p+0"]], 1e9),
+    # Pose2::ExpmapDerivative returns the θ = 0 Jacobian up to |θ| ≈ 1e-5 (off-diagonal ±θ/2
+    # and the θ terms of the last column dropped): 1.7e10 eps at θ = 9.1e-6 (κ = 1e-5).
+    ("gtsam-se2", "SE2", "jr",
+     [["-0x1.a901a4aacf33bp-16", "0x1.abb2d18df8d0cp-20", "0x1.322c9f0766039p-17"]], 1e10),
+    # Pose2::LogmapDerivative at θ = −1e-5 and |ρ| = 5e4: the diagonal comes out 1 + 1e-5:
+    # 7.5e14 eps (κ = 1.2e4).
+    ("gtsam-se2", "SE2", "jr_inv",
+     [["0x1.c0e31cfb2915ep+15", "-0x1.73b20032044d5p+15", "-0x1.56a2998c6aeabp-17"]], 1e14),
+]
+
+# Outputs that are not finite where the reference is: Pose2::LogmapDerivative at θ = −fl(2π).
+NOT_FINITE = [
+    ("gtsam-se2", "SE2", "jr_inv",
+     [["0x1.8157fe3e92804p+9", "-0x1.52c452a5e43a8p+10", "-0x1.921fb54442d18p+2"]]),
+]
+
+
+def _convention(name):
+    return getattr(gtsam_lib, adapters()[name].factory)().convention
+
+
+def _eps_error(name, group, op, inputs_hex, got):
+    inputs = [np.array([[float.fromhex(h) for h in values]]) for values in inputs_hex]
+    truth = evaluate(group, op, inputs, _convention(name))
+    exact = truth.hi[0] + truth.lo[0]
+    return np.linalg.norm(np.asarray(got) - exact) / np.linalg.norm(exact) / EPS, exact
+
+
+def test_defects_reproduce_through_the_public_api():
+    """Each defect's snippet (the library's public API alone, run as its own program) still
+    shows an error of at least the stated size against the reference."""
+    sources = [gtsam_lib.snippet(g, o, "float64", x) for _, g, o, x, _ in DEFECTS]
+    for (name, group, op, inputs_hex, at_least), got in zip(DEFECTS, _run_snippets(sources)):
+        err, _ = _eps_error(name, group, op, inputs_hex, got)
+        assert err >= at_least, f"{name} {group}.{op}: {err:.3g} eps, expected ≥ {at_least:g}"
+
+
+def test_pose2_logmap_derivative_is_infinite_at_float_two_pi():
+    sources = [gtsam_lib.snippet(g, o, "float64", x) for _, g, o, x in NOT_FINITE]
+    for (name, group, op, inputs_hex), got in zip(NOT_FINITE, _run_snippets(sources)):
+        _, exact = _eps_error(name, group, op, inputs_hex, got)
+        assert np.all(np.isfinite(exact))
+        assert not np.all(np.isfinite(got))
+
+
+def test_rot3_logmap_returns_zero_below_about_1e_minus_162():
+    """Rot3.Logmap of an exact rotation by θ = 1e-170 about x returns exactly zero (the run's
+    SO3.log subnormal/tiny cells, 4.5e15 eps, are this); at 1e-160 it is right."""
+    import gtsam
+
+    for theta, zero in ((1e-170, True), (1e-160, False)):
+        R = np.eye(3)
+        R[2, 1], R[1, 2] = theta, -theta  # cos θ rounds to 1: this is the rounded Exp
+        exact = evaluate("SO3", "exp", [np.array([[theta, 0.0, 0.0]])], _convention("gtsam"))
+        assert np.array_equal(exact.rounded[0], R.ravel())
+        got = gtsam.Rot3.Logmap(gtsam.Rot3(R))
+        assert np.array_equal(got, np.zeros(3)) == zero

@@ -1,0 +1,236 @@
+"""GTSAM's Python wrapper (``gtsam``): Rot2, Rot3, Pose2, Pose3, Similarity3 and ``gtsam.so3``.
+
+Environment: main. The gtsam 4.3.0 wheel installs and imports with the main env's numpy 2.4.6
+(checked: ``gtsam.Rot3.Expmap`` returns the right matrix, every op below runs) and pulls in
+nothing the main env lacks.
+
+Two targets, because one target has one tangent order and GTSAM has two: ``Pose3`` (and
+``Similarity3``) tangents are rotation first, [ω, v] (``Pose3::Expmap``: "Get angular velocity
+omega and translational velocity v from twist xi", ``w = xi.head<3>(), v = xi.tail<3>()``;
+``Similarity3::wedge``: ``w = xi.head<3>()``, ``u = xi.segment<3>(3)``, ``lambda = xi[6]``),
+while ``Pose2`` tangents are translation first (``Pose2.h``: "canonical coordinates [T_x, T_y,
+θ]"). ``gtsam`` is everything but SE(2), in ``phi_rho``; ``gtsam-se2`` is SE(2) alone, in
+``rho_phi``. ``verify.targets.libs.conformance.check_conventions`` confirms both.
+
+GTSAM computes per element: every op is one library call per point, looped in Python (part of
+its speed). ``a``, ``b`` are one point's inputs (1-D float64 arrays, our layout):
+
+SO2   exp, log      ``Rot2.Expmap(a).matrix()``, ``Rot2.Logmap(Rot2.fromCosSin(c, s))``
+      adjoint       ``Rot2.fromCosSin(c, s).AdjointMap()`` (1×1)
+      compose, inverse, act: ``compose``, ``inverse().matrix()``, ``rotate``
+SO3   exp, log      ``Rot3.Expmap(a).matrix()``, ``Rot3.Logmap(Rot3(R))``
+      jr, jr_inv    ``Rot3.ExpmapDerivative(a)``, ``Rot3.LogmapDerivative(a)``: what the docs
+                    call "Derivative of Expmap" is the right Jacobian (``Pose3.cpp``: "The
+                    Jacobian of expmap is given by the right Jacobian of SO(3)"; the conformance
+                    check confirms the side), and LogmapDerivative its inverse
+      jl, jl_inv    ``so3.DexpFunctor(a).leftJacobian()``, ``f.InvJacobian().left()`` with
+                    ``f = so3.DexpFunctor(a)`` kept alive (see "Binding hazard" below)
+      adjoint       ``Rot3(R).AdjointMap()``; compose, inverse, act (``rotate``)
+      to_quaternion ``Rot3(R).toQuaternion()`` → [w, x, y, z] (Eigen's matrix → quaternion; w
+                    may come out negative: the metric accepts ±q and counts sign flips)
+      from_quaternion ``Rot3.Quaternion(w, x, y, z).matrix()``
+SE3   exp, log      ``Pose3.Expmap(a).matrix()``, ``Pose3.Logmap(Pose3(X))``
+      jr, jr_inv    ``Pose3.ExpmapDerivative(a)``, ``Pose3.LogmapDerivative(a)`` (right side:
+                    the conformance check confirms it)
+      jl, jl_inv    ``Pose3.ExpmapDerivative(-a)``, ``Pose3.LogmapDerivative(-a)``: J_l(ξ) =
+                    J_r(−ξ) exactly, and negating the input is exact; GTSAM has no left version
+      V, V_inv      ``so3.DexpFunctor(φ).leftJacobian()`` and its ``InvJacobian().left()``: the
+                    matrix that ``Pose3::Expmap`` applies to v (``Pose3.cpp``:
+                    ``local.applyLeftJacobian(v)``)
+      adjoint       ``Pose3(X).AdjointMap()``; compose, inverse, act (``transformFrom``)
+Sim3  exp, log      ``Similarity3.Expmap(a).matrix()``, ``Similarity3.Logmap(Similarity3(X))``
+      adjoint       ``Similarity3(X).AdjointMap()``; compose, inverse, act (``transformFrom``)
+SE2   (gtsam-se2) exp, log ``Pose2.Expmap(a).matrix()``, ``Pose2.Logmap(P)`` with
+                    ``P = Pose2(Rot2.fromCosSin(X00, X10), [X02, X12])``; jr, jr_inv
+                    ``Pose2.ExpmapDerivative(a)``, ``Pose2.LogmapDerivative(a)``; jl, jl_inv the
+                    same at ``-a``; adjoint, compose, inverse, act (``transformFrom``)
+
+Conventions (declared in ``target()``): quaternions [w, x, y, z] (``Rot3.Quaternion(w, x, y, z)``
+and ``Quaternion.w()``…; we read the four accessors, not ``coeffs()``, which is Eigen's xyzw);
+Sim(3) matrices [R t; 0 1/s] (``Similarity3::matrix()``: "T.bottomRows<1>() << 0, 0, 0, 1.0 /
+s_"; ``wedge`` is [w^ u; 0 −λ]; ``Expmap`` sets s = exp(λ)): ``R_t_sinv``. Elements are 4×4
+matrices (``Pose3::matrix``).
+
+Internal representation: this wheel's Rot3 stores a 3×3 matrix, not a quaternion
+(GTSAM_USE_QUATERNIONS off): ``Rot3(M).matrix()`` returns M bit for bit even for a matrix
+perturbed off SO(3) by 1e-9, which a quaternion build could not.
+
+Constructors, from our arrays, and what they do: ``Rot3(M)``, ``Pose3(X)`` copy entries;
+``Similarity3(X)`` takes s = 1.0 / X₃₃ (``Similarity3.cpp``), and ``matrix()`` writes 1.0 / s
+back: both divisions are the library's, so they are part of what is measured; ``Rot2.fromCosSin``
+re-normalises only when |c² + s² − 1| > 1e-10 (checked: a pair off the circle by 1e-12 comes
+back unchanged), never for our inputs.
+
+Binding hazard (found while writing this adapter, not a numerical defect):
+``gtsam.so3.DexpFunctor(w).InvJacobian().left()`` with the functor a temporary returns garbage
+(entries near 1e306) — the returned kernel refers to the destroyed functor. With the functor held
+in a variable it returns the right matrix; the adapter holds it.
+
+dtypes: float64 only (GTSAM is double precision throughout).
+
+Not offered: SO2 Jacobians (Rot2 has no ExpmapDerivative), S³ (gtsam's
+``Quaternion`` has no Expmap/Logmap in Python), Sim(3) Jacobians (``Similarity3::Expmap`` throws
+"derivative not implemented"), Sim(3) V (``GetV`` is not wrapped).
+
+The adapter does no arithmetic: each op is the expression below evaluated at one point, its output
+only flattened row-major; SE(3) and SE(2) jl/jl_inv negate the input. ``snippet`` prints the same
+expression as a stand-alone program.
+"""
+
+from __future__ import annotations
+
+import json
+
+from verify.targets.libs import Adapter, LibraryNotInstalled, version
+
+REQUIREMENT = "gtsam==4.3.0"
+HOMEPAGE = "https://gtsam.org"
+
+ADAPTERS = [
+    Adapter("gtsam", __name__, "target", "gtsam", env="main",
+            description="GTSAM Rot2, Rot3, Pose3, Similarity3 and gtsam.so3 (per element, "
+                        "float64); tangents [ω, v], [ω, u, λ]",
+            homepage=HOMEPAGE),
+    Adapter("gtsam-se2", __name__, "target_se2", "gtsam", env="main",
+            description="GTSAM Pose2 (per element, float64); tangent [x, y, θ]",
+            homepage=HOMEPAGE),
+]
+
+# One point's 3×3 SE(2) matrix ``a`` as a Pose2: the cosine and sine of the rotation block's
+# first column and the translation column, picked, no arithmetic.
+_POSE2_A = "gtsam.Pose2(gtsam.Rot2.fromCosSin(a[0], a[3]), np.array([a[2], a[5]]))"
+_POSE2_B = _POSE2_A.replace("a[", "b[")
+_ROT2_A = "gtsam.Rot2.fromCosSin(a[0], a[2])"  # [[c, -s], [s, c]] row-major
+_ROT2_B = _ROT2_A.replace("a[", "b[")
+
+# (group, op) -> the library call on one point's inputs a, b (1-D arrays in our layout).
+EXPRESSIONS: dict[tuple[str, str], str] = {
+    ("SO2", "exp"): "gtsam.Rot2.Expmap(a).matrix()",
+    ("SO2", "log"): f"gtsam.Rot2.Logmap({_ROT2_A})",
+    ("SO2", "adjoint"): f"{_ROT2_A}.AdjointMap()",
+    ("SO2", "compose"): f"{_ROT2_A}.compose({_ROT2_B}).matrix()",
+    ("SO2", "inverse"): f"{_ROT2_A}.inverse().matrix()",
+    ("SO2", "act"): f"{_ROT2_A}.rotate(b)",
+    ("SO3", "exp"): "gtsam.Rot3.Expmap(a).matrix()",
+    ("SO3", "log"): "gtsam.Rot3.Logmap(gtsam.Rot3(a.reshape(3, 3)))",
+    ("SO3", "jr"): "gtsam.Rot3.ExpmapDerivative(a)",
+    ("SO3", "jr_inv"): "gtsam.Rot3.LogmapDerivative(a)",
+    ("SO3", "jl"): "gtsam.so3.DexpFunctor(a).leftJacobian()",
+    ("SO3", "jl_inv"): "(f := gtsam.so3.DexpFunctor(a)).InvJacobian().left()",
+    ("SO3", "adjoint"): "gtsam.Rot3(a.reshape(3, 3)).AdjointMap()",
+    ("SO3", "compose"): "gtsam.Rot3(a.reshape(3, 3)).compose(gtsam.Rot3(b.reshape(3, 3)))"
+                        ".matrix()",
+    ("SO3", "inverse"): "gtsam.Rot3(a.reshape(3, 3)).inverse().matrix()",
+    ("SO3", "act"): "gtsam.Rot3(a.reshape(3, 3)).rotate(b)",
+    ("SO3", "to_quaternion"): "[(q := gtsam.Rot3(a.reshape(3, 3)).toQuaternion()).w(), q.x(), "
+                              "q.y(), q.z()]",
+    ("SO3", "from_quaternion"): "gtsam.Rot3.Quaternion(a[0], a[1], a[2], a[3]).matrix()",
+    ("SE3", "exp"): "gtsam.Pose3.Expmap(a).matrix()",
+    ("SE3", "log"): "gtsam.Pose3.Logmap(gtsam.Pose3(a.reshape(4, 4)))",
+    ("SE3", "jr"): "gtsam.Pose3.ExpmapDerivative(a)",
+    ("SE3", "jr_inv"): "gtsam.Pose3.LogmapDerivative(a)",
+    ("SE3", "jl"): "gtsam.Pose3.ExpmapDerivative(-a)",
+    ("SE3", "jl_inv"): "gtsam.Pose3.LogmapDerivative(-a)",
+    ("SE3", "V"): "gtsam.so3.DexpFunctor(a[:3]).leftJacobian()",
+    ("SE3", "V_inv"): "(f := gtsam.so3.DexpFunctor(a[:3])).InvJacobian().left()",
+    ("SE3", "adjoint"): "gtsam.Pose3(a.reshape(4, 4)).AdjointMap()",
+    ("SE3", "compose"): "gtsam.Pose3(a.reshape(4, 4)).compose(gtsam.Pose3(b.reshape(4, 4)))"
+                        ".matrix()",
+    ("SE3", "inverse"): "gtsam.Pose3(a.reshape(4, 4)).inverse().matrix()",
+    ("SE3", "act"): "gtsam.Pose3(a.reshape(4, 4)).transformFrom(b)",
+    ("Sim3", "exp"): "gtsam.Similarity3.Expmap(a).matrix()",
+    ("Sim3", "log"): "gtsam.Similarity3.Logmap(gtsam.Similarity3(a.reshape(4, 4)))",
+    ("Sim3", "adjoint"): "gtsam.Similarity3(a.reshape(4, 4)).AdjointMap()",
+    ("Sim3", "compose"): "gtsam.Similarity3(a.reshape(4, 4))"
+                         ".compose(gtsam.Similarity3(b.reshape(4, 4))).matrix()",
+    ("Sim3", "inverse"): "gtsam.Similarity3(a.reshape(4, 4)).inverse().matrix()",
+    ("Sim3", "act"): "gtsam.Similarity3(a.reshape(4, 4)).transformFrom(b)",
+    ("SE2", "exp"): "gtsam.Pose2.Expmap(a).matrix()",
+    ("SE2", "log"): f"gtsam.Pose2.Logmap({_POSE2_A})",
+    ("SE2", "jr"): "gtsam.Pose2.ExpmapDerivative(a)",
+    ("SE2", "jr_inv"): "gtsam.Pose2.LogmapDerivative(a)",
+    ("SE2", "jl"): "gtsam.Pose2.ExpmapDerivative(-a)",
+    ("SE2", "jl_inv"): "gtsam.Pose2.LogmapDerivative(-a)",
+    ("SE2", "adjoint"): f"{_POSE2_A}.AdjointMap()",
+    ("SE2", "compose"): f"{_POSE2_A}.compose({_POSE2_B}).matrix()",
+    ("SE2", "inverse"): f"{_POSE2_A}.inverse().matrix()",
+    ("SE2", "act"): f"{_POSE2_A}.transformFrom(b)",
+}
+
+
+def _namespace() -> dict:
+    try:
+        import gtsam
+        import numpy as np
+    except ImportError as exc:
+        raise LibraryNotInstalled(
+            f"gtsam is not importable ({exc}); install {REQUIREMENT} (envs/main/gtsam.txt) "
+            f"with `make setup`") from None
+    return {"np": np, "gtsam": gtsam}
+
+
+def _per_point(group: str, op: str, expression: str, namespace: dict, size: int):
+    """The batched op: the expression at each point in turn (GTSAM has no batched API)."""
+    code = compile(f"lambda a, b=None: {expression}", f"<gtsam {group}.{op}>", "eval")
+    one = eval(code, namespace)  # our fixed expressions above, never input
+    np = namespace["np"]
+
+    def batched(x0, x1=None):
+        out = np.empty((x0.shape[0], size), np.float64)
+        for i in range(x0.shape[0]):
+            value = one(x0[i]) if x1 is None else one(x0[i], x1[i])
+            out[i] = np.asarray(value, np.float64).ravel()
+        return out
+
+    return batched
+
+
+def _build(name: str, groups: tuple[str, ...], tangent_order: str):
+    from reference.conventions import Convention
+    from verify.targets.base import Target, signature
+
+    namespace = _namespace()
+    adapter = next(a for a in ADAPTERS if a.name == name)
+    t = Target(
+        name, version("gtsam") or "unknown",
+        # wxyz: Rot3.Quaternion(w, x, y, z); R_t_sinv: Similarity3::matrix() is [R t; 0 1/s];
+        # tangent order: Pose3/Similarity3 [ω, v(, λ)] (phi_rho), Pose2 [x, y, θ] (rho_phi).
+        convention=Convention(tangent_order=tangent_order, quaternion_order="wxyz",
+                              sim3_matrix="R_t_sinv", rotation_form="matrix"),
+        dtypes=("float64",),
+        description=adapter.description)
+    for (group, op), expression in EXPRESSIONS.items():
+        if group in groups:
+            size = signature(group, op, t.convention).output
+            t.add(group, op, _per_point(group, op, expression, namespace, size))
+    return t
+
+
+def target():
+    """SO(2), SO(3), SE(3), Sim(3): tangents rotation first."""
+    return _build("gtsam", ("SO2", "SO3", "SE3", "Sim3"), "phi_rho")
+
+
+def target_se2():
+    """SE(2) (Pose2): tangent [x, y, θ], translation first."""
+    return _build("gtsam-se2", ("SE2",), "rho_phi")
+
+
+def snippet(group: str, op: str, dtype: str, inputs_hex: list[list[str]]) -> str:
+    """A stand-alone program computing ``group.op`` at one point as the adapter does.
+
+    ``inputs_hex`` holds one list per input of the op, that input's entries as hex floats (our
+    layout: SE(2) tangents [x, y, θ], the others rotation first). The program prints one line:
+    a JSON list of the output entries as hex strings.
+    """
+    if (group, op) not in EXPRESSIONS:
+        raise ValueError(f"gtsam adapter does not offer {group}.{op}")
+    if dtype != "float64":
+        raise ValueError(f"gtsam adapter computes in float64 only, not {dtype!r}")
+    lines = ["import json", "", "import numpy as np", "", "import gtsam", ""]
+    for name, values in zip("ab", inputs_hex):
+        lines.append(f"{name} = np.array([float.fromhex(h) for h in {json.dumps(values)}])")
+    lines.append(f"out = {EXPRESSIONS[(group, op)]}")
+    lines.append("print(json.dumps([float(v).hex() for v in "
+                 "np.asarray(out, np.float64).ravel()]))")
+    return "\n".join(lines) + "\n"
