@@ -21,6 +21,7 @@ COMMANDS = {
     "advise": "advise",
     "check": "check",
     "gate": "gate",
+    "autodiff": "autodiff",
 }
 
 

@@ -219,10 +219,23 @@ class Target:
         return MappingProxyType(self._derivatives)
 
     def add_derivative(self, group: str, op: str, function: OpFunction) -> OpFunction:
-        """For autodiff targets: the library's own derivative of ``group.op`` (``exp`` or
-        ``log``). ``function(x)`` takes the op's single input batch, shape (n, in_size), and
-        returns the derivative of each output entry with respect to each input entry, shape
-        (n, out_size, in_size), as the library's autodiff computes it (``verify.autodiff``)."""
+        """For autodiff targets: the library's own derivative of ``group.op``, checked by
+        ``verify.autodiff``. ``function(x)`` takes the op's input batch in the case's dtype and
+        returns, as the library's autodiff computes it in that dtype:
+
+        ``exp``: x = τ, shape (n, dof); D[p, k, i] = ∂ Exp(τ_p)_k / ∂τ_i, shape
+        (n, out_size, dof): every entry of the output element in the target's layout (its
+        convention: a row-major matrix, or [q, t] in its quaternion order) with respect to every
+        tangent entry (the convention's order). Reference: d/dε Exp(τ + ε e_i) at ε = 0 in that
+        layout (for a matrix Exp(τ)·(J_r(τ) e_i)^).
+
+        ``log``: x = X, shape (n, element_size); D[p, j, i] = ∂/∂δ_i Log(X_p · Exp(δ))_j at
+        δ = 0, shape (n, dof, dof), with the target's own compose and Exp inside the autodiff
+        (so the library's extension of its parameters off the group does not matter).
+        Reference: J_r⁻¹(Log X), row j, column i, in the convention's tangent order.
+
+        Only ``exp`` and ``log`` are checked; a derivative of any other one-input op may be
+        registered but is not."""
         if (group, op) not in self._ops:
             raise TargetError(f"target {self.name!r}: derivative of {group}.{op}, which the "
                               f"target does not offer")

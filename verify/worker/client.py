@@ -269,7 +269,13 @@ class WorkerClient:
             client.spec = spec
             return client
         if options.get("python") is None:
-            options["python"] = resolve_target(spec).python
+            from verify.targets.libs import adapters
+
+            adapter = adapters().get(spec.strip()) if isinstance(spec, str) else None
+            # a library adapter names its interpreter without being built here, so the
+            # library (jax, torch, …) is imported only in the worker
+            options["python"] = (adapter.python() if adapter is not None
+                                 else resolve_target(spec).python)
         return cls(spec, **options)
 
     @property

@@ -1,0 +1,211 @@
+"""The jaxlie adapter: declared conventions, float32 really float32, a small standard run, the
+reproducer programs, and the defects found, each measured against the reference."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import math
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+if importlib.util.find_spec("jaxlie") is None:
+    pytest.skip("jaxlie not installed: make setup", allow_module_level=True)
+os.environ.setdefault("JAX_PLATFORMS", "cpu")
+
+from reference.precise import evaluate
+from verify import metrics, runner
+from verify.targets.libs import jaxlie_lib
+from verify.targets.libs.conformance import check_conventions
+from verify.targets.resolve import resolve_target
+
+EPS = 2.0**-52
+CONVENTION = jaxlie_lib.CONVENTION
+
+
+@pytest.fixture(scope="module")
+def target():
+    return resolve_target("jaxlie")
+
+
+def _normwise_eps(got, truth):
+    exact = truth.hi + truth.lo
+    return float(np.linalg.norm(got - exact) / np.linalg.norm(exact) / EPS)
+
+
+def _kappa(group, op, x, truth):
+    def values_at(moved):
+        out = []
+        for m in moved:
+            t = evaluate(group, op, m, CONVENTION)
+            out.append((t.hi, t.lo, np.ones(len(t), bool)))
+        return out
+
+    return float(metrics.condition_numbers(values_at, [x], truth.hi + truth.lo)[0])
+
+
+def _snippet_output(group, op, dtype, inputs):
+    source = jaxlie_lib.snippet(group, op, dtype, [[float(v).hex() for v in row]
+                                                   for row in inputs])
+    done = subprocess.run([sys.executable, "-c", source], capture_output=True, text=True,
+                          timeout=120, check=True)
+    return np.array([float.fromhex(h) for h in json.loads(done.stdout)])
+
+
+def test_standard_run_gives_outputs_for_every_offered_case():
+    # First, and with python= so that jax is not imported into this process (resolving the
+    # target would) before the runner forks its reference pool: JAX is multithreaded.
+    run = runner.run("jaxlie", budget="standard", n=16, progress=False, python=sys.executable)
+    offered = [cr for cr in run.cases if cr.result.skipped is None]
+    assert {(cr.case.group, cr.case.op) for cr in offered} == {
+        (g, o) for g in jaxlie_lib.GROUPS for o in jaxlie_lib.GROUP_OPS} | {
+        ("SO3", "to_quaternion"), ("SO3", "from_quaternion")}
+    for cr in offered:
+        assert cr.result.error is None, f"{cr.result.name}: {cr.result.error}"
+        assert cr.outputs is not None and np.all(np.isfinite(cr.outputs)), cr.result.name
+        failures = sum(s.failures for s in cr.result.summaries)
+        assert failures == 0, f"{cr.result.name}: {failures} failures"
+        assert sum(s.non_principal for s in cr.result.summaries) == 0, cr.result.name
+
+
+def test_declared_conventions_fit():
+    mismatches = check_conventions("jaxlie")
+    assert not mismatches, "\n".join(map(str, mismatches))
+
+
+def test_target_metadata(target):
+    assert target.version == "1.5.0"
+    assert target.dtypes == ("float64", "float32")
+    assert target.convention == CONVENTION
+    assert {g for g, _ in target.ops} == set(jaxlie_lib.GROUPS)
+    assert set(target.derivatives) == {(g, o) for g in jaxlie_lib.GROUPS for o in ("exp", "log")}
+
+
+def test_float32_is_computed_in_float32(target):
+    import jax
+    import jaxlie
+
+    x = np.array([[0.5, -1.25, 2.0, 0.3, 0.2, -0.1]], dtype=np.float32)
+    assert target.run("SE3", "exp", [x], "float32").dtype == np.float32
+    assert target.derivatives[("SE3", "exp")](x).dtype == np.float32
+    # Why the adapter switches 64-bit mode per call: with it on, jaxlie's default-dtype
+    # constants (jnp.eye, jnp.zeros) promote a float32 computation to float64.
+    with jax.enable_x64(True):
+        promoted = jaxlie.SE3.exp(jax.numpy.asarray(x[0])).as_matrix()
+    assert promoted.dtype == np.float64
+    assert target.run("SE3", "exp", [x.astype(np.float64)], "float64").dtype == np.float64
+
+
+# Runs each program given as a JSON list on stdin in a fresh namespace; prints their lines.
+RUN_ALL = """
+import contextlib, io, json, sys
+for source in json.load(sys.stdin):
+    buffer = io.StringIO()
+    with contextlib.redirect_stdout(buffer):
+        exec(compile(source, "<snippet>", "exec"), {"__name__": "__main__"})
+    print(buffer.getvalue().strip())
+"""
+
+
+def test_snippets_compute_what_the_adapter_computes(target):
+    from verify.sampling.inputs import sample
+    from verify.sampling.sampleset import Case
+
+    keys = [(g, o, "float64") for g, o in sorted(target.ops)]
+    keys += [("SE3", "exp", "float32"), ("SO3", "log", "float32")]
+    sources, expected = [], []
+    for group, op, dtype in keys:
+        s = sample(Case(group, op, dtype, CONVENTION), 32, 3)
+        point = [a[5:6] for a in s.inputs]
+        expected.append(np.asarray(target.run(group, op, point, dtype))[0])
+        sources.append(jaxlie_lib.snippet(
+            group, op, dtype, [[float(v).hex() for v in a[0]] for a in point]))
+    done = subprocess.run([sys.executable, "-c", RUN_ALL], input=json.dumps(sources),
+                          capture_output=True, text=True, timeout=300, check=True)
+    lines = done.stdout.strip().splitlines()
+    assert len(lines) == len(sources)
+    for key, line, want in zip(keys, lines, expected):
+        got = np.array([float.fromhex(h) for h in json.loads(line)])
+        assert np.array_equal(got, want.astype(np.float64)), f"{key}: {got} != {want}"
+
+
+def test_snippet_rejects_what_the_adapter_does_not_offer():
+    with pytest.raises(ValueError, match="offers no SO3.jl"):
+        jaxlie_lib.snippet("SO3", "jl", "float64", [["0x0p+0"] * 3])
+    with pytest.raises(ValueError, match="offers no Sim3.exp"):
+        jaxlie_lib.snippet("Sim3", "exp", "float64", [["0x0p+0"] * 7])
+
+
+# --- defects ---------------------------------------------------------------------------------
+
+
+def test_se3_exp_takes_the_rotation_matrix_for_V_below_its_switch(target):
+    # SE3.exp computes t = V(φ) ρ with V = _SO3_jac_left(φ, R), which returns R itself where
+    # θ² < 1e-10: V = I + φ^/2 + … but R = I + φ^ + …, so t is off by ~θ/2 ‖φ̂ × ρ‖. At
+    # θ = 1e-6 that is 5e-7 relative, ~1e9 eps, with κ of order one.
+    x = np.array([[1.0, 2.0, 3.0, 0.0, 0.0, 1e-6]])
+    truth = evaluate("SE3", "exp", [x], CONVENTION)
+    got = np.asarray(target.run("SE3", "exp", [x], "float64"))
+    kappa = _kappa("SE3", "exp", x, truth)
+    error = _normwise_eps(got, truth)
+    assert kappa < 4 and error > 1e8, f"error {error:.3g} eps, κ {kappa:.3g}"
+    # the translation is what R ρ would give: R from the reference SO(3) Exp
+    r = evaluate("SO3", "exp", [x[:, 3:]], CONVENTION).rounded.reshape(3, 3)
+    np.testing.assert_allclose(got[0, 4:], r @ x[0, :3], rtol=0, atol=8 * EPS)
+    assert np.array_equal(_snippet_output("SE3", "exp", "float64", [x[0]]), got[0])
+    # control: above the switch (θ = 0.5) it is accurate, so the adapter is not the cause
+    y = np.array([[1.0, 2.0, 3.0, 0.0, 0.0, 0.5]])
+    assert _normwise_eps(np.asarray(target.run("SE3", "exp", [y], "float64")),
+                         evaluate("SE3", "exp", [y], CONVENTION)) < 4
+
+
+def test_se2_exp_and_log_cancel_in_one_minus_cos(target):
+    # SE2's V uses (1 − cos θ)/θ above |θ| = 1e-10 and V⁻¹ divides by cos θ − 1 above
+    # |cos θ − 1| = 1e-10: both lose all but a few digits of 1 − cos θ for small θ (here
+    # θ = 1e-7 and 1e-4, past those switches).
+    x = np.array([[0.0, 1.0, 1e-7]])
+    truth = evaluate("SE2", "exp", [x], CONVENTION)
+    got = np.asarray(target.run("SE2", "exp", [x], "float64"))
+    assert _kappa("SE2", "exp", x, truth) < 4
+    assert _normwise_eps(got, truth) > 1e4
+    assert np.array_equal(_snippet_output("SE2", "exp", "float64", [x[0]]), got[0])
+    t = np.array([[3.0, -2.0, 1e-4]])
+    element = evaluate("SE2", "exp", [t], CONVENTION).rounded
+    truth = evaluate("SE2", "log", [element], CONVENTION)
+    got = np.asarray(target.run("SE2", "log", [element], "float64"))
+    assert _kappa("SE2", "log", element, truth) < 4
+    assert _normwise_eps(got, truth) > 1e5
+
+
+def test_so3_log_returns_exactly_pi_inside_its_near_pi_branch(target):
+    # SO3.log switches to ±π/‖v‖ · v when |w| < 1e-10, i.e. π − θ < 2e-10: the angle comes
+    # out as π whatever it is. At θ = π − 4e-11 that is 4e-11 off, ~5e4 eps relative.
+    axis = np.array([0.48, -0.6, 0.64])
+    theta = math.pi - 4e-11
+    element = evaluate("SO3", "exp", [np.array([theta * axis])], CONVENTION).rounded
+    truth = evaluate("SO3", "log", [element], CONVENTION)
+    got = np.asarray(target.run("SO3", "log", [element], "float64"))
+    assert abs(np.linalg.norm(truth.hi[0]) - theta) < 1e-15
+    assert abs(np.linalg.norm(got[0]) - math.pi) < 4 * EPS
+    assert _kappa("SO3", "log", element, truth) < 4
+    assert _normwise_eps(got, truth) > 1e4
+    assert np.array_equal(_snippet_output("SO3", "log", "float64", [element[0]]), got[0])
+
+
+def test_subnormal_angles_are_flushed_to_zero_by_xla(target):
+    import jax
+
+    # Not jaxlie's doing: XLA's CPU code flushes subnormal results to zero (a product, an
+    # atan2), so the Log of a rotation by a subnormal angle is 0, a relative error of 1.
+    x = np.array([[1e-310, 0.0, 0.0]])
+    element = evaluate("SO3", "exp", [x], CONVENTION).rounded
+    truth = evaluate("SO3", "log", [element], CONVENTION)
+    got = np.asarray(target.run("SO3", "log", [element], "float64"))
+    assert truth.rounded[0, 0] == 1e-310 and np.all(got == 0)
+    with jax.enable_x64(True):
+        product = jax.jit(lambda a, b: a * b)(np.array([1e-310]), np.array([2.0]))
+    assert np.all(np.asarray(product) == 0) and 1e-310 * 2.0 != 0
