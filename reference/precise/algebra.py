@@ -34,29 +34,37 @@ class Algebra:
     vee: Callable[[arb_mat], list[arb]]
 
     def basis(self) -> list[arb_mat]:
-        out = []
-        for i in range(self.dof):
-            e = [arb(0)] * self.dof
-            e[i] = arb(1)
-            out.append(self.hat(e))
-        return out
+        """hat of each unit tangent: exact 0/1 matrices, made once per algebra (read only)."""
+        hit = _BASES.get(id(self))
+        if hit is None or hit[0] is not self:
+            out = []
+            for i in range(self.dof):
+                e = [arb(0)] * self.dof
+                e[i] = arb(1)
+                out.append(self.hat(e))
+            hit = _BASES[id(self)] = (self, out)
+        return hit[1]
 
 
-def _reach(m: arb_mat) -> list[list[bool]]:
-    """Where I or some power of a matrix with m's exact-zero pattern can be non-zero."""
+_BASES: dict[int, tuple[Algebra, list[arb_mat]]] = {}
+
+
+def _reach(m: arb_mat) -> list[int]:
+    """Where I or some power of a matrix with m's exact-zero pattern can be non-zero, row i as
+    a bit set (bit j: entry (i, j))."""
     n = m.nrows()
-    pattern = [[not m[i, j].is_zero() for j in range(n)] for i in range(n)]
-    reach = [[pattern[i][j] or i == j for j in range(n)] for i in range(n)]
-    for _ in range(n):
-        reach = [[reach[i][j] or any(reach[i][k] and pattern[k][j] for k in range(n))
-                  for j in range(n)] for i in range(n)]
-    return reach
+    pattern = la.zero_pattern(m)
+    return la.closure(pattern, [pattern[i] | (1 << i) for i in range(n)])
 
 
-def _masked(m: arb_mat, reach: list[list[bool]]) -> arb_mat:
+def _masked(m: arb_mat, reach: list[int]) -> arb_mat:
     n = m.nrows()
+    if all(row == (1 << n) - 1 for row in reach):
+        return m
     zero = arb(0)
-    return arb_mat(n, n, [m[i, j] if reach[i][j] else zero for i in range(n) for j in range(n)])
+    entries = la.flat(m)
+    return arb_mat(n, n, [entries[i * n + j] if reach[i] >> j & 1 else zero
+                          for i in range(n) for j in range(n)])
 
 
 def expm(x: arb_mat) -> arb_mat:

@@ -53,19 +53,26 @@ def split(ball: arb) -> tuple[float, float, float]:
 
 
 def split_all(balls: Sequence[arb]) -> tuple[list[float], list[float], list[float]]:
+    """``split`` of each ball (inlined: this loop runs for every output entry of every point).
+
+    A ball that is not finite has a non-finite midpoint or an infinite radius, so the float
+    results show it (hi not finite, or an infinite radius): only then is ``is_finite`` asked,
+    and the ball takes ``split``'s own path."""
     his: list[float] = []
     los: list[float] = []
     rads: list[float] = []
-    for b in balls:  # split(), inlined: this loop runs for every output entry of every point
-        if not b.is_finite():
-            his.append(float("nan"))
-            los.append(0.0)
-            rads.append(float("inf"))
-            continue
+    inf = math.inf
+    for b in balls:
         hi = float(b)
         rest = b - hi
         rad = rest.rad()
         r = float(rad)
+        if not (r < inf and hi - hi == 0):  # r is inf or nan, or hi is inf or nan
+            hi, lo, r = split(b)
+            his.append(hi)
+            los.append(lo)
+            rads.append(r)
+            continue
         if r == 0.0 and not rad.is_zero():
             r = 5e-324
         his.append(hi)

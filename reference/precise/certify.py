@@ -47,22 +47,35 @@ def run(fn: OpFn, arrays: Sequence[np.ndarray], n: int, m: int, conv: Convention
     pending = list(range(n))
     for bits in schedule(max_prec):
         balls: dict[int, list[arb]] = {}
+        # the rows evaluated this round, written into the arrays at once afterwards
+        got: list[int] = []
+        his: list[list[float]] = []
+        los: list[list[float]] = []
+        rads: list[list[float]] = []
+        cuts: list[bool] = []
+        split_all = ball.split_all
         with ball.working_precision(bits):
             for i in pending:
                 args = [[arb(x) for x in r[i]] for r in rows]
                 try:
                     out, on_cut = fn(args, cx)
                 except (Undetermined, ZeroDivisionError):
-                    prec[i] = bits
                     continue
                 except NotInGroup as e:
                     raise ValueError(f"point {i}: {e} (input {_describe(rows, i)})") from None
-                h, low, r = ball.split_all(out)
-                hi[i], lo[i], rad[i] = h, low, r
-                prec[i] = bits
-                cut[i] = on_cut
+                h, low, r = split_all(out)
+                got.append(i)
+                his.append(h)
+                los.append(low)
+                rads.append(r)
+                cuts.append(on_cut)
                 balls[i] = out
         idx = np.array(pending, dtype=np.intp)
+        prec[idx] = bits
+        if got:
+            where = np.array(got, dtype=np.intp)
+            hi[where], lo[where], rad[where] = his, los, rads
+            cut[where] = cuts
         radius = ball.total_radius(lo[idx], rad[idx])
         rnd = ball.round_to(hi[idx], lo[idx], dtype)
         ok = ball.certified(hi[idx], lo[idx], radius, rnd, rel_bound=rel_bound,

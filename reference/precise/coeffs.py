@@ -35,7 +35,7 @@ def _has_removable_zero(name: str) -> bool:
 def at(names: Sequence[str], theta: arb) -> list[arb]:
     """The coefficients ``names`` at θ (a ball with θ ≥ 0)."""
     names = tuple(names)
-    if abs(theta) <= taylor.R_MAX:
+    if abs(theta) <= _R_MAX:
         near = tuple(n for n in names if _has_removable_zero(n))
         if near:
             rest = tuple(n for n in names if n not in near)
@@ -44,6 +44,9 @@ def at(names: Sequence[str], theta: arb) -> list[arb]:
                 values.update(zip(rest, _closed(rest, theta)))
             return [values[n] for n in names]
     return _closed(names, theta)
+
+
+_R_MAX = arb(taylor.R_MAX)  # exact: R_MAX is a power of two
 
 
 def _closed(names: tuple[str, ...], theta: arb) -> list[arb]:

@@ -68,6 +68,11 @@ class Program:
         if isinstance(e, (sp.Add, sp.Mul)):
             args = [self._emit(a) for a in e.args]
             first, rest = args[0], args[1:]
+            if len(rest) == 1:  # the loops below, unrolled for the common two-term case
+                (second,) = rest
+                if isinstance(e, sp.Add):
+                    return self._push(lambda s, a=first, b=second: s[a] + s[b])
+                return self._push(lambda s, a=first, b=second: s[a] * s[b])
             if isinstance(e, sp.Add):
                 def add(s, first=first, rest=rest):
                     v = s[first]
@@ -128,6 +133,7 @@ class Program:
         """Run on ``values`` (one per variable); ``kind`` (arb or acb) makes the constants."""
         slots = list(values)
         self._current = self._constants(kind)
+        append = slots.append
         for fn in self.tape:
-            slots.append(fn(slots))
+            append(fn(slots))
         return [slots[i] for i in self.outputs]

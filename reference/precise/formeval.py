@@ -1,5 +1,6 @@
 """Evaluate the closed forms of ``reference.symbolic`` (Form, Product, BlockForm) on Arb
-matrices, through the backend-neutral ``reference.symbolic.forms.evaluate``."""
+matrices, with the arithmetic of the backend-neutral ``reference.symbolic.forms.evaluate`` (the
+same operations in the same order, so the same balls)."""
 
 from __future__ import annotations
 
@@ -10,7 +11,6 @@ from flint import arb, arb_mat, ctx
 
 from reference.precise import linalg as la
 from reference.symbolic.forms import BlockForm, Form, Product
-from reference.symbolic.forms import evaluate as _evaluate
 
 _EYES: dict[int, arb_mat] = {}
 
@@ -32,13 +32,15 @@ def matrix(form: Form | Product, coefficients: Mapping[str, arb],
     A plain ``Form`` runs from a plan made once per form and precision (its rational
     coefficients as balls, its words), doing exactly the arithmetic of the generic
     ``reference.symbolic.forms.evaluate`` in the same order, with each distinct word product
-    computed once; a ``Product`` goes through the generic evaluator."""
+    computed once; a ``Product`` multiplies its factors' matrices in the generic evaluator's
+    order and scales by its rational coefficient last, as that evaluator does."""
     if not isinstance(form, Form):
-        return _evaluate(
-            form, coefficients, matrices, identity=_eye(n),
-            matmul=lambda a, b: a * b, scale=lambda s, m: m * s, add=lambda a, b: a + b,
-            rational=_rational,
-        )
+        # the generic evaluator's arithmetic for a Product, in its order: the factors
+        # multiplied left to right, then scaled by the rational coefficient
+        value = matrix(form.factors[0], coefficients, matrices, n)
+        for factor in form.factors[1:]:
+            value = value * matrix(factor, coefficients, matrices, n)
+        return value * _rational_at(form.coefficient)
     plan = _plan(form)
     words: dict[tuple[str, ...], arb_mat] = {}
     total = None
@@ -50,25 +52,45 @@ def matrix(form: Form | Product, coefficients: Mapping[str, arb],
                 for name in word[1:]:
                     value = value * matrices[name]
                 words[word] = value
+        elif c is None:  # the term 1·I: I times the exact 1 is I itself, made fresh if alone
+            value = _eye(n)
+            total = value if total is None else total + value
+            continue
         else:
             value = _eye(n)
         value = value * (coefficients[c] if c.__class__ is str else c)
         total = value if total is None else total + value
     if total is None:
         raise ValueError("empty form")
+    if total is _EYES.get(n):
+        return la.eye(n)
     return total
+
+
+_RATIONALS: dict[tuple[sp.Rational, int], arb] = {}
+
+
+def _rational_at(r: sp.Rational) -> arb:
+    """``_rational(r)`` at the working precision, made once per precision."""
+    key = (r, ctx.prec)
+    value = _RATIONALS.get(key)
+    if value is None:
+        value = _RATIONALS[key] = _rational(sp.Rational(r))
+    return value
 
 
 _PLANS: dict[tuple[int, int], tuple[Form, list]] = {}
 
 
 def _plan(form: Form) -> list:
-    """[(coefficient name or exact-rational ball, word)] of ``form`` at the working precision
-    (the form is kept in the cache entry, so its id cannot be reused while cached)."""
+    """[(coefficient name or exact-rational ball, word)] of ``form`` at the working precision,
+    None for the coefficient of the term 1·I (the form is kept in the cache entry, so its id
+    cannot be reused while cached)."""
     key = (id(form), ctx.prec)
     hit = _PLANS.get(key)
     if hit is None or hit[0] is not form:
         plan = [(t.coefficient if isinstance(t.coefficient, str)
+                 else None if not t.word and sp.Rational(t.coefficient) == 1
                  else _rational(sp.Rational(t.coefficient)), t.word) for t in form.terms]
         hit = _PLANS[key] = (form, plan)
     return hit[1]
@@ -89,8 +111,16 @@ def block_matrix(form: BlockForm, coefficients: Mapping[str, arb],
     return la.block(rows)
 
 
+_NAMES: dict[int, tuple[Form | Product | BlockForm, tuple[str, ...]]] = {}
+
+
 def coefficient_names(form: Form | Product | BlockForm) -> tuple[str, ...]:
-    return tuple(sorted(form.coefficient_names()))
+    """The form's coefficient names, sorted (found once per form: the cache keeps the form,
+    so its id cannot be reused while cached)."""
+    hit = _NAMES.get(id(form))
+    if hit is None or hit[0] is not form:
+        hit = _NAMES[id(form)] = (form, tuple(sorted(form.coefficient_names())))
+    return hit[1]
 
 
 def matrix_names(form: Form | Product | BlockForm | None) -> frozenset[str]:

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 from flint import arb, arb_mat
 
 from reference.conventions import Convention
+from reference.precise import linalg as la
 
 ULP_PI = {"float64": 2.0**-51, "float32": 2.0**-22}
 BRANCH_ULPS = 4
@@ -60,7 +61,7 @@ def jacobian_out(group: str, conv: Convention, m: arb_mat) -> list[arb]:
     perm = tangent_perm(group, conv)
     n = m.nrows()
     if perm is None:
-        return list(m.entries())
+        return la.flat(m)
     return [m[perm[i], perm[j]] for i in range(n) for j in range(n)]
 
 

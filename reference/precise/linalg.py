@@ -31,25 +31,31 @@ def zeros(n: int, m: int) -> arb_mat:
     return arb_mat(n, m)
 
 
+_INDICES: dict[tuple[int, int], list[tuple[int, int]]] = {}
+
+
 def flat(m: arb_mat) -> list[arb]:
-    return list(m.entries())
+    """The entries row by row (indexing them is faster than ``arb_mat.entries``)."""
+    shape = (m.nrows(), m.ncols())
+    indices = _INDICES.get(shape)
+    if indices is None:
+        indices = _INDICES[shape] = [(i, j) for i in range(shape[0]) for j in range(shape[1])]
+    return [m[k] for k in indices]
 
 
 def block(rows: Sequence[Sequence[arb_mat]]) -> arb_mat:
     """Assemble a block matrix (every block given, shapes consistent)."""
-    heights = [r[0].nrows() for r in rows]
     widths = [b.ncols() for b in rows[0]]
-    out = arb_mat(sum(heights), sum(widths))
-    i0 = 0
-    for r, h in zip(rows, heights):
-        j0 = 0
-        for b, w in zip(r, widths):
-            for i in range(h):
-                for j in range(w):
-                    out[i0 + i, j0 + j] = b[i, j]
-            j0 += w
-        i0 += h
-    return out
+    entries: list[arb] = []
+    height = 0
+    for r in rows:
+        h = r[0].nrows()
+        lists = [flat(b) for b in r]
+        for i in range(h):
+            for b, w in zip(lists, widths):
+                entries.extend(b[i * w:(i + 1) * w])
+        height += h
+    return arb_mat(height, sum(widths), entries)
 
 
 def sub(m: arb_mat, i0: int, j0: int, h: int, w: int) -> arb_mat:
@@ -63,7 +69,10 @@ def col(v: Sequence[arb]) -> arb_mat:
 def skew(v: Sequence[arb]) -> arb_mat:
     """v^: the 3×3 matrix with v^ w = v × w."""
     x, y, z = v
-    return arb_mat(3, 3, [0, -z, y, z, 0, -x, -y, x, 0])
+    return arb_mat(3, 3, [_ZERO, -z, y, z, _ZERO, -x, -y, x, _ZERO])
+
+
+_ZERO = arb(0)
 
 
 def vee3(m: arb_mat) -> list[arb]:
@@ -95,8 +104,9 @@ def sign(x: arb) -> int:
 def frobenius_upper(m: arb_mat) -> arb:
     """An exact upper bound of the Frobenius norm (hence of the spectral norm)."""
     total = arb(0)
-    for e in m.entries():
-        total += e.abs_upper() ** 2
+    for e in flat(m):
+        a = e.abs_upper()
+        total += a * a  # the same ball as a ** 2 (Arb squares by one multiplication)
     return total.sqrt().abs_upper()
 
 
@@ -147,28 +157,30 @@ def polar_factor(m: arb_mat, scale: arb | None = None) -> arb_mat:
     is not swamped by the rounding of the diagonal's 1 + E). Requires ε ≤ 1/2.
     """
     n = m.nrows()
-    entries = m.entries()
+    entries = flat(m)
     saved = ctx.prec
     if all(x.is_exact() for x in entries):
-        # enough bits that MᵀM (sums of products of the exact entries) and MᵀM − I are exact
-        ctx.prec = max(saved, _exact_bits(entries))
+        # enough bits that MᵀM (sums of products of the exact entries) is exact: a product of
+        # exact balls costs what its operands' mantissas need, not the precision, so the cap
+        # (which ``_exact_bits`` never exceeds) is as fast as a tighter count and as exact
+        ctx.prec = max(saved, EXACT_BITS)
     try:
         mtm = m.transpose() * m
     finally:
         ctx.prec = saved
-    mtm = arb_mat(n, n, [+x for x in mtm.entries()])
+    mtm = arb_mat(n, n, [+x for x in flat(mtm)])
     if scale is not None:
         mtm = mtm * (1 / (scale * scale))
         m = m * (1 / scale)
-    e = mtm - eye(n)
-    if all(x.is_zero() for x in e.entries()):
+    e = mtm - _identity(n)
+    if all(x.is_zero() for x in flat(e)):
         return m
     eps = frobenius_upper(e)
     if not eps <= arb(0.5):
         raise NotInGroup(f"‖MᵀM − I‖ ≥ {float(eps):.3g} (must be ≤ 1/2 to project)")
     bits = ctx.prec + 16
-    total = eye(n)
-    power = eye(n)
+    below, above = arb(2) ** -(bits + 1), arb(2) ** -(bits - 1)  # exact powers of two
+    total = power = _identity(n)  # read only: each step below makes a new matrix
     coeff = arb(1)
     k = 0
     bound = arb(1)
@@ -178,22 +190,50 @@ def polar_factor(m: arb_mat, scale: arb | None = None) -> arb_mat:
         power = power * e
         total = total + power * coeff
         bound = bound * eps
-        if bound.is_zero() or float(bound.abs_upper().log_base(2)) < -bits:
+        if bound.is_zero():
+            break
+        upper = bound.abs_upper()
+        # log₂(upper) < −bits, its float read only when upper is within a factor 2 of 2^−bits
+        # (further out the comparisons with the exact powers of two decide it alike)
+        if upper < below:
+            break
+        if not upper > above and float(upper.log_base(2)) < -bits:
             break
         if k > 4 * bits:
             raise Undetermined("polar series did not converge")
     tail = (bound * eps / (1 - eps)).abs_upper()
-    reach = _closure([[not e[i, j].is_zero() for j in range(n)] for i in range(n)])
+    pattern = zero_pattern(e)
+    reach = closure(pattern, pattern)
     q = m * total
+    # |M_ik|·‖T‖₂ per (i, k), summed over the k that reach column j (in k order)
+    terms = [x.abs_upper() * tail for x in flat(m)]
+    columns = [sum(1 << k for k in range(n) if reach[k] >> j & 1) for j in range(n)]
+    errors: dict[tuple[int, int], arb | None] = {}  # the error ball, None when exactly 0
     out = []
+    values = flat(q)
     for i in range(n):
         for j in range(n):
-            err = arb(0)
-            for k in range(n):
-                if reach[k][j]:
-                    err += m[i, k].abs_upper() * tail
-            out.append(q[i, j] if err.is_zero() else q[i, j] + arb(0, err.abs_upper()))
+            value = values[i * n + j]
+            key = (i, columns[j])
+            if key not in errors:
+                err = arb(0)
+                for k in range(n):
+                    if columns[j] >> k & 1:
+                        err += terms[i * n + k]
+                errors[key] = None if err.is_zero() else arb(0, err.abs_upper())
+            spread = errors[key]
+            out.append(value if spread is None else value + spread)
     return arb_mat(n, n, out)
+
+
+_IDENTITIES: dict[int, arb_mat] = {}
+
+
+def _identity(n: int) -> arb_mat:
+    """A shared n×n identity, for read-only use (``eye`` makes a fresh one)."""
+    if n not in _IDENTITIES:
+        _IDENTITIES[n] = eye(n)
+    return _IDENTITIES[n]
 
 
 def _exact_bits(entries: Sequence[arb]) -> int:
@@ -209,11 +249,42 @@ def _exact_bits(entries: Sequence[arb]) -> int:
     return min(EXACT_BITS, 2 * (high - low) + 16)
 
 
-def _closure(pattern: list[list[bool]]) -> list[list[bool]]:
-    """Where some power Eᵏ (k ≥ 1) of a matrix with this non-zero pattern can be non-zero."""
-    n = len(pattern)
-    reach = [row[:] for row in pattern]
-    for _ in range(n):
-        reach = [[reach[i][j] or any(reach[i][k] and pattern[k][j] for k in range(n))
-                  for j in range(n)] for i in range(n)]
+def zero_pattern(m: arb_mat) -> list[int]:
+    """Row i of m's non-zero pattern as a bit set: bit j is set unless entry (i, j) is an exact
+    zero."""
+    n, w = m.nrows(), m.ncols()
+    entries = flat(m)
+    rows = []
+    for i in range(n):
+        bits = 0
+        for j in range(w):
+            if not entries[i * w + j].is_zero():
+                bits |= 1 << j
+        rows.append(bits)
+    return rows
+
+
+def closure(pattern: list[int], start: list[int]) -> list[int]:
+    """The least bit-set rows containing ``start`` and closed under reach ← reach · pattern
+    (row i gains row k of the pattern for every bit k it holds): from ``start`` = pattern, the
+    entries where some power Eᵏ (k ≥ 1) can be non-zero."""
+    full = (1 << len(pattern)) - 1
+    if all(row == full for row in start):
+        return list(start)  # nothing left to reach
+    reach = list(start)
+    changed = True
+    while changed:
+        changed = False
+        for i, row in enumerate(reach):
+            grown = row
+            bits = row
+            k = 0
+            while bits:
+                if bits & 1:
+                    grown |= pattern[k]
+                bits >>= 1
+                k += 1
+            if grown != row:
+                reach[i] = grown
+                changed = True
     return reach

@@ -117,7 +117,17 @@ def group_inverse(block: arb_mat, t: Sequence[arb], s: arb, cx: Context):
     return bt, la.flat(bt * la.col(t) * (-s)), 1 / s
 
 
+def _partition(names: Sequence[str]) -> tuple[list[str], list[str], list[str]]:
+    """The coefficient names by their variables: (θ only, θ and λ, λ only)."""
+    one = [n for n in names if coeffs.co.coefficient(n).variables == (coeffs.co.THETA,)]
+    two = [n for n in names if n not in one]
+    lam_names = [n for n in two if coeffs.co.coefficient(n).variables == (coeffs.co.LAM,)]
+    both = [n for n in two if n not in lam_names]
+    return one, both, lam_names
+
+
 _FORMS = {k: (f, formeval.coefficient_names(f)) for k, f in sym.FORMS.items()}
+_PARTS = {k: _partition(names) for k, (f, names) in _FORMS.items()}
 
 
 def closed_ok(tau: Sequence[arb]) -> bool:
@@ -131,18 +141,14 @@ def closed_form(key: str, tau: Sequence[arb], scaled: bool) -> arb_mat:
     if scaled and f"{key}@sR_t_1" in _FORMS:
         key = f"{key}@sR_t_1"
     form, names = _FORMS[key]
+    one, both, lam_names = _PARTS[key]
     phi, rho, lam = tau[:3], tau[3:6], tau[6]
     theta = la.norm(phi)
-    one = [n for n in names if coeffs.co.coefficient(n).variables == (coeffs.co.THETA,)]
-    two = [n for n in names if n not in one]
     co = dict(zip(one, coeffs.at(one, theta))) if one else {}
-    if two:
-        lam_names = [n for n in two if coeffs.co.coefficient(n).variables == (coeffs.co.LAM,)]
-        both = [n for n in two if n not in lam_names]
-        if both:
-            co.update(zip(both, coeffs.at2(both, theta, lam)))
-        for n in lam_names:
-            (co[n],) = coeffs.program2((n,))(theta, lam)
+    if both:
+        co.update(zip(both, coeffs.at2(both, theta, lam)))
+    for n in lam_names:
+        (co[n],) = coeffs.program2((n,))(theta, lam)
     p = la.skew(phi)
     r = la.skew(rho)
     mats = {"Phi": p, "PhiT": p.transpose(), "Rho": r, "RhoT": r.transpose(),

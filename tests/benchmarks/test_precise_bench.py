@@ -4,6 +4,9 @@ Arb beside the mpmath backend in one run: ``make bench`` or
 
 Each case evaluates a fixed, seeded batch of N points (mostly moderate angles, a few tiny and
 near π) and checks that every point certified, so a speed-up that breaks certification fails.
+
+On a machine shared with other work, wall-clock rounds mostly measure the other work: time CPU
+instead with ``--benchmark-timer time.process_time`` and compare runs made back to back.
 """
 
 from __future__ import annotations
