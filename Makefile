@@ -6,7 +6,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: setup test lint report seed-claims derivations bench clean torch drivers
+.PHONY: setup test lint report seed-claims derivations bench clean torch test-torch drivers
 
 setup: $(STAMP)
 
@@ -22,6 +22,9 @@ $(STAMP): pyproject.toml envs/constraints.txt envs/install.py $(wildcard envs/ma
 # Opt-in: the PyTorch libraries (several GB) in .venvs/torch; `make test-torch` runs their tests.
 torch: setup
 	$(PY) envs/install.py torch
+
+test-torch: torch
+	$(PY) -m pytest tests/torch -q
 
 lint: setup
 	$(VENV)/bin/ruff check .

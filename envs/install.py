@@ -51,6 +51,13 @@ def _install(python: Path | str, files: list[Path], stamp: Path, extra: list[str
     stamp.write_text(digest + "\n")
 
 
+def _pip_options(f: Path) -> list[str]:
+    """Options from a first line "# pip-options: ...", else none."""
+    first = f.read_text().splitlines()[:1]
+    tag = "# pip-options:"
+    return first[0][len(tag):].split() if first and first[0].startswith(tag) else []
+
+
 def _venv(name: str) -> Path:
     path = VENVS / name
     python = path / "bin" / "python"
@@ -72,8 +79,19 @@ def install(kind: str) -> None:
             python = _venv(f.stem)
             _install(python, [f], python.parent.parent / ".installed", [])
     elif kind == "torch":
+        # One venv; files headed "# pip-options: ..." go after the others, with those options
+        # (theseus-ai: --no-deps --no-build-isolation, its setup.py imports torch).
         python = _venv("torch")
-        _install(python, files, python.parent.parent / ".installed", [])
+        stamp = python.parent.parent / ".installed"
+        digest = _digest(files)
+        if not (stamp.exists() and stamp.read_text().strip() == digest):
+            plain = [a for f in files if not _pip_options(f) for a in ("-r", str(f))]
+            if plain:
+                _pip(python, plain)
+            for f in files:
+                if _pip_options(f):
+                    _pip(python, [*_pip_options(f), "-r", str(f)])
+            stamp.write_text(digest + "\n")
     else:
         raise SystemExit(f"envs/install.py: unknown kind {kind!r}; expected main, own or torch")
 

@@ -1,0 +1,162 @@
+"""The Theseus adapter (opt-in .venvs/torch): conventions, a standard run, derivatives, defects.
+
+Every expected value comes from the reference (``reference.precise.evaluate``), never from the
+library. The defect tests run the adapter's ``snippet`` (the library's public API only) with
+``.venvs/torch/bin/python``, so they also prove each reproducer reproduces there.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+
+import numpy as np
+import pytest
+
+from reference import ops as catalogue
+from reference.precise import evaluate
+from reference.precise.types import Status
+from verify import autodiff, metrics, runner
+from verify.targets.libs import LibraryNotInstalled
+from verify.targets.libs import theseus_lib as lib
+from verify.targets.libs.conformance import check_conventions
+
+NAME = "theseus"
+
+
+@pytest.fixture(scope="module")
+def python():
+    try:
+        t = lib.target()
+    except LibraryNotInstalled:
+        pytest.skip("theseus not installed: make torch")
+    if t.python is None:  # this interpreter is the adapter's own environment
+        import sys
+
+        return sys.executable
+    return t.python
+
+
+def _snippet_output(python: str, group: str, op: str, inputs: list[np.ndarray],
+                    dtype: str = "float64") -> np.ndarray:
+    source = lib.snippet(group, op, dtype, [[float(v).hex() for v in x] for x in inputs])
+    done = subprocess.run([python, "-c", source], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    return np.array([float.fromhex(h) for h in json.loads(done.stdout.strip().splitlines()[-1])])
+
+
+def _error_eps(group: str, op: str, inputs: list[np.ndarray], got: np.ndarray,
+               dtype: str = "float64") -> float:
+    """The harness's normwise error of ``got`` at one point, in eps, against the reference."""
+    conv = lib._convention()
+    truth = evaluate(group, op, [x[None, :] for x in inputs], conv, dtype=dtype)
+    assert truth.status[0] == Status.CERTIFIED
+    e = metrics.measure(group, op, got[None, :], truth.hi, truth.lo, dtype=dtype,
+                        convention=conv, branch_cut=truth.branch_cut,
+                        certified=truth.status == Status.CERTIFIED)
+    return float(e.normwise[0])
+
+
+def _element(group: str, tangent: list[float]) -> np.ndarray:
+    """The correctly rounded reference Exp of ``tangent`` (how the harness builds elements)."""
+    return evaluate(group, "exp", [np.array([tangent])], lib._convention()).rounded[0]
+
+
+def test_target_runs_in_the_torch_venv(python):
+    t = lib.target()
+    assert t.version == "0.2.3"
+    done = subprocess.run([python, "-c", "import torch; print(torch.__version__)"],
+                          capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0 and done.stdout.startswith("2."), done.stdout + done.stderr
+
+
+def test_declared_conventions_fit(python):
+    mismatches = check_conventions(NAME)
+    assert not mismatches, "\n".join(str(m) for m in mismatches)
+
+
+def test_standard_run_produces_outputs_for_every_offered_case(python):
+    run = runner.run(NAME, budget="standard", n=8, progress=False)
+    measured = [cr for cr in run.cases if cr.result.skipped is None]
+    assert {(cr.case.group, cr.case.op) for cr in measured} == set(lib.EXPRESSIONS)
+    assert {cr.case.dtype for cr in measured} == {"float64", "float32"}
+    for cr in measured:
+        assert cr.result.error is None, f"{cr.result.name}: {cr.result.error}"
+        size = catalogue.output_size(cr.case.group, cr.case.op, cr.case.convention)
+        assert cr.outputs.shape == (cr.samples.n, size), cr.result.name
+        assert cr.result.summaries, cr.result.name
+
+
+
+
+def test_so3_exp_truncates_its_series_too_early(python):
+    # below theseus's near-zero switch the series of sin θ/θ and (1 − cos θ)/θ² are cut short:
+    # at θ = 3e-3 Exp is off by about 2e-9 relative
+    phi = np.array([1e-3, -2e-3, 2e-3])
+    got = _snippet_output(python, "SO3", "exp", [phi])
+    assert _error_eps("SO3", "exp", [phi], got) > 1e6
+    control = np.array([0.3, -0.4, 1.2])
+    assert _error_eps("SO3", "exp", [control],
+                      _snippet_output(python, "SO3", "exp", [control])) < 8
+
+
+def test_so3_jr_truncates_its_series_too_early(python):
+    phi = np.array([1e-3, -2e-3, 2e-3])
+    got = _snippet_output(python, "SO3", "jr", [phi])
+    assert _error_eps("SO3", "jr", [phi], got) > 1e8
+
+
+def test_se3_exp_truncates_its_series_too_early(python):
+    tau = np.array([1.0, 2.0, 3.0, 1e-3, -2e-3, 2e-3])
+    got = _snippet_output(python, "SE3", "exp", [tau])
+    assert _error_eps("SE3", "exp", [tau], got) > 1e8
+
+
+def test_se2_jr_is_wrong_for_small_angles(python):
+    # at θ = 1e-6 the exp_map Jacobian is off by about 5e-5 relative
+    tau = np.array([1.0, 2.0, 1e-6])
+    got = _snippet_output(python, "SE2", "jr", [tau])
+    assert _error_eps("SE2", "jr", [tau], got) > 1e9
+
+
+def test_se2_log_loses_digits_near_pi(python):
+    X = _element("SE2", [1.0, 2.0, np.pi - 1e-8])
+    got = _snippet_output(python, "SE2", "log", [X])
+    assert _error_eps("SE2", "log", [X], got) > 1e5
+
+
+def test_so3_to_quaternion_loses_digits_near_pi(python):
+    # to_quaternion takes w = ½ √(1 + tr R) and divides the skew part by it: near π, w → 0
+    R = _element("SO3", [0.0, np.pi - 1e-4, 0.0])
+    got = _snippet_output(python, "SO3", "to_quaternion", [R])
+    assert _error_eps("SO3", "to_quaternion", [R], got) > 1e5
+
+
+@pytest.fixture(scope="module")
+def derivatives(python, tmp_path_factory):
+    """``verify.autodiff`` on SO(3) and SE(2) in float64, the target run in .venvs/torch.
+
+    The interpreter is named through a one-line exec wrapper: both venvs' ``bin/python`` are
+    symlinks to one base interpreter, so by real path they would look like this one."""
+    wrapper = tmp_path_factory.mktemp("torch") / "python"
+    wrapper.write_text(f'#!/bin/sh\nexec "{python}" "$@"\n')
+    wrapper.chmod(0o755)
+    return autodiff.check(NAME, groups=["SO3", "SE2"], dtypes=["float64"],
+                          python=str(wrapper))
+
+
+def test_so3_log_derivative_is_accurate_everywhere(derivatives):
+    cells = [c for c in derivatives.cells if (c.group, c.op) == ("SO3", "log")]
+    assert cells and not any(c.failed for c in cells), autodiff.table(derivatives)
+
+
+def test_so3_exp_derivative_differentiates_the_short_series(derivatives):
+    cell = derivatives.cell("SO3", "exp", "float64", "1e-3")
+    assert cell.failed and cell.max_eps > 1e6, autodiff.table(derivatives)
+    assert not derivatives.cell("SO3", "exp", "float64", "generic").failed
+
+
+def test_se2_log_derivative_is_wrong_near_pi(derivatives):
+    # 1e-8 below π (far from the cut: κ ≈ 0.7) d Log(X · Exp(δ))/dδ is off by O(1)
+    cell = derivatives.cell("SE2", "log", "float64", "pi-1e-8")
+    assert cell.failed and cell.max_eps * 2.0**-52 > 0.1, autodiff.table(derivatives)

@@ -1,0 +1,175 @@
+"""Kornia: ``kornia.geometry.liegroup`` (So2, Se2, So3, Se3) and ``kornia.geometry.conversions``.
+
+Environment: torch (``.venvs/torch``, ``make torch``; envs/torch/kornia.txt and torch.txt).
+The worker protocol runs both targets there, on the CPU.
+
+Two targets, because kornia offers two independent code paths for the same maps:
+
+``kornia``              the Lie-group classes. ``So3`` stores a ``Quaternion`` ``(w, x, y, z)``
+                        (``So3.from_wxyz``; ``So3.identity`` is ``[1, 0, 0, 0]``):
+                        ``quaternion_order = wxyz``; ``So3.exp(v)`` is (cos θ/2, sin(θ/2)/θ · v),
+                        our S³ Exp. ``Se3.exp(v)`` takes ``upsilon = v[..., :3]``,
+                        ``omega = v[..., 3:]``, translation first (likewise ``Se2.exp``:
+                        ``theta = v[..., 2]``): ``tangent_order = rho_phi``. Elements cross as
+                        our row-major matrices through the public ``from_matrix`` /
+                        ``matrix()`` (``So3.from_matrix`` is ``rotation_matrix_to_quaternion``,
+                        Shepperd's method, not re-orthogonalised; ``matrix()`` normalises the
+                        quaternion first; ``Se3.from_matrix`` copies the translation column;
+                        ``So2.from_matrix`` takes the first column as the complex number).
+                        Ops: exp, log, adjoint, compose (``a * b``), inverse, act (``a * p``) of
+                        SO2, SE2, SO3, SE3 and S3 (``So3`` on the quaternion itself); SO3 jl/jr
+                        (``So3.Jl``/``So3.Jr``, the only Jacobians offered), to_quaternion
+                        (``So3.from_matrix(M).q.data``) and from_quaternion
+                        (``So3.from_wxyz(q).matrix()``). Not offered: SO2 adjoint
+                        (``So2.adjoint()`` returns the 2×2 identity, not the 1×1 Ad = 1),
+                        SE(3) Jacobians, V (kornia has none as functions).
+``kornia-conversions``  the free functions: SO3 exp ``axis_angle_to_rotation_matrix``, log
+                        ``rotation_matrix_to_axis_angle``, to_quaternion
+                        ``rotation_matrix_to_quaternion``, from_quaternion
+                        ``quaternion_to_rotation_matrix``; S3 exp ``axis_angle_to_quaternion``,
+                        log ``quaternion_to_axis_angle`` (all wxyz, documented in each
+                        function's "Convention" section).
+
+to_quaternion: ``rotation_matrix_to_quaternion`` documents that "the sign is **not**
+canonicalised to w >= 0"; ours is the w ≥ 0 representative, so the adapter negates a row as a
+whole where w < 0 (no arithmetic).
+
+dtypes: float64 and float32; kornia computes in the input dtype (it promotes only float16 and
+bfloat16 to float32, ``_computes_in_float32``).
+
+Derivatives (``Target.add_derivative``, checked by ``verify.autodiff``): torch.autograd
+through the same expressions: d Exp(τ)/dτ in the element layout, and d/dδ Log(X · Exp(δ)) at
+δ = 0 with the target's own compose and Exp inside (``kornia-conversions``: the matrix product
+``X @ axis_angle_to_rotation_matrix(δ)``, and kornia's ``Quaternion`` product for S³).
+"""
+
+from __future__ import annotations
+
+from verify.targets.libs import Adapter, LibraryNotInstalled, version
+from verify.targets.libs.pypose_lib import torch_snippet, torch_target
+
+REQUIREMENT = "kornia==0.9.0 and torch==2.5.1 (envs/torch/kornia.txt, envs/torch/torch.txt)"
+
+ADAPTERS = [
+    Adapter("kornia", __name__, "target", "kornia", env="torch", env_name="torch",
+            description="kornia.geometry.liegroup So2/Se2/So3/Se3: exp, log, adjoint, compose, "
+                        "inverse, act, So3 Jacobians and quaternions; float64/float32, CPU; "
+                        "autograd derivatives",
+            homepage="https://github.com/kornia/kornia"),
+    Adapter("kornia-conversions", __name__, "conversions_target", "kornia", env="torch",
+            env_name="torch",
+            description="kornia.geometry.conversions: axis-angle / rotation matrix / quaternion "
+                        "(wxyz); float64/float32, CPU; autograd derivatives",
+            homepage="https://github.com/kornia/kornia"),
+]
+
+IMPORTS = ("import torch\nimport kornia.geometry.conversions as C\n"
+           "import kornia.geometry.liegroup as K\nfrom kornia.geometry.quaternion import "
+           "Quaternion")
+
+# (to the library object, from it, exp's argument, dof), as source on a tensor named {x}.
+_ELEMENT = {
+    "SO2": ("K.So2.from_matrix({x}.reshape(-1, 2, 2))", "{g}.matrix().reshape(-1, 4)",
+            "{x}[:, 0]", 1),
+    "SE2": ("K.Se2.from_matrix({x}.reshape(-1, 3, 3))", "{g}.matrix().reshape(-1, 9)", "{x}", 3),
+    "SO3": ("K.So3.from_matrix({x}.reshape(-1, 3, 3))", "{g}.matrix().reshape(-1, 9)", "{x}", 3),
+    "S3": ("K.So3.from_wxyz({x})", "{g}.q.data", "{x}", 3),
+    "SE3": ("K.Se3.from_matrix({x}.reshape(-1, 4, 4))", "{g}.matrix().reshape(-1, 16)", "{x}",
+            6),
+}
+_CLASS = {"SO2": "K.So2", "SE2": "K.Se2", "SO3": "K.So3", "S3": "K.So3", "SE3": "K.Se3"}
+W_NONNEGATIVE = "(lambda q: torch.where(q[:, :1] < 0, -q, q))"
+
+
+def _expressions() -> dict[tuple[str, str], str]:
+    out: dict[tuple[str, str], str] = {}
+    for group, (to, frm, arg, dof) in _ELEMENT.items():
+        a, b, cls = to.format(x="x0"), to.format(x="x1"), _CLASS[group]
+        out[(group, "exp")] = frm.format(g=f"{cls}.exp({arg.format(x='x0')})")
+        out[(group, "log")] = f"{a}.log().reshape(len(x0), {dof})"
+        if group != "SO2":
+            out[(group, "adjoint")] = f"{a}.adjoint().reshape(len(x0), {dof * dof})"
+        out[(group, "compose")] = frm.format(g=f"({a} * {b})")
+        out[(group, "inverse")] = frm.format(g=f"{a}.inverse()")
+        out[(group, "act")] = f"({a} * x1)"
+    out[("SO3", "jl")] = "K.So3.Jl(x0).reshape(-1, 9)"
+    out[("SO3", "jr")] = "K.So3.Jr(x0).reshape(-1, 9)"
+    out[("SO3", "to_quaternion")] = f"{W_NONNEGATIVE}({_ELEMENT['S3'][1].format(g=_ELEMENT['SO3'][0].format(x='x0'))})"  # noqa: E501
+    out[("SO3", "from_quaternion")] = "K.So3.from_wxyz(x0).matrix().reshape(-1, 9)"
+    return out
+
+
+def _derivatives() -> dict[tuple[str, str], str]:
+    out = {}
+    for group, (to, _frm, arg, dof) in _ELEMENT.items():
+        cls = _CLASS[group]
+        out[(group, "exp")] = EXPRESSIONS[(group, "exp")]
+        out[(group, "log")] = (f"({to.format(x='x0')} * {cls}.exp({arg.format(x='d')}))"
+                               f".log().reshape(len(x0), {dof})")
+    return out
+
+
+CONVERSIONS = {
+    ("SO3", "exp"): "C.axis_angle_to_rotation_matrix(x0).reshape(-1, 9)",
+    ("SO3", "log"): "C.rotation_matrix_to_axis_angle(x0.reshape(-1, 3, 3))",
+    ("SO3", "to_quaternion"):
+        f"{W_NONNEGATIVE}(C.rotation_matrix_to_quaternion(x0.reshape(-1, 3, 3)))",
+    ("SO3", "from_quaternion"): "C.quaternion_to_rotation_matrix(x0).reshape(-1, 9)",
+    ("S3", "exp"): "C.axis_angle_to_quaternion(x0)",
+    ("S3", "log"): "C.quaternion_to_axis_angle(x0)",
+}
+CONVERSION_DERIVATIVES = {
+    ("SO3", "exp"): CONVERSIONS[("SO3", "exp")],
+    ("SO3", "log"): "C.rotation_matrix_to_axis_angle(x0.reshape(-1, 3, 3) @ "
+                    "C.axis_angle_to_rotation_matrix(d))",
+    ("S3", "exp"): CONVERSIONS[("S3", "exp")],
+    ("S3", "log"): "C.quaternion_to_axis_angle((Quaternion(x0) * "
+                   "Quaternion(C.axis_angle_to_quaternion(d))).data)",
+}
+EXPRESSIONS = _expressions()
+DERIVATIVES = _derivatives()
+
+
+def _convention():
+    from reference.conventions import Convention
+
+    # [υ, ω] translation first (Se3.exp, Se2.exp), wxyz (So3.from_wxyz), matrices.
+    return Convention(tangent_order="rho_phi", quaternion_order="wxyz", rotation_form="matrix")
+
+
+def _namespace() -> dict:
+    try:
+        import kornia.geometry.conversions as C
+        import kornia.geometry.liegroup as K
+        import numpy as np
+        import torch
+        from kornia.geometry.quaternion import Quaternion
+    except ImportError as exc:
+        raise LibraryNotInstalled(
+            f"kornia is not importable here ({exc}); it runs in .venvs/torch: install "
+            f"{REQUIREMENT} with `make torch`") from None
+    return {"np": np, "torch": torch, "K": K, "C": C, "Quaternion": Quaternion}
+
+
+def _version(ns) -> str:
+    return version("kornia") or "unknown"
+
+
+def target():
+    return torch_target(ADAPTERS[0], REQUIREMENT, _convention(), _namespace, EXPRESSIONS,
+                        DERIVATIVES, lib_version=_version)
+
+
+def conversions_target():
+    return torch_target(ADAPTERS[1], REQUIREMENT, _convention(), _namespace, CONVERSIONS,
+                        CONVERSION_DERIVATIVES, lib_version=_version)
+
+
+def snippet(group: str, op: str, dtype: str, inputs_hex: list[list[str]],
+            target: str = "kornia") -> str:
+    """A stand-alone kornia program for one point (run it with ``.venvs/torch/bin/python``);
+    ``target`` picks the code path: ``kornia`` (liegroup) or ``kornia-conversions``."""
+    table = {"kornia": EXPRESSIONS, "kornia-conversions": CONVERSIONS}.get(target)
+    if table is None:
+        raise ValueError(f"kornia module has no target {target!r}")
+    return torch_snippet(target, IMPORTS, table, group, op, dtype, inputs_hex)
