@@ -6,7 +6,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: setup test lint report seed-claims derivations bench clean torch test-torch drivers
+.PHONY: setup test lint report seed-claims derivations bench clean torch test-torch drivers accuracy-report report-torch check-report
 
 setup: $(STAMP)
 
@@ -45,7 +45,21 @@ seed-claims: setup
 derivations: setup
 	$(VENV)/bin/lieverify derive report --out reports/derivations.md
 
-report: derivations seed-claims
+# The accuracy and speed report of the default targets: reports/report.{md,html,json},
+# reports/speed.md, reports/plots/ (`lieverify report`).
+accuracy-report: setup drivers
+	$(VENV)/bin/lieverify report
+
+report: derivations seed-claims accuracy-report
+
+# Opt-in: the PyTorch libraries' report, reports/torch/.
+report-torch: torch drivers
+	$(VENV)/bin/lieverify report --suite torch
+
+# Every finding of the committed reports reproduced by its snippet (make test runs one per
+# target, group, operation and kind of defect).
+check-report: setup drivers
+	LIEVERIFY_REPRODUCE_ALL=1 $(PY) -m pytest tests/report/test_findings_reproduce.py -q
 
 bench: setup
 	$(PY) -m pytest tests/benchmarks --benchmark-only --benchmark-json=.benchmarks/latest.json -q

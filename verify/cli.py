@@ -22,6 +22,7 @@ COMMANDS = {
     "check": "check",
     "gate": "gate",
     "autodiff": "autodiff",
+    "report": "report",
 }
 
 

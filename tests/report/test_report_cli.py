@@ -1,0 +1,72 @@
+"""``lieverify report``: bad targets exit 2, --json writes the record alone, atomic writes."""
+
+import json
+import os
+
+import pytest
+from report_targets import PICKY
+
+from verify import cli
+from verify.report import build
+
+
+@pytest.fixture
+def report_cli(monkeypatch):
+    monkeypatch.setitem(cli.COMMANDS, "report", "report")
+    return cli.main
+
+
+def test_unknown_target_exits_2_naming_it(report_cli, capsys, tmp_path):
+    code = report_cli(["report", "--targets", "exemplary,no-such-library", "--out",
+                       str(tmp_path)])
+    err = capsys.readouterr().err
+    assert code == 2
+    assert "'no-such-library'" in err and "known targets" in err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_json_alone(report_cli, tmp_path):
+    path = tmp_path / "sub" / "record.json"
+    code = report_cli(["report", "--targets", "bad-no-zero-guard", "--budget", "quick",
+                       "--group", "SO3", "--op", "exp", "--n", "20", "--no-claims",
+                       "--no-speed", "--json", str(path), "--out", str(tmp_path / "pages")])
+    assert code == 0
+    data = json.loads(path.read_text())
+    assert [t["name"] for t in data["targets"]] == ["bad-no-zero-guard"]
+    assert data["generator"]["command"].startswith("lieverify report --targets "
+                                                   "bad-no-zero-guard --budget quick")
+    assert not (tmp_path / "pages").exists()
+    assert sorted(p.name for p in path.parent.iterdir()) == ["record.json"]
+
+
+def test_a_failed_write_leaves_the_old_file_whole(tmp_path, monkeypatch):
+    (tmp_path / "report.json").write_text("old record\n")
+
+    def fail(fd):
+        raise OSError("disk full")
+
+    monkeypatch.setattr(os, "fsync", fail)
+    with pytest.raises(OSError, match="disk full"):
+        build.make_report([PICKY], out=tmp_path, budget="quick", groups=["SO3"], ops=["exp"],
+                          n=8, speed=False, draw=False, with_claims=False, progress=False,
+                          log=lambda s: None)
+    assert (tmp_path / "report.json").read_text() == "old record\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["report.json"]
+
+
+def test_check_compares_the_remade_report(report_cli, tmp_path, capsys):
+    args = ["report", "--targets", "careful,bad-no-zero-guard", "--budget", "quick",
+            "--group", "SO3", "--op", "exp", "--n", "20", "--no-claims", "--no-speed",
+            "--out", str(tmp_path)]
+    assert report_cli(args) == 0
+    assert report_cli([*args, "--check"]) == 0
+    md = tmp_path / "report.md"
+    md.write_text(md.read_text().replace("bad-no-zero-guard", "bad-no-zero-guard!", 1))
+    data = json.loads((tmp_path / "report.json").read_text())
+    data["settings"]["seed"] = 7
+    (tmp_path / "report.json").write_text(json.dumps(data))
+    capsys.readouterr()
+    assert report_cli([*args, "--check"]) == 1
+    err = capsys.readouterr().err
+    assert "record.settings.seed: committed 7, remade 0" in err
+    assert "report.md differs" in err
