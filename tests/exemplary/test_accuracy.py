@@ -28,6 +28,19 @@ SHORTFALL: dict[tuple[str, str, str], tuple[float, str]] = {
     ("SE3", "jl_inv", "float32"): (2.5, "−J⁻¹QJ⁻¹: three rounded matrix products"),
     ("SE3", "jr_inv", "float64"): (2.5, "as jl_inv"),
     ("SE3", "jr_inv", "float32"): (2.5, "as jl_inv"),
+    ("Sim3", "exp", "float64"): (2.5, "near π with λ = 4: uρ + W_b φ×ρ + W_c φ(φ·ρ), three rounded "
+                                 "coefficients"),
+    ("Sim3", "log", "float64"): (2.5, "near π with λ = 4: W⁻¹t at the θ the Log rounds"),
+    ("Sim3", "log", "float32"): (3.5, "at the branch cut with λ = 4: ρ = W⁻¹t inherits θ's "
+                                 "conditioning there"),
+    ("Sim3", "jl", "float64"): (3.5, "beyond π with |ρ| ≫ 1: Q's nine words, as SE(3)"),
+    ("Sim3", "jl", "float32"): (3.5, "as in float64"),
+    ("Sim3", "jr", "float64"): (3.0, "as jl"),
+    ("Sim3", "jr", "float32"): (3.0, "as jl"),
+    ("Sim3", "jl_inv", "float64"): (3.5, "−M⁻¹QJ⁻¹: three rounded matrix products"),
+    ("Sim3", "jl_inv", "float32"): (3.5, "as in float64"),
+    ("Sim3", "jr_inv", "float64"): (5.0, "−M⁻¹QJ⁻¹ near π with λ = −10 and |ρ| = 1e6"),
+    ("Sim3", "jr_inv", "float32"): (3.5, "as jl_inv"),
 }
 
 CASES = [(g, o, d) for (g, o) in target.ops for d in ("float64", "float32")]

@@ -1,5 +1,7 @@
 """The committed switch table: it loads, its series are the exact Taylor coefficients, and its
-claimed max errors are reproduced by a fresh measurement on a grid it was not measured on."""
+claimed max errors are reproduced by a fresh measurement on a grid it was not measured on. The
+table holds the θ coefficients (series in θ²) and Sim(3)'s functions of λ (series in λ, switch
+on |λ|)."""
 
 from __future__ import annotations
 
@@ -13,11 +15,13 @@ from verify.commands import advise
 from verify.exemplary import coefficients, switches
 
 RULES = coefficients.rules()
-KEYS = sorted(RULES)
+KEYS = sorted(k for k in RULES if k[0] in switches.ORDER)
+LAMBDA_KEYS = sorted(k for k in RULES if k[0] in switches.LAMBDA_ORDER)
 
 
 def test_table_covers_every_coefficient_and_dtype():
-    assert set(RULES) == {(n, d) for n in switches.ORDER for d in switches.DTYPES}
+    names = switches.ORDER + switches.LAMBDA_ORDER
+    assert set(RULES) == {(n, d) for n in names for d in switches.DTYPES}
     for rule in RULES.values():
         assert rule.switch > 0 and 1 <= rule.order <= len(rule.series)
 
@@ -56,10 +60,46 @@ def test_claimed_max_error_is_reproduced(name, dtype):
 
 
 def test_value_at_zero_is_the_constant_term():
-    for (name, dtype), rule in RULES.items():
+    for name, dtype in KEYS:
         zero = np.zeros(3, dtype)
         assert np.array_equal(coefficients.evaluate(name, zero),
-                              np.full(3, float(rule.series[0]), dtype))
+                              np.full(3, float(RULES[(name, dtype)].series[0]), dtype))
+    for name, dtype in LAMBDA_KEYS:
+        zero = np.zeros(3, dtype)
+        assert np.array_equal(coefficients.evaluate_lambda(name, zero),
+                              np.full(3, float(RULES[(name, dtype)].series[0]), dtype))
+
+
+@pytest.mark.parametrize("name,dtype", LAMBDA_KEYS)
+def test_lambda_series_are_the_exact_taylor_coefficients(name, dtype):
+    rule = RULES[(name, dtype)]
+    assert rule.series[: rule.order] == switches.lambda_series(name)[: rule.order]
+
+
+def fresh_lambda_grid(switch: float, dtype: str) -> np.ndarray:
+    # 7 magnitudes per decade offset from the measurement grid, a band around the switch, both
+    # signs
+    top = coefficients.LAMBDA_DOMAIN
+    mag = np.concatenate([np.geomspace(1.3e-12, top * 0.999, 95),
+                          np.geomspace(switch * 0.8, min(switch * 1.25, top), 41)])
+    return np.unique(np.concatenate([mag, -mag]).astype(dtype))
+
+
+def max_lambda_error(name: str, dtype: str, lam: np.ndarray) -> float:
+    hi, lo = switches.lambda_exact(name, lam)
+    got = coefficients.evaluate_lambda(name, lam)
+    return float(np.max(np.abs((got.astype(np.float64) - hi) - lo) / np.abs(hi)
+                        / switches.EPS[dtype]))
+
+
+@pytest.mark.parametrize("name,dtype", LAMBDA_KEYS)
+def test_claimed_lambda_max_error_is_reproduced(name, dtype):
+    rule = RULES[(name, dtype)]
+    sub = switches.lambda_grid(dtype)[::4]
+    assert max_lambda_error(name, dtype, sub) <= rule.max_error * (1 + 1e-12)
+    fresh = max_lambda_error(name, dtype, fresh_lambda_grid(rule.switch, dtype))
+    assert fresh <= rule.max_error + 0.25, (name, dtype, fresh, rule.max_error)
+    assert rule.max_error <= 2.5
 
 
 def test_measurement_picks_a_series_where_the_closed_form_cancels():
@@ -78,7 +118,7 @@ def test_advise_prints_the_table(capsys):
     advise.add_arguments(parser)
     assert advise.run(parser.parse_args(["--json", "--dtype", "float32"])) == 0
     rows = json.loads(capsys.readouterr().out)["rules"]
-    assert {r["function"] for r in rows} == set(switches.ORDER)
+    assert {r["function"] for r in rows} == set(switches.ORDER) | set(switches.LAMBDA_ORDER)
     assert all(r["dtype"] == "float32" for r in rows)
     assert advise.run(parser.parse_args([])) == 0
     assert "switch θ" in capsys.readouterr().out

@@ -18,9 +18,8 @@ def test_metadata():
     assert info.name == "exemplary" and info.convention == NOTE
     assert info.dtypes == ("float64", "float32")
     # every op of these groups in the catalogue, and nothing that is not implemented
-    groups = ("SO2", "SE2", "SO3", "S3", "SE3")
+    groups = ("SO2", "SE2", "SO3", "S3", "SE3", "Sim3")
     wanted = {(g, o.name) for g in groups for o in ops.ops_of(g)}
-    wanted |= {("Sim3", o) for o in ("compose", "inverse", "act", "adjoint")}
     assert set(info.ops) == wanted
     assert TargetInfo.from_dict(info.to_dict()) == info
 

@@ -49,6 +49,8 @@ def format_table(rows: list[dict]) -> str:
                  "see --json);")
     lines.append("θ ≥ switch: the closed form (verify.exemplary.coefficients; 'default' is the "
                  "first listed there)")
+    lines.append("sim3_* rows: functions of λ; the switch is on |λ|, the series in powers of λ "
+                 "(see --json)")
     return "\n".join(lines)
 
 

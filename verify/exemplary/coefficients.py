@@ -273,3 +273,99 @@ def evaluate(name: str, theta: np.ndarray) -> np.ndarray:
     big = ~small
     out[big] = closed(theta[big])
     return out
+
+
+# ------------------------------------------------------------------ Sim(3): functions of λ alone
+
+# Sim(3)'s W(θ, λ) = W_a I + W_b Φ + W_c Φ² is, on the line θ = 0, ((1 − e^−λ)/λ) I and its
+# higher parts are the φ-functions of −λ (φ_k(z) = Σ_n zⁿ/(n + k)!):
+#     W_a = φ₁(−λ),  W_b(0, λ) = φ₂(−λ),  W_c(0, λ) = φ₃(−λ)
+# (``reference.symbolic.sim3.w_limits``). Their closed forms cancel as λ → 0, so below |λ|_s
+# they are evaluated by their Taylor series in λ (not in λ²: they are not even), the exact
+# rational coefficients of ``reference.symbolic.coefficients.bivariate`` on the line θ = 0.
+# The rules share the table and ``Rule`` with the θ coefficients; ``switch`` is then a bound
+# on |λ| and the series is in powers of λ.
+
+def _phi1_neg(lam):
+    return -np.expm1(-lam) / lam
+
+
+def _phi2_neg(lam):
+    return (np.expm1(-lam) + lam) / (lam * lam)
+
+
+def _phi3_neg(lam):
+    return -((np.expm1(-lam) + lam) - lam * lam / 2) / (lam * lam * lam)
+
+
+def _phi3_neg_recurrence(lam):
+    return (0.5 - evaluate_lambda("sim3_phi2", lam)) / lam
+
+
+def _k2(lam):
+    # even in λ; with x = |λ|, q = e^−x: (h coth h − 1) = (h − 1 + q(h + 1))/(1 − q), h = x/2,
+    # whose two terms have one sign from x = 2 up
+    x = np.abs(lam)
+    h = x / 2
+    q = np.exp(-x)
+    return ((h - 1) + q * (h + 1)) / (-np.expm1(-x) * (x * x))
+
+
+def _k2_tanh(lam):
+    h = lam / 2
+    return (h / np.tanh(h) - 1) / (lam * lam)
+
+
+def _k2_from_phi(lam):
+    p1, p2, p3 = (evaluate_lambda(n, lam) for n in ("sim3_phi1", "sim3_phi2", "sim3_phi3"))
+    return (p2 - 2 * p3) / (2 * p1)
+
+
+LAMBDA_FORMS: dict[str, dict[str, Closed]] = {
+    "sim3_phi1": {"default": _phi1_neg},
+    "sim3_phi2": {"default": _phi2_neg},
+    "sim3_phi3": {"default": _phi3_neg, "(1/2 − φ₂(−λ))/λ": _phi3_neg_recurrence},
+    "sim3_K2": {"default": _k2, "((λ/2) coth(λ/2) − 1)/λ²": _k2_tanh,
+                "(φ₂ − 2φ₃)/(2φ₁)": _k2_from_phi},
+}
+"""Candidate closed forms of the λ functions (exact rewritings, checked in the tests).
+``sim3_K2`` is D(iλ) = ((λ/2) coth(λ/2) − 1)/λ², the λ analogue of SO(3)'s D in W⁻¹."""
+
+LAMBDA_NAMES = tuple(LAMBDA_FORMS)
+"""Names of the λ rules in the table: φ₁(−λ), φ₂(−λ), φ₃(−λ), D(iλ) (measured in this order)."""
+
+LAMBDA_DOMAIN = 20.0
+"""|λ| up to which the λ rules are measured (the harness's ``lam_large`` reaches 20)."""
+
+
+def use_lambda(rule: Rule) -> None:
+    """Put a λ rule in force (the measurement does this in turn)."""
+    _ACTIVE[(rule.name, rule.dtype)] = (rule.terms, rule.switch,
+                                        LAMBDA_FORMS[rule.name][rule.form])
+
+
+def _lambda_rule(name: str, dtype: str) -> tuple[tuple[float, ...], float, Closed]:
+    key = (name, dtype)
+    if key not in _ACTIVE:
+        try:
+            rule = _load()[key]
+        except KeyError:
+            raise KeyError(f"no rule for the λ function {name!r} in {dtype} in {TABLE_PATH}; "
+                           "regenerate it with `lieverify advise --remeasure --write`") from None
+        use_lambda(rule)
+    return _ACTIVE[key]
+
+
+def evaluate_lambda(name: str, lam: np.ndarray) -> np.ndarray:
+    """φ_k(−λ) for any real λ (``name`` one of ``LAMBDA_NAMES``), in the dtype of ``lam``: the
+    series Σ c_j λʲ by Horner where |λ| < switch, the closed form elsewhere."""
+    series, switch, closed = _lambda_rule(name, lam.dtype.name)
+    small = np.abs(lam) < switch
+    if small.all():
+        return horner(series, lam)
+    out = np.empty_like(lam)
+    out[small] = horner(series, lam[small])
+    big = ~small
+    with np.errstate(over="ignore"):
+        out[big] = closed(lam[big])
+    return out

@@ -193,15 +193,18 @@ def measure(name: str, dtype: str) -> numeric.Rule:
                         (float(theta_all[0]), float(theta_all[-1])), form)
 
 
-def measure_all(dtypes: Sequence[str] = DTYPES,
-                names: Sequence[str] = ORDER) -> dict[tuple[str, str], numeric.Rule]:
-    """Measure every rule, putting each in force before the ones evaluated through it."""
+def measure_all(dtypes: Sequence[str] = DTYPES, names: Sequence[str] = ORDER,
+                lambda_names: Sequence[str] | None = None) -> dict[tuple[str, str], numeric.Rule]:
+    """Measure every rule, putting each in force before the ones evaluated through it; the λ
+    rules of Sim(3) (``lambda_names``, default all of ``LAMBDA_ORDER``) after the θ rules."""
     out = {}
     for dtype in dtypes:
         for name in names:
             rule = measure(name, dtype)
             numeric.use(rule)
             out[(name, dtype)] = rule
+        out.update(measure_all_lambda(
+            (dtype,), LAMBDA_ORDER if lambda_names is None else lambda_names))
     return out
 
 
@@ -220,3 +223,151 @@ def to_json(rules: dict[tuple[str, str], numeric.Rule]) -> str:
 def write(rules: dict[tuple[str, str], numeric.Rule], path=numeric.TABLE_PATH) -> None:
     """Write the table atomically (a temporary file in the same directory, then rename)."""
     atomic.write_text(path, to_json(rules))
+
+
+# ------------------------------------------------------------ Sim(3): the λ functions, measured
+
+LAMBDA_ORDER = numeric.LAMBDA_NAMES
+LAMBDA_K_MAX = 44
+"""Series of the λ functions are in λ (not λ²), so up to twice ``K_MAX`` terms are tried: the
+even D(iλ) converges as (λ/2π)², and its closed form cancels up to |λ| = 2."""
+"""φ₁(−λ), φ₂(−λ), φ₃(−λ), measured in this order (a form of φ₃ is evaluated through φ₂)."""
+
+_LAMBDA_SOURCE = {"sim3_phi1": "W_a", "sim3_phi2": "W_b", "sim3_phi3": "W_c"}
+"""Each λ function is the part of Sim(3)'s W on the line θ = 0."""
+
+
+@cache
+def lambda_definition(name: str) -> sp.Expr:
+    """The exact function of λ: for φ_k(−λ) the θ⁰ coefficient of ``_LAMBDA_SOURCE[name]``'s
+    series in θ (``reference.symbolic.coefficients.series_in``), i.e. its limit at θ = 0; for
+    ``sim3_K2`` SO(3)'s D at θ = iλ, written with exponentials."""
+    if name == "sim3_K2":
+        d = definition("D").subs(THETA, sp.I * symbolic.LAM)
+        return sp.simplify(d.rewrite(sp.exp))
+    return symbolic.series_in(_LAMBDA_SOURCE[name], THETA, 0)[0]
+
+
+@cache
+def lambda_series(name: str, terms: int = LAMBDA_K_MAX) -> tuple[Fraction, ...]:
+    """Exact Taylor coefficients in λ: f = Σ_j c_j λʲ, j < ``terms`` (the (0, j) coefficients of
+    ``bivariate``; for ``sim3_K2`` D's series in θ with θ² → −λ²)."""
+    if name == "sim3_K2":
+        d = symbolic.taylor("D", terms - 1)
+        out = [sp.Rational(c) * (sp.I ** j) for j, c in enumerate(d)]
+        if any(not c.is_rational for c in out):
+            raise ValueError("D(iλ) has a non-real Taylor coefficient: D is not even")
+    else:
+        coeffs = symbolic.bivariate(_LAMBDA_SOURCE[name], terms - 1)
+        out = [sp.Rational(coeffs[(0, j)]) for j in range(terms)]
+    return tuple(Fraction(int(c.p), int(c.q)) for c in out)
+
+
+def lambda_exact(name: str, lam: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """φ_k(−λ) at each (exactly taken) λ as a double-double (hi, lo), at a precision doubled
+    until two evaluations agree to 2⁻¹¹⁰ relative (the closed form cancels near λ = 0)."""
+    f = sp.lambdify(symbolic.LAM, lambda_definition(name), "mpmath")
+    hi = np.empty(len(lam))
+    lo = np.empty(len(lam))
+    for i, x in enumerate(np.asarray(lam, np.float64)):
+        if x == 0:
+            hi[i], lo[i] = float(lambda_series(name)[0]), 0.0
+            continue
+        digits = 40 + 6 * max(0, math.ceil(-math.log10(abs(x))))
+        with mpmath.workdps(digits):
+            v = f(mpmath.mpf(float(x)))
+        while True:
+            digits *= 2
+            with mpmath.workdps(digits):
+                w = f(mpmath.mpf(float(x)))
+                if abs(w - v) <= abs(w) * mpmath.mpf(2) ** -110:
+                    break
+            if digits > 4000:
+                raise ArithmeticError(f"{name}({x!r}) does not settle by {digits} digits")
+            v = w
+        with mpmath.workdps(digits):
+            hi[i] = float(w)
+            lo[i] = float(w - mpmath.mpf(hi[i]))
+    return hi, lo
+
+
+def lambda_grid(dtype: str) -> np.ndarray:
+    """λ values of ``dtype``, both signs: log-spaced |λ| from 1e-12 to ``LAMBDA_DOMAIN`` and
+    ``LINEAR_POINTS`` evenly spaced over [0.05, LAMBDA_DOMAIN], sorted by |λ|."""
+    top = numeric.LAMBDA_DOMAIN
+    n = int(PER_DECADE * (math.log10(top) - math.log10(GRID_FROM))) + 1
+    mag = np.concatenate([np.geomspace(GRID_FROM, top, n), np.linspace(0.05, top, LINEAR_POINTS)])
+    lam = np.unique(np.concatenate([mag, -mag]).astype(dtype))
+    return lam[np.argsort(np.abs(lam), kind="stable")]
+
+
+def _lambda_closed(name: str, lam: np.ndarray, form: str) -> np.ndarray:
+    with np.errstate(all="ignore"):
+        return numeric.LAMBDA_FORMS[name][form](lam)
+
+
+def _lambda_select(lam, hi, lo, name, dtype) -> tuple[str, int, float, float]:
+    """(closed form, K, |λ| switch, max error) for ``lam`` sorted by |λ|: as ``_select``, with
+    the series in λ and the switch on |λ|."""
+    exact_series = lambda_series(name)
+    series_errors = [
+        _errors(numeric.horner(tuple(float(c) for c in exact_series[:k]), lam), hi, lo, dtype)
+        for k in range(1, LAMBDA_K_MAX + 1)
+    ]
+    results = []
+    for f, form in enumerate(numeric.LAMBDA_FORMS[name]):
+        ce = _errors(_lambda_closed(name, lam, form), hi, lo, dtype)
+        for k, se in enumerate(series_errors, start=1):
+            results.append((form, f, k, *_best_for_order(se, ce)))
+    least = min(r[3] for r in results)
+    form, _, k, err, _, i0, i1 = min((r for r in results if r[3] <= least + TIE),
+                                     key=lambda r: (r[1], r[2]))
+    mag = np.abs(lam)
+    lo_s = mag[max(i0, 0)] if i0 < len(mag) else mag[-1]
+    hi_s = mag[min(i1, len(mag) - 1)]
+    return form, k, math.sqrt(float(lo_s) * float(hi_s)), err
+
+
+def lambda_piecewise_errors(name: str, dtype: str, lam: np.ndarray, switch: float, k: int,
+                            hi: np.ndarray, lo: np.ndarray, form: str = "default") -> np.ndarray:
+    """Errors in eps of the λ rule (form, switch, k) at ``lam``."""
+    terms = tuple(float(c) for c in lambda_series(name)[:k])
+    small = np.abs(lam) < np.asarray(switch, dtype)
+    got = np.empty_like(lam)
+    got[small] = numeric.horner(terms, lam[small])
+    got[~small] = _lambda_closed(name, lam[~small], form)
+    return _errors(got, hi, lo, dtype)
+
+
+def measure_lambda(name: str, dtype: str) -> numeric.Rule:
+    """The rule for the λ function ``name`` in ``dtype``: as ``measure``, on ``lambda_grid``
+    refined around the chosen |λ| switch (both signs)."""
+    lam = lambda_grid(dtype)
+    hi, lo = lambda_exact(name, lam)
+    _, _, switch, _ = _lambda_select(lam, hi, lo, name, dtype)
+    around = np.geomspace(switch / 3, min(3 * switch, numeric.LAMBDA_DOMAIN), REFINE_POINTS // 2)
+    extra = np.setdiff1d(np.unique(np.concatenate([around, -around]).astype(dtype)), lam)
+    ehi, elo = lambda_exact(name, extra)
+    lam_all = np.concatenate([lam, extra])
+    order = np.argsort(np.abs(lam_all), kind="stable")
+    lam_all = lam_all[order]
+    hi_all = np.concatenate([hi, ehi])[order]
+    lo_all = np.concatenate([lo, elo])[order]
+    form, k, switch, _ = _lambda_select(lam_all, hi_all, lo_all, name, dtype)
+    switch = _round2(switch)
+    err = float(np.max(lambda_piecewise_errors(name, dtype, lam_all, switch, k, hi_all, lo_all,
+                                               form)))
+    return numeric.Rule(name, dtype, switch, k, lambda_series(name), err,
+                        (float(np.min(lam_all)), float(np.max(lam_all))), form)
+
+
+def measure_all_lambda(dtypes: Sequence[str] = DTYPES,
+                       names: Sequence[str] = LAMBDA_ORDER) -> dict[tuple[str, str], numeric.Rule]:
+    """Measure every λ rule, putting each in force before the ones evaluated through it."""
+    out = {}
+    for dtype in dtypes:
+        for name in names:
+            rule = measure_lambda(name, dtype)
+            numeric.use_lambda(rule)
+            out[(name, dtype)] = rule
+    return out

@@ -13,8 +13,8 @@ MODULES = {"SO3": so3, "S3": s3, "SE3": se3, "SO2": so2, "SE2": se2}
 """Group → module; each offers the catalogue's operations it defines (no stubs)."""
 
 _EXTRA_OPS = {"SO3": ("to_quaternion", "from_quaternion"), "SE3": ("V", "V_inv")}
-SIM3_OPS = ("compose", "inverse", "act", "adjoint")
-"""Sim(3)'s exp, log, Jacobians, V and V_inv are not implemented, so not offered."""
+SIM3_OPS = ("V", "V_inv")
+"""Sim(3) offers the common operations and W, W⁻¹ (``V``, ``V_inv``): every catalogue op."""
 COMMON_OPS = ("exp", "log", "jl", "jr", "jl_inv", "jr_inv", "adjoint", "compose", "inverse",
               "act")
 
@@ -27,7 +27,7 @@ def build() -> Target:
     for group, module in MODULES.items():
         for op in COMMON_OPS + _EXTRA_OPS.get(group, ()):
             target.add(group, op, getattr(module, op))
-    for op in SIM3_OPS:
+    for op in COMMON_OPS + SIM3_OPS:
         target.add("Sim3", op, getattr(sim3, op))
     return target
 
