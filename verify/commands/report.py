@@ -129,7 +129,7 @@ def check(args, names, out: Path) -> int:
             names, suite=args.suite, out=tmp, budget=args.budget, seed=args.seed,
             speed=False, draw=False, with_claims=not args.no_claims, groups=args.group,
             ops=args.op, dtypes=args.dtype, n=args.n, cache_dir=args.cache_dir,
-            timeout=args.timeout, command=committed["generator"]["command"])
+            timeout=args.timeout, command=committed["generator"]["command"], links_from=out)
         fresh_md = (Path(tmp) / "report.md").read_text(encoding="utf-8")
         fresh = record.load(Path(tmp) / "report.json")
     problems = record.differences(record.reproducible(committed), record.reproducible(fresh))

@@ -108,7 +108,10 @@ def make_report(names, *, suite: str = "default", out: str | os.PathLike = "repo
                 json_only: bool = False, speed: bool = True, draw: bool = True,
                 with_claims: bool = True, groups=None, ops=None, dtypes=None, n=None,
                 cache_dir=None, timeout: float = 60.0, progress: bool | None = None,
-                command: str = "lieverify report", log=None) -> Written:
+                command: str = "lieverify report", log=None,
+                links_from: str | os.PathLike | None = None) -> Written:
+    """``links_from``: the folder the page's links to other reports are relative to (default
+    ``out``; ``--check`` builds in a temporary folder but links as from the committed one)."""
     t0 = time.monotonic()
     seconds = {}
     measured = collect.collect(names, budget=budget, seed=seed, groups=groups, ops=ops,
@@ -150,7 +153,7 @@ def make_report(names, *, suite: str = "default", out: str | os.PathLike = "repo
             images["plots/speed_accuracy.png"] = sp_png
     seconds["plots"] = time.monotonic() - t
     claims_link = Path(os.path.relpath(record.ROOT / "reports" / claims_mod.LINK,
-                                       out.resolve())).as_posix()
+                                       Path(links_from or out).resolve())).as_posix()
     blocks = content.report_blocks(rec, plot_files, claims_link)
     speed_blocks = (content.speed_blocks(sp, "plots/speed_accuracy.png"
                                          if "plots/speed_accuracy.png" in images else None)
