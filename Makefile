@@ -37,7 +37,7 @@ drivers: setup
 	@for d in $(DRIVER_DIRS); do $(MAKE) -j2 -C $$d || exit 1; done
 
 test: lint drivers
-	$(PY) -m pytest --ignore=tests/benchmarks -q
+	$(PY) -m pytest --ignore=tests/benchmarks -q -n 2 --dist loadfile
 
 seed-claims: setup
 	$(VENV)/bin/lieverify claims --report reports/seed-claims.md
@@ -57,7 +57,7 @@ report-torch: torch drivers
 	$(VENV)/bin/lieverify report --suite torch
 
 # Every finding of the committed reports reproduced by its snippet (make test runs one per
-# target, group, operation and kind of defect).
+# target and kind of defect; every finding's input goes through its target's worker in both).
 check-report: setup drivers
 	LIEVERIFY_REPRODUCE_ALL=1 $(PY) -m pytest tests/report/test_findings_reproduce.py -q
 

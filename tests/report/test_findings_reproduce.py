@@ -25,8 +25,9 @@ POINTWISE = ("wrong answer", "non-principal", "NaN", "inf")
 
 
 ALL = os.environ.get("LIEVERIFY_REPRODUCE_ALL") == "1"
-"""Run every snippet (``make check-report``); by default the first finding of each target,
-group, operation and class, so that ``make test`` stays within its time."""
+"""Run every snippet (``make check-report``); by default the first finding of each target and
+class of defect, so that ``make test`` stays within its time (every finding's input is still
+sent alone through its target's worker)."""
 
 
 def _records():
@@ -42,7 +43,7 @@ def _findings(every: bool = True):
     seen = set()
     for path, data in _records():
         for i, f in enumerate(data["findings"], 1):
-            key = (path, f["target"], f["group"], f["op"], f["class"])
+            key = (path, f["target"], f["class"])
             if not every and key in seen:
                 continue
             seen.add(key)

@@ -114,9 +114,9 @@ def adapter_snippet(adapter, group: str, op: str, dtype: str,
         if make is None:
             out["error"] = f"{adapter.module} defines no snippet()"
             return out
-        # a module serving several targets (kornia, kornia-conversions) takes the name
-        kwargs = {"target": adapter.name} if "target" in inspect.signature(make).parameters \
-            else {}
+        # a module serving several targets (kornia, symforce and their variants) takes the name
+        params = inspect.signature(make).parameters
+        kwargs = {k: adapter.name for k in ("target", "name") if k in params}
         out["source"] = make(group, op, dtype, inputs_hex, **kwargs)
     except Exception as exc:  # a finding must not be lost because its snippet is
         out["error"] = f"snippet() raised {type(exc).__name__}: {exc}"
