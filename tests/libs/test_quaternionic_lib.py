@@ -31,8 +31,28 @@ DOUBLE_COVER = {("SO3", "to_quaternion"), ("SO3", "log")}
 TINY_PHI = ["-0x1.2d44bfedaba55p-48", "-0x1.f18891071c6e9p-48", "-0x1.7537788ba0de6p-50"]
 
 
+_CLIENTS = []
+
+
 def _run(group, op, *inputs):
-    return np.asarray(resolve_target(NAME).run(group, op, list(inputs), "float64"))
+    """The adapter's output, computed in a worker process: numba's compiled code shares its
+    process with nothing else (LLVM of another library loaded in the test process, jaxlib's
+    say, can crash it), as in every run of the harness."""
+    from verify.worker.client import WorkerClient
+
+    if not _CLIENTS:
+        resolve_target(NAME)  # LibraryNotInstalled here, not a worker start failure
+        _CLIENTS.append(WorkerClient.for_target(NAME, timeout=300))
+    res = _CLIENTS[0].call(group, op, [np.asarray(a, np.float64) for a in inputs], "float64")
+    assert res.ok, f"{group}.{op}: {res.kind}: {res.failure}"
+    return np.asarray(res.output)
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _close_worker():
+    yield
+    while _CLIENTS:
+        _CLIENTS.pop().close()
 
 
 # Programs run in one interpreter (one library import for all): each source is executed in a
