@@ -33,10 +33,12 @@ lint: setup
 # verify/drivers/build/ and installing what it needs.
 DRIVER_DIRS := $(patsubst %/Makefile,%,$(wildcard verify/drivers/*/Makefile))
 
-drivers: setup
+drivers:
 	@for d in $(DRIVER_DIRS); do $(MAKE) -j2 -C $$d || exit 1; done
 
-test: lint drivers
+# The Python set-up (mostly downloads) and the driver builds (compilers) run side by side.
+test:
+	$(MAKE) -j2 lint drivers
 	$(PY) -m pytest --ignore=tests/benchmarks -q -n 2 --dist loadfile
 
 seed-claims: setup
