@@ -39,7 +39,7 @@ drivers:
 # The Python set-up (mostly downloads) and the driver builds (compilers) run side by side.
 test:
 	$(MAKE) -j2 lint drivers
-	$(PY) -m pytest --ignore=tests/benchmarks -q -n 2 --dist loadfile
+	$(PY) -m pytest --ignore=tests/benchmarks -q -n 2 --dist worksteal
 
 seed-claims: setup
 	$(VENV)/bin/lieverify claims --report reports/seed-claims.md
