@@ -16,13 +16,17 @@ Semantics, applied everywhere:
   where a rotation matrix of a quaternion is needed it is that of q/‖q‖.
 * Principal branch: ‖φ‖ ≤ π. ``Truth.branch_cut`` is set when π − θ ≤ 4 ulps of π in the
   target dtype, or the ball of θ cannot exclude that (``layout.near_pi``); either sign is
-  valid there. S³ Log takes the representative with w ≥ 0, so ‖φ‖ ≤ π as well.
+  valid there. S³ Log takes the representative with w ≥ 0, so ‖φ‖ ≤ π as well. An exactly
+  symmetric rotation block has an exactly symmetric polar factor: its Log is exactly 0, or
+  θ = π exactly (on the cut; the axis with its largest component positive), decided on the
+  exact input rather than on a ball around Q − Qᵀ = 0 (``so3.principal_log``).
 * Conventions are data: inputs are permuted into the note's order and outputs back (only
   entries move). Sim(3) in the [sR t; 0 1] form is computed from its own algebra
   [φ^ + λI, ρ; 0, 0], not converted from the other form.
 * Certification: a component is certified when both ends of its ball round to the same value
   of the target dtype, or the ball's relative radius is ≤ ``rel_bound`` (and, with
-  ``decimal_digits``, below half a unit of the last digit). The test runs vectorised on the
+  ``decimal_digits``, below half a unit of the last digit, or, for a ball that contains 0,
+  below 2⁻¹¹⁰⁰ absolutely: ``ball.NEGLIGIBLE_ZERO_EXP``). The test runs vectorised on the
   double-double; what that cannot decide (a value within ~2⁻¹⁰⁶ of a rounding boundary, an
   exact tie, a radius below the float range) is decided on the ball itself
   (``ball.round_exactly``). The working precision starts at 128 bits and doubles up to

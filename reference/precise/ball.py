@@ -140,17 +140,35 @@ def certified(
         return ok & np.isfinite(hi) & np.isfinite(radius)
 
 
+NEGLIGIBLE_ZERO_EXP = -1100
+"""A ball that contains 0 with a radius below 2^NEGLIGIBLE_ZERO_EXP (far below the smallest
+subnormal, so every dtype rounds it to zero) is certified to decimal digits as "0": it is known
+to be 0 to within its radius. Such balls are exact zeros whose ball is not exact (the polar
+factor's error bound lies on every entry, so e.g. (Q − Qᵀ)^∨ of a block with an exact symmetry
+is [0 ± 2⁻ᵖʳᵉᶜ]), which no precision can make relatively tight; 1100 bits reach the bound."""
+
+
 def digits_ok(hi: np.ndarray, ball_radius: np.ndarray, decimal_digits: int) -> np.ndarray:
     """Is the ball tight enough for ``decimal_digits`` significant digits? (The double-double
-    carries only ~106 bits, so this reads the ball's own radius.)"""
+    carries only ~106 bits, so this reads the ball's own radius.) A zero ball whose radius is
+    below the float range is left to ``negligible_zero`` on the ball itself."""
     with np.errstate(over="ignore", invalid="ignore", under="ignore"):
         magnitude = np.abs(hi) * (1 - 2.0**-50)
         tight = ball_radius <= 0.5 * 10.0**-decimal_digits * magnitude
         return (tight | (ball_radius == 0)) & np.isfinite(hi)
 
 
+def negligible_zero(b: arb) -> bool:
+    """Does the ball contain 0 with a radius below 2^``NEGLIGIBLE_ZERO_EXP``?"""
+    return bool(b.is_finite() and b.contains(0) and b.rad() < arb(2) ** NEGLIGIBLE_ZERO_EXP)
+
+
 def decimal(ball: arb, digits: int) -> str:
-    """The ball's midpoint to ``digits`` significant decimal digits."""
+    """The ball's midpoint to ``digits`` significant decimal digits; "0" for a ball that
+    contains 0 (certified only when ``negligible_zero``: the value is 0 to within its
+    radius)."""
+    if ball.contains(0):
+        return "0"
     return ball.mid().str(digits, radius=False, more=True)
 
 

@@ -101,8 +101,9 @@ def run(fn: OpFn, arrays: Sequence[np.ndarray], n: int, m: int, conv: Convention
                     elif ball.relatively_tight(b, rel_bound):
                         ok[row, j] = True
                 for j in np.flatnonzero(~digits_ok[row]):
-                    tight = ball.relatively_tight(balls[i][j], 0.5 * 10.0**-decimal_digits)
-                    digits_ok[row, j] = tight
+                    b = balls[i][j]
+                    digits_ok[row, j] = (ball.relatively_tight(b, 0.5 * 10.0**-decimal_digits)
+                                         or ball.negligible_zero(b))
         ok = ok.all(axis=1) & digits_ok.all(axis=1)
         for i, good in zip(pending, ok):
             if good:

@@ -35,7 +35,7 @@ def _has_removable_zero(name: str) -> bool:
 def at(names: Sequence[str], theta: arb) -> list[arb]:
     """The coefficients ``names`` at θ (a ball with θ ≥ 0)."""
     names = tuple(names)
-    if abs(theta) <= _R_MAX:
+    if abs(theta) <= R_MAX_BALL:
         near = tuple(n for n in names if _has_removable_zero(n))
         if near:
             rest = tuple(n for n in names if n not in near)
@@ -46,7 +46,7 @@ def at(names: Sequence[str], theta: arb) -> list[arb]:
     return _closed(names, theta)
 
 
-_R_MAX = arb(taylor.R_MAX)  # exact: R_MAX is a power of two
+R_MAX_BALL = arb(taylor.R_MAX)  # exact: R_MAX is a power of two
 
 
 def _closed(names: tuple[str, ...], theta: arb) -> list[arb]:

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
+from functools import cache
 
 from flint import arb, arb_mat, ctx
 
@@ -75,6 +77,13 @@ def skew(v: Sequence[arb]) -> arb_mat:
 _ZERO = arb(0)
 
 
+def exactly_symmetric(m: arb_mat) -> bool:
+    """Is the square matrix of exact balls exactly symmetric? (The difference of two exact
+    balls is an exact zero only when they are equal.)"""
+    n = m.nrows()
+    return all((m[i, j] - m[j, i]).is_zero() for i in range(n) for j in range(i + 1, n))
+
+
 def vee3(m: arb_mat) -> list[arb]:
     return [m[2, 1], m[0, 2], m[1, 0]]
 
@@ -87,6 +96,9 @@ def dot(a: Sequence[arb], b: Sequence[arb]) -> arb:
 
 
 def norm(v: Sequence[arb]) -> arb:
+    if len(v) == 3:  # the rotation vectors, unrolled
+        x, y, z = v
+        return (x * x + y * y + z * z).sqrt()
     return dot(v, v).sqrt()
 
 
@@ -99,15 +111,6 @@ def sign(x: arb) -> int:
     if x < 0:
         return -1
     raise Undetermined("sign not decided at this precision")
-
-
-def frobenius_upper(m: arb_mat) -> arb:
-    """An exact upper bound of the Frobenius norm (hence of the spectral norm)."""
-    total = arb(0)
-    for e in flat(m):
-        a = e.abs_upper()
-        total += a * a  # the same ball as a ** 2 (Arb squares by one multiplication)
-    return total.sqrt().abs_upper()
 
 
 def qmul(p: Sequence[arb], q: Sequence[arb]) -> list[arb]:
@@ -134,15 +137,25 @@ def qnormalize(q: Sequence[arb]) -> list[arb]:
 
 
 def rotation_of_quaternion(q: Sequence[arb]) -> arb_mat:
-    """R(q): column j is q ⊗ (0, e_j) ⊗ q̄ for the unit quaternion q/‖q‖ (the definition)."""
-    u = qnormalize(q)
+    """R(q): column j is u ⊗ (0, e_j) ⊗ ū for the unit quaternion u = q/‖q‖ (the definition,
+    expanded once by sympy from these same ``qmul``/``qconj`` and compiled)."""
+    return arb_mat(3, 3, _rotation_program()(*qnormalize(q)))
+
+
+@cache
+def _rotation_program():
+    import sympy as sp
+
+    from reference.precise.compile import Program
+
+    u = list(sp.symbols("u_w u_x u_y u_z", real=True))
     uc = qconj(u)
     cols = []
     for j in range(3):
-        e = [arb(0), arb(0), arb(0), arb(0)]
-        e[j + 1] = arb(1)
+        e = [sp.Integer(0)] * 4
+        e[j + 1] = sp.Integer(1)
         cols.append(qmul(qmul(u, e), uc)[1:])
-    return arb_mat(3, 3, [cols[j][i] for i in range(3) for j in range(3)])
+    return Program([sp.expand(cols[j][i]) for i in range(3) for j in range(3)], u)
 
 
 def polar_factor(m: arb_mat, scale: arb | None = None) -> arb_mat:
@@ -151,10 +164,13 @@ def polar_factor(m: arb_mat, scale: arb | None = None) -> arb_mat:
 
     With MᵀM = s²(I + E) (s = ``scale``, default 1) and ε ≥ ‖E‖₂, Q = (M/s)(I + E)^(−1/2)
     and (I + E)^(−1/2) = Σ binom(−1/2, k) Eᵏ. Since |binom(−1/2, k)| ≤ 1 the tail T after K
-    terms has ‖T‖₂ ≤ ε^(K+1)/(1 − ε); T_kj can be non-zero only where some power of E is
-    (the closure of E's pattern), so |(M T)_ij| ≤ Σ_k |M_ik| ‖T‖₂ over those k, and exact zeros
-    of a block-structured input stay exact. MᵀM is formed exactly for exact input (so a tiny E
-    is not swamped by the rounding of the diagonal's 1 + E). Requires ε ≤ 1/2.
+    terms has ‖T‖₂ ≤ ε^(K+1)/(1 − ε), so each |T_kj| is; T_kj can be non-zero only where some
+    power of E is (the closure of E's pattern). Q is then M (S + T) with S the K-term sum (by
+    Horner's rule) and T the matrix of balls [0 ± ‖T‖₂] on that pattern, exact 0 off it, so
+    ball arithmetic bounds |M_ik T_kj| and exact zeros of a block-structured input stay exact.
+    K is chosen from ε so that the tail is below 2^−(prec+16). MᵀM is formed exactly for exact
+    input (so a tiny E is not swamped by the rounding of the diagonal's 1 + E). Requires
+    ε ≤ 1/2.
     """
     n = m.nrows()
     entries = flat(m)
@@ -165,65 +181,88 @@ def polar_factor(m: arb_mat, scale: arb | None = None) -> arb_mat:
         # (which ``_exact_bits`` never exceeds) is as fast as a tighter count and as exact
         ctx.prec = max(saved, EXACT_BITS)
     try:
-        mtm = m.transpose() * m
+        e = m.transpose() * m - _identity(n)  # exact at these bits
     finally:
         ctx.prec = saved
-    mtm = arb_mat(n, n, [+x for x in flat(mtm)])
+    e = e * _ONE  # rounded to the working precision
     if scale is not None:
-        mtm = mtm * (1 / (scale * scale))
+        inv2 = 1 / (scale * scale)
+        e = (e + _identity(n)) * inv2 - _identity(n)
         m = m * (1 / scale)
-    e = mtm - _identity(n)
-    if all(x.is_zero() for x in flat(e)):
+    pattern = _pattern(flat(e), n)
+    if not any(pattern):
         return m
-    eps = frobenius_upper(e)
-    if not eps <= arb(0.5):
+    # the exact E is symmetric, so tr(E·E) = Σ E_ij² = ‖E‖_F² ≥ ‖E‖₂²; the ball of the trace
+    # may reach below 0 (a scaled E is inexact), its upper end bounds it all the same
+    eps = arb((e * e).trace().abs_upper()).sqrt().abs_upper()
+    if not eps <= _HALF:
         raise NotInGroup(f"‖MᵀM − I‖ ≥ {float(eps):.3g} (must be ≤ 1/2 to project)")
-    bits = ctx.prec + 16
-    below, above = arb(2) ** -(bits + 1), arb(2) ** -(bits - 1)  # exact powers of two
-    total = power = _identity(n)  # read only: each step below makes a new matrix
-    coeff = arb(1)
-    k = 0
-    bound = arb(1)
-    while True:
-        k += 1
-        coeff = coeff * (arb(-1) / 2 - (k - 1)) / k
-        power = power * e
-        total = total + power * coeff
-        bound = bound * eps
-        if bound.is_zero():
-            break
-        upper = bound.abs_upper()
-        # log₂(upper) < −bits, its float read only when upper is within a factor 2 of 2^−bits
-        # (further out the comparisons with the exact powers of two decide it alike)
-        if upper < below:
-            break
-        if not upper > above and float(upper.log_base(2)) < -bits:
-            break
-        if k > 4 * bits:
-            raise Undetermined("polar series did not converge")
-    tail = (bound * eps / (1 - eps)).abs_upper()
-    pattern = zero_pattern(e)
-    reach = closure(pattern, pattern)
-    q = m * total
-    # |M_ik|·‖T‖₂ per (i, k), summed over the k that reach column j (in k order)
-    terms = [x.abs_upper() * tail for x in flat(m)]
-    columns = [sum(1 << k for k in range(n) if reach[k] >> j & 1) for j in range(n)]
-    errors: dict[tuple[int, int], arb | None] = {}  # the error ball, None when exactly 0
-    out = []
-    values = flat(q)
+    terms = _series_terms(eps, ctx.prec + 16)
+    scaled = _scaled_identities(n, terms)  # binom(−1/2, k) I
+    total = e * scaled[terms] + scaled[terms - 1]
+    for k in range(terms - 2, -1, -1):
+        total = e * total + scaled[k]
+    tail = (eps ** (terms + 1) / (1 - eps)).abs_upper()
+    return m * (total + _reach_matrix(pattern) * arb(0, tail))
+
+
+def _pattern(entries: Sequence[arb], n: int) -> tuple[int, ...]:
+    """Row i of an n×n matrix's non-zero pattern as a bit set (bit j: entry (i, j) is not an
+    exact zero)."""
+    rows = []
     for i in range(n):
+        bits = 0
         for j in range(n):
-            value = values[i * n + j]
-            key = (i, columns[j])
-            if key not in errors:
-                err = arb(0)
-                for k in range(n):
-                    if columns[j] >> k & 1:
-                        err += terms[i * n + k]
-                errors[key] = None if err.is_zero() else arb(0, err.abs_upper())
-            spread = errors[key]
-            out.append(value if spread is None else value + spread)
-    return arb_mat(n, n, out)
+            if not entries[i * n + j].is_zero():
+                bits |= 1 << j
+        rows.append(bits)
+    return tuple(rows)
+
+
+_REACH: dict[tuple[int, ...], arb_mat] = {}
+
+
+def _reach_matrix(pattern: tuple[int, ...]) -> arb_mat:
+    """The exact 0/1 matrix of the entries where some power Eᵏ (k ≥ 1) of a matrix with this
+    pattern can be non-zero (``closure``), made once per pattern."""
+    hit = _REACH.get(pattern)
+    if hit is None:
+        n = len(pattern)
+        reach = closure(list(pattern), list(pattern))
+        hit = _REACH[pattern] = arb_mat(
+            n, n, [1 if reach[k] >> j & 1 else 0 for k in range(n) for j in range(n)])
+    return hit
+
+
+_ONE = arb(1)
+_HALF = arb(0.5)
+
+
+def _series_terms(eps: arb, bits: int) -> int:
+    """The K for which ε^(K+1)/(1 − ε) ≤ 2^−bits (ε ≤ 1/2): read from ε's float, with a
+    term to spare; at least 1. A K that falls short only widens the certified ball."""
+    f = float(eps)
+    if f <= 0.0:  # below the float range: ε^2 is far below 2^−bits for any working precision
+        return 1
+    return max(1, int(bits / -math.log2(f)) + 1)
+
+
+_SCALED: dict[tuple[int, int, int], list[arb_mat]] = {}
+
+
+def _scaled_identities(n: int, k: int) -> list[arb_mat]:
+    """binom(−1/2, j) · I (n × n) for j = 0 … k, as balls at the working precision (made once
+    per size, count and precision; read only)."""
+    key = (n, k, ctx.prec)
+    hit = _SCALED.get(key)
+    if hit is None:
+        c = arb(1)
+        hit = [_identity(n) * c]
+        for j in range(1, k + 1):
+            c = c * (arb(-1) / 2 - (j - 1)) / j
+            hit.append(_identity(n) * c)
+        _SCALED[key] = hit
+    return hit
 
 
 _IDENTITIES: dict[int, arb_mat] = {}

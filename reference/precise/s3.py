@@ -18,7 +18,7 @@ from collections.abc import Sequence
 
 from flint import arb, arb_mat
 
-from reference.precise import algebra, coeffs, formeval, so3
+from reference.precise import algebra, coeffs, formeval, fused, so3
 from reference.precise import linalg as la
 from reference.precise.layout import Context, near_pi, quat_in, quat_out
 from reference.symbolic import s3 as sym
@@ -39,6 +39,12 @@ def generic_exp_quaternion(phi: Sequence[arb]) -> list[arb]:
 
 
 def exp_quaternion(phi: Sequence[arb]) -> list[arb]:
+    """``FORMS["exp"]`` at φ (one compiled program, ``reference.precise.fused``)."""
+    return fused.entries(sym.FORMS["exp"], phi, la.norm(phi), (1, 3))
+
+
+def matrix_exp_quaternion(phi: Sequence[arb]) -> list[arb]:
+    """The same form evaluated by ``formeval`` (a second evaluation order, for the tests)."""
     form = sym.FORMS["exp"]
     names = formeval.coefficient_names(form)
     co = dict(zip(names, coeffs.at(names, la.norm(phi))))

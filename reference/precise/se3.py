@@ -22,7 +22,7 @@ from collections.abc import Sequence
 
 from flint import arb, arb_mat
 
-from reference.precise import algebra, coeffs, formeval, s3, so3
+from reference.precise import algebra, coeffs, formeval, fused, s3, so3
 from reference.precise import linalg as la
 from reference.precise.layout import (
     Context,
@@ -33,6 +33,7 @@ from reference.precise.layout import (
     tangent_out,
 )
 from reference.symbolic import se3 as sym
+from reference.symbolic.forms import BlockForm
 
 GROUP = "SE3"
 
@@ -82,22 +83,17 @@ def matrix(flat: Sequence[arb], cx: Context) -> arb_mat:
 def rotation_log(r: arb_mat, q, dtype: str) -> tuple[list[arb], bool]:
     if q is not None:
         return s3.log_quaternion(q, dtype)
-    return so3.log_rotation(so3.project(r), dtype)
+    return so3.principal_log(r, dtype)
 
 
 def closed_form(key: str, tau: Sequence[arb]) -> arb_mat:
-    """``reference.symbolic.se3.FORMS[key]`` at an internal-order tangent."""
+    """``reference.symbolic.se3.FORMS[key]`` at an internal-order tangent (one compiled
+    program, ``reference.precise.fused``; its coefficients by ``coeffs.at``)."""
     form = sym.FORMS[key]
-    phi, rho = tau[:3], tau[3:6]
-    names = formeval.coefficient_names(form)
-    co = dict(zip(names, coeffs.at(names, la.norm(phi))))
-    p = la.skew(phi)
-    r = la.skew(rho)
-    mats = {"Phi": p, "PhiT": p.transpose(), "Rho": r, "RhoT": r.transpose(),
-            "phiphiT": la.col(phi) * la.col(phi).transpose()}
-    if hasattr(form, "rows"):
-        return formeval.block_matrix(form, co, mats, sym.TANGENT_BLOCKS)
-    return formeval.matrix(form, co, mats, 3)
+    values = coeffs.at(formeval.coefficient_names(form), la.norm(tau[:3]))
+    tangent = tau[:6] if fused.uses_rho(form) else tau[:3]
+    sizes = sym.TANGENT_BLOCKS if isinstance(form, BlockForm) else (3,)
+    return fused.matrix(form, tangent, values, sizes)
 
 
 def exp(args, cx: Context):

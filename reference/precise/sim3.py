@@ -33,7 +33,7 @@ from collections.abc import Sequence
 
 from flint import arb, arb_mat, ctx
 
-from reference.precise import algebra, coeffs, formeval, s3, se3, so3, taylor
+from reference.precise import algebra, coeffs, formeval, fused, s3, se3, so3, taylor
 from reference.precise import linalg as la
 from reference.precise.layout import (
     Context,
@@ -137,7 +137,8 @@ def closed_ok(tau: Sequence[arb]) -> bool:
 
 
 def closed_form(key: str, tau: Sequence[arb], scaled: bool) -> arb_mat:
-    """``reference.symbolic.sim3.FORMS[key]`` (``key@sR_t_1`` where that form differs)."""
+    """``reference.symbolic.sim3.FORMS[key]`` (``key@sR_t_1`` where that form differs): one
+    compiled program (``reference.precise.fused``) on the closed (θ, λ) coefficients."""
     if scaled and f"{key}@sR_t_1" in _FORMS:
         key = f"{key}@sR_t_1"
     form, names = _FORMS[key]
@@ -149,13 +150,10 @@ def closed_form(key: str, tau: Sequence[arb], scaled: bool) -> arb_mat:
         co.update(zip(both, coeffs.at2(both, theta, lam)))
     for n in lam_names:
         (co[n],) = coeffs.program2((n,))(theta, lam)
-    p = la.skew(phi)
-    r = la.skew(rho)
-    mats = {"Phi": p, "PhiT": p.transpose(), "Rho": r, "RhoT": r.transpose(),
-            "rho": la.col(rho)}
-    if isinstance(form, formeval.BlockForm):
-        return formeval.block_matrix(form, co, mats, sym.TANGENT_BLOCKS)
-    return formeval.matrix(form, co, mats, 3)
+    values = [co[n] for n in names]
+    tangent = list(phi) + list(rho) if fused.uses_rho(form) else phi
+    sizes = sym.TANGENT_BLOCKS if isinstance(form, formeval.BlockForm) else (3,)
+    return fused.matrix(form, tangent, values, sizes)
 
 
 def generic_exp(args, cx: Context):
@@ -189,8 +187,7 @@ def log(args, cx: Context):
             raise la.NotInGroup(f"scale s = {float(s)} is not positive")
         phi, cut = s3.log_quaternion(q, cx.dtype)
     else:
-        phi, cut = so3.log_rotation(so3.project(block, s if _scaled(cx) else None),
-                                    cx.dtype)
+        phi, cut = so3.principal_log(block, cx.dtype, s if _scaled(cx) else None)
     lam = s.log()
     tau = phi + [arb(0)] * 3 + [lam]
     if closed_ok(tau):

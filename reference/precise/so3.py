@@ -22,7 +22,7 @@ from collections.abc import Sequence
 
 from flint import arb, arb_mat
 
-from reference.precise import algebra, coeffs, formeval
+from reference.precise import algebra, coeffs, formeval, fused
 from reference.precise import linalg as la
 from reference.precise.layout import Context, near_pi, quat_in, quat_out
 from reference.symbolic import so3 as sym
@@ -43,9 +43,18 @@ def project(m: arb_mat, scale: arb | None = None) -> arb_mat:
     return q
 
 
-def log_rotation(q: arb_mat, dtype: str) -> tuple[list[arb], bool]:
-    """Principal Log of an orthogonal Q (ball); also whether θ is on the branch cut."""
+def log_rotation(q: arb_mat, dtype: str, *, symmetric: bool = False) -> tuple[list[arb], bool]:
+    """Principal Log of an orthogonal Q (ball); also whether θ is on the branch cut.
+
+    ``symmetric``: the exact input block was exactly symmetric, so its polar factor Q is too
+    (M = UΛUᵀ gives Q = U sign(Λ) Uᵀ) and Q − Qᵀ = 0 exactly, though its ball is not exact: θ
+    is exactly 0 (Q = I) or exactly π, where both signs of the axis are the principal Log."""
     c = (q[0, 0] + q[1, 1] + q[2, 2] - 1) / 2
+    if symmetric:
+        if c.mid() > -0.5:
+            return [arb(0), arb(0), arb(0)], False
+        theta = arb.pi()
+        return [theta * x for x in pi_axis(q, theta)], True
     minus = q - q.transpose()
     d = la.vee3(minus)  # 2 sin θ · u
     theta = arb.atan2(la.norm(d) / 2, c)
@@ -58,6 +67,15 @@ def log_rotation(q: arb_mat, dtype: str) -> tuple[list[arb], bool]:
                       coeffs.at(formeval.coefficient_names(form), theta)))
         return la.vee3(formeval.matrix(form, co, {"R_minus_RT": minus}, 3)), cut
     # near π, log_R = θ/(2 sin θ) blows up: take the axis from the symmetric part instead
+    u = pi_axis(q, theta)
+    if la.sign(la.dot(u, d)) < 0:
+        u = [-x for x in u]
+    return [theta * x for x in u], cut
+
+
+def pi_axis(q: arb_mat, theta: arb) -> list[arb]:
+    """The unit axis u of Q near θ = π up to sign, from ``LOG["uuT"]``: uuᵀ = near_pi_sym
+    (Q + Qᵀ) + near_pi_I I, u from the column of its largest diagonal entry (u_k > 0)."""
     form = sym.LOG["uuT"]
     names = formeval.coefficient_names(form)
     co = dict(zip(names, coeffs.at(names, theta)))
@@ -65,14 +83,29 @@ def log_rotation(q: arb_mat, dtype: str) -> tuple[list[arb], bool]:
     diag = [float(uu[i, i].mid()) for i in range(3)]
     k = diag.index(max(diag))
     uk = uu[k, k].sqrt()
-    u = [uk if j == k else uu[j, k] / uk for j in range(3)]
-    if la.sign(la.dot(u, d)) < 0:
-        u = [-x for x in u]
-    return [theta * x for x in u], cut
+    return [uk if j == k else uu[j, k] / uk for j in range(3)]
+
+
+def principal_log(m: arb_mat, dtype: str, scale: arb | None = None) -> tuple[list[arb], bool]:
+    """Log of the polar factor of the exact input block ``m`` (of m/scale): the Log every
+    matrix-form op uses, with the exactly symmetric case decided on the input itself."""
+    return log_rotation(project(m, scale), dtype, symmetric=la.exactly_symmetric(m))
+
+
+def closed_entries(key: str, phi: Sequence[arb]) -> list[arb]:
+    """``reference.symbolic.so3.FORMS[key]`` at φ, row by row (one compiled program,
+    ``reference.precise.fused``; its coefficients by ``coeffs.at``)."""
+    return fused.entries(_FORMS[key][0], phi, la.norm(phi))
 
 
 def closed_form(key: str, phi: Sequence[arb]) -> arb_mat:
-    """``reference.symbolic.so3.FORMS[key]`` at φ."""
+    """``closed_entries`` as a matrix."""
+    return la.mat(3, 3, closed_entries(key, phi))
+
+
+def matrix_form(key: str, phi: Sequence[arb]) -> arb_mat:
+    """The same form evaluated by ``formeval`` (matrices and their products; a second
+    evaluation order, for the tests)."""
     form, names, used = _FORMS[key]
     co = dict(zip(names, coeffs.at(names, la.norm(phi))))
     p = la.skew(phi)
@@ -90,7 +123,7 @@ _FORMS = {k: (f, formeval.coefficient_names(f), formeval.matrix_names(f))
 
 def _form_op(key: str):
     def fn(args, cx: Context):
-        return la.flat(closed_form(key, args[0])), False
+        return closed_entries(key, args[0]), False
     fn.__name__ = key
     return fn
 
@@ -102,8 +135,7 @@ def exp(args, cx: Context):
 
 def log(args, cx: Context):
     (r,) = args
-    phi, cut = log_rotation(project(rotation_matrix(r)), cx.dtype)
-    return phi, cut
+    return principal_log(rotation_matrix(r), cx.dtype)
 
 
 def jl(args, cx: Context):
@@ -142,7 +174,13 @@ def act(args, cx: Context):
 def to_quaternion(args, cx: Context):
     from reference.precise import s3
 
-    phi, cut = log_rotation(project(rotation_matrix(args[0])), cx.dtype)
+    m = rotation_matrix(args[0])
+    if la.exactly_symmetric(m):
+        q = project(m)
+        if not (q[0, 0] + q[1, 1] + q[2, 2] + 1).mid() > 0:
+            # θ = π exactly: q = (cos π/2, sin(π/2) u) = (0, u) exactly, either sign
+            return quat_out(cx.conv, [arb(0)] + pi_axis(q, arb.pi())), True
+    phi, cut = principal_log(m, cx.dtype)
     return quat_out(cx.conv, s3.exp_quaternion(phi)), cut
 
 

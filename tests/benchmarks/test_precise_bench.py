@@ -23,14 +23,7 @@ from reference.precise import Status, evaluate
 N = 400
 N_MP = 60  # the mpmath backend is ~100× slower: fewer points, the same points/s measure
 HAS_MP = importlib.util.find_spec("reference.precise.mp") is not None
-CASES = [
-    ("SO3", "exp"), ("SO3", "log"), ("SO3", "jl"), ("SO3", "jl_inv"), ("SO3", "jr"),
-    ("SO3", "adjoint"), ("SO3", "compose"), ("SO3", "act"), ("SO3", "to_quaternion"),
-    ("SO3", "from_quaternion"), ("S3", "exp"), ("S3", "log"), ("SO2", "exp"), ("SO2", "log"),
-    ("SE2", "exp"), ("SE2", "log"), ("SE2", "jl"), ("SE3", "exp"), ("SE3", "log"),
-    ("SE3", "jl"), ("SE3", "jl_inv"), ("SE3", "V_inv"), ("Sim3", "exp"), ("Sim3", "log"),
-    ("Sim3", "jl"), ("Sim3", "V"),
-]
+CASES = sorted(ops.OPS)  # every operation: none may be slower than 5× its group's Exp
 
 
 def tangents(group: str, n: int = N) -> np.ndarray:

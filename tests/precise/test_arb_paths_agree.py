@@ -41,14 +41,14 @@ def tangent(group: str, theta: float, axis, rho, lam: float = 0.7) -> list[float
 def agree(group: str, op: str, tau: list[float], conv) -> None:
     module = importlib.import_module(f"reference.precise.{GROUP_MODULES[group]}")
     cx = Context(conv, "float64")
-    with ball.working_precision(192):
+    with ball.working_precision(256):
         args = [[ball.exact(x) for x in tau]]
         got, _ = module.OPS[op](args, cx)
         ref, _ = module.GENERIC[op](args, cx)
     for k, (a, b) in enumerate(zip(got, ref)):
         assert a.overlaps(b), (group, op, tau, k, a, b)
-        # the closed form is tight (at 192 bits, even beside the pole at 2π where ~106 bits
-        # cancel), so overlapping is a real check
+        # the closed form is tight (at 256 bits, even beside the pole at 2π: at θ = fl(2π),
+        # J⁻¹ ~ 1e16, and SE(3)'s J⁻¹QJ⁻¹ cancels ~155 bits), so overlapping is a real check
         assert float(a.rad()) <= 1e-20 * max(1.0, abs(float(a))), (group, op, tau, k, a)
 
 
@@ -80,3 +80,37 @@ def test_generic_and_closed_forms_cover_the_same_ops():
         module = importlib.import_module(f"reference.precise.{GROUP_MODULES[group]}")
         assert set(module.GENERIC) <= set(module.OPS)
         assert np.all([callable(f) for f in module.OPS.values()])
+
+
+def test_compiled_forms_and_the_matrix_evaluation_agree():
+    """``fused`` (one compiled program per form) and ``formeval`` (matrices and their products)
+    evaluate the same derived form in another order: overlapping tight balls, on both sides of
+    the series switch."""
+    from reference.precise import s3, so3
+
+    with ball.working_precision(128):
+        for theta in (0.0, 1e-300, 1e-8, 2.0**-7, math.nextafter(2.0**-6, 1), 0.3, 3.0,
+                      math.nextafter(math.pi, 0), 6.0):
+            phi = [ball.exact(theta * c) for c in (0.6, -0.8, 0.0)]
+            for key in so3._FORMS:
+                for a, b in zip(so3.closed_entries(key, phi), la_flat(so3.matrix_form(key, phi))):
+                    assert a.overlaps(b)
+                    assert float(a.rad()) <= 1e-30 * max(1.0, abs(float(a))), (key, theta, a)
+            for a, b in zip(s3.exp_quaternion(phi), s3.matrix_exp_quaternion(phi)):
+                assert a.overlaps(b) and float(a.rad()) <= 1e-30, (theta, a)
+
+
+def la_flat(m):
+    from reference.precise import linalg
+
+    return linalg.flat(m)
+
+
+def test_a_fused_form_needs_its_structural_matrices():
+    import pytest
+
+    from reference.precise import fused
+    from reference.symbolic.forms import Form, Term
+
+    with pytest.raises(ValueError, match="R_minus_RT"):
+        fused.program(Form((Term("log_R", ("R_minus_RT",)),)))

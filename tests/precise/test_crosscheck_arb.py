@@ -43,24 +43,11 @@ ELEMENT_CONVENTIONS = {
 }
 
 
-ARB_DECIMAL_ZERO = pytest.mark.xfail(strict=True, reason=(
-    "Arb backend, decimal mode: a component whose exact value is 0 but whose ball is not exact "
-    "(Sim(3) adjoint in the [sR t; 0 1] form: the polar/scale step spreads radius onto the "
-    "exact zeros) can never be certified to decimal digits, so the point is UNCERTIFIED; "
-    "float rounding is unaffected"))
-
-
-def _known(g, name, conv):
-    return [ARB_DECIMAL_ZERO] if (g, name, conv.sim3_matrix, conv.rotation_form) == (
-        "Sim3", "adjoint", "sR_t_1", "quaternion") else []
-
-
 def _cases():
     for (g, name), o in ops.OPS.items():
         tangent_only = all(k == "tangent" for k in o.inputs) and o.output != "element"
         for conv in (TANGENT_CONVENTIONS if tangent_only else ELEMENT_CONVENTIONS)[g]:
-            yield pytest.param(g, name, conv, id=f"{g}-{name}-{conv.key()}",
-                               marks=_known(g, name, conv))
+            yield pytest.param(g, name, conv, id=f"{g}-{name}-{conv.key()}")
 
 
 def _tangents(group: str, conv: Convention) -> np.ndarray:
@@ -169,13 +156,7 @@ def _non_orthogonal_cases():
         for op in ("log", "adjoint", "compose", "inverse", "act"):
             for group, conv in [("SO2", NOTE), ("SO3", NOTE), ("SE2", NOTE), ("SE3", NOTE),
                                 ("Sim3", NOTE), ("Sim3", Convention(sim3_matrix="sR_t_1"))]:
-                # the same limitation, but whether it shows depends on what ran before in the
-                # process (it passes alone): not strict until that order dependence is found
-                known = [pytest.mark.xfail(strict=False, reason=ARB_DECIMAL_ZERO.kwargs["reason"])
-                         ] if (group, op, conv.sim3_matrix, eps) == (
-                    "Sim3", "adjoint", "sR_t_1", 1e-12) else []
-                yield pytest.param(group, conv, op, eps, id=f"{group}-{op}-{conv.key()}-{eps}",
-                                   marks=known)
+                yield pytest.param(group, conv, op, eps, id=f"{group}-{op}-{conv.key()}-{eps}")
 
 
 @pytest.mark.parametrize("group, conv, op, eps", list(_non_orthogonal_cases()))
@@ -233,9 +214,6 @@ ANGLE = st.one_of(
 UNIT = st.tuples(*[st.floats(-1, 1)] * 3).filter(lambda u: 0.1 < math.hypot(*u))
 
 
-@pytest.mark.xfail(strict=False, reason=(
-    "Arb backend, decimal mode: SE3 log with t = 0 exactly (ρ = 0 exact) is UNCERTIFIED, the "
-    "exact-zero limitation of ARB_DECIMAL_ZERO; e.g. θ = 1 about (0, 1, 1), ρ = 0"))
 @settings(max_examples=25, deadline=None)
 @given(ANGLE, UNIT, st.tuples(*[st.floats(-1e3, 1e3)] * 3),
        st.sampled_from(["exp", "log", "jl", "jr_inv", "adjoint", "V_inv"]))
@@ -247,31 +225,60 @@ def test_backends_agree_at_random_points(theta, u, rho, op):
     assert compared == 1 and not bad, bad
 
 
-def _symmetric_rotation(group: str, x: np.ndarray) -> np.ndarray:
-    """Elements whose rotation block is exactly symmetric: a rotation by exactly π (casting a
-    near-π float64 matrix to float32 often makes one)."""
-    if group not in ("SO3", "SE3", "Sim3") or x.shape[1] not in (9, 16):
-        return np.zeros(len(x), dtype=bool)
-    dim = 3 if x.shape[1] == 9 else 4
-    r = x.reshape(len(x), dim, dim)[:, :3, :3]
-    return (r == r.transpose(0, 2, 1)).all(axis=(1, 2))
+SYMMETRIC_PI = np.array([float.fromhex(h) for h in (
+    "0x1.11ca3ap-1", "-0x1.7e85dp-1", "0x1.94463ep-2", "-0x1.7e85dp-1", "-0x1.45c9b2p-1",
+    "-0x1.899a08p-3", "0x1.94463ep-2", "-0x1.899a08p-3", "-0x1.cc0088p-1")]).reshape(3, 3)
+"""An exactly symmetric rotation block, about a non-coordinate axis (a near-π float64 rotation
+cast to float32): its polar factor is exactly symmetric, so θ = π exactly."""
 
 
-ARB_UNDECIDED_AT_PI = pytest.mark.xfail(strict=True, reason=(
-    "Arb backend: Log of an exactly symmetric rotation block (θ = π, axis not a coordinate "
-    "axis) is never certified: the sign of u·w is asked of a ball around w = 0, which cannot "
-    "decide; at θ = π either sign is valid and the point is on the branch cut"))
+def _with_block(group: str, conv: Convention, r: np.ndarray) -> np.ndarray:
+    if group == "SO3":
+        return r.reshape(1, 9)
+    m = np.eye(4)
+    m[:3, :3] = r
+    m[:3, 3] = [0.25, -1.0, 3.0]
+    if group == "Sim3":
+        if conv.sim3_matrix == "sR_t_1":
+            m[:3, :3] *= 2.0
+        else:
+            m[3, 3] = 0.5
+    return m.reshape(1, 16)
 
 
-@ARB_UNDECIDED_AT_PI
-def test_log_of_an_exactly_symmetric_rotation_is_certified():
-    x = np.array([[float.fromhex(h) for h in (
-        "0x1.11ca3ap-1", "-0x1.7e85dp-1", "0x1.94463ep-2", "-0x1.7e85dp-1", "-0x1.45c9b2p-1",
-        "-0x1.899a08p-3", "0x1.94463ep-2", "-0x1.899a08p-3", "-0x1.cc0088p-1")]])
-    mp = evaluate_mp("SO3", "log", [x])
-    assert mp.status[0] == Status.CERTIFIED and mp.branch_cut[0]
-    arb = evaluate("SO3", "log", [x], NOTE)
-    assert arb.status[0] == Status.CERTIFIED
+SYMMETRIC_CASES = [("SO3", "log", NOTE), ("SO3", "to_quaternion", NOTE), ("SE3", "log", NOTE),
+                   ("Sim3", "log", NOTE), ("Sim3", "log", Convention(sim3_matrix="sR_t_1"))]
+
+
+@pytest.mark.parametrize("group, op, conv", SYMMETRIC_CASES)
+def test_log_of_an_exactly_symmetric_rotation_is_certified(group, op, conv):
+    """At θ = π exactly either sign of the axis is principal: both backends certify the point,
+    flag the branch cut, and their answers are one of the two, to 40 digits."""
+    x = _with_block(group, conv, SYMMETRIC_PI)
+    assert (SYMMETRIC_PI == SYMMETRIC_PI.T).all()
+    assert np.count_nonzero(SYMMETRIC_PI) == 9  # not about a coordinate axis
+    for dtype in ("float64", "float32"):
+        arb = evaluate(group, op, [x], conv, dtype=dtype, decimal_digits=DIGITS)
+        mp = evaluate_mp(group, op, [x], conv, dtype=dtype, decimal_digits=DIGITS)
+        assert arb.status[0] == mp.status[0] == Status.CERTIFIED
+        assert arb.branch_cut[0] and mp.branch_cut[0]
+    # both take the axis with its largest component positive, so the answers coincide
+    compared, bad = compare(group, op, [x], conv)
+    assert compared == 1 and not bad, bad
+
+
+@pytest.mark.parametrize("group, conv", [("SO3", NOTE), ("SE3", NOTE),
+                                         ("Sim3", Convention(sim3_matrix="sR_t_1"))])
+def test_log_of_a_symmetric_positive_definite_block_is_exactly_zero(group, conv):
+    """A symmetric block off the group with polar factor I: the rotation part is exactly 0."""
+    x = _with_block(group, conv, np.diag([1.0, 1.0 + 2**-30, 1.0 - 2**-40]))
+    arb = evaluate(group, "log", [x], conv, decimal_digits=DIGITS)
+    assert arb.status[0] == Status.CERTIFIED and not arb.branch_cut[0]
+    rot = slice(0, 3)
+    assert (arb.hi[0, rot] == 0).all() and (arb.lo[0, rot] == 0).all()
+    assert arb.decimal[0][rot] == ["0"] * 3
+    compared, bad = compare(group, "log", [x], conv)
+    assert compared == 1 and not bad, bad
 
 
 @pytest.mark.parametrize("dtype", ["float64", "float32"])
@@ -284,9 +291,7 @@ def test_both_backends_round_to_the_same_floats(group, op, dtype):
     mp = evaluate_mp(group, op, inputs, NOTE, dtype=dtype)
     assert (mp.status == Status.CERTIFIED).sum() >= len(mp.status) - 2
     both = (arb.status == Status.CERTIFIED) & (mp.status == Status.CERTIFIED)
-    # the exactly-π points are test_log_of_an_exactly_symmetric_rotation_is_certified's
-    known = _symmetric_rotation(group, inputs[0]) if op == "log" else np.zeros_like(both)
-    assert (both | known).sum() >= len(both) - 2
+    assert both.sum() >= len(both) - 2
     assert arb.rounded.dtype == mp.rounded.dtype == np.dtype(dtype)
     np.testing.assert_array_equal(arb.rounded[both], mp.rounded[both])
     # hi + lo is within each backend's radius of the value (Arb stops once the rounding is
@@ -295,3 +300,29 @@ def test_both_backends_round_to_the_same_floats(group, op, dtype):
     gap = np.abs((arb.hi[both] - mp.hi[both]) + (arb.lo[both] - mp.lo[both]))
     assert (gap <= slack).all()
     np.testing.assert_array_equal(arb.branch_cut[both], mp.branch_cut[both])
+
+
+NEAR_IDENTITY = np.array([[float.fromhex(h) for h in (
+    "0x1.ffffef390876cp-1", "-0x1.0624da5218a62p-10", "0", "0x1.0624da5218a62p-10",
+    "0x1.ffffef390876cp-1", "0", "0x1.f33acab89e173p-50", "0", "1")]])
+"""A near-identity block whose exact zeros become ~1e-21 in the polar factor (products of its
+small entries): the mpmath Newton iteration once never settled them at ≥ 80 digits."""
+
+
+@pytest.mark.parametrize("dps", [30, 80, 120])
+def test_the_mpmath_polar_iteration_settles_entries_near_zero(dps):
+    from reference.precise.mp import matrices
+
+    with mpmath.workdps(dps):
+        a = [[mpmath.mpf(float(v)) for v in NEAR_IDENTITY[0, 3 * i:3 * i + 3]] for i in range(3)]
+        q = matrices.polar(a)
+        qtq = [[mpmath.fsum(q[k][i] * q[k][j] for k in range(3)) for j in range(3)]
+               for i in range(3)]
+        off = max(abs(qtq[i][j] - (1 if i == j else 0)) for i in range(3) for j in range(3))
+        assert off < mpmath.mpf(10) ** -(dps - 2)
+        assert q[0][2] != 0  # the exact zero of the input is a tiny non-zero entry of Q
+
+
+def test_both_backends_certify_the_log_of_a_block_with_tiny_polar_entries():
+    compared, bad = compare("SO3", "log", [NEAR_IDENTITY], NOTE)
+    assert compared == 1 and not bad, bad

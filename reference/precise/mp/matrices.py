@@ -239,18 +239,21 @@ def polar(a: Matrix) -> Matrix:
     """The orthogonal factor Q of the polar decomposition A = Q H (H symmetric positive).
 
     Newton's iteration X ← (X + X⁻ᵀ)/2 converges quadratically to Q for any non-singular A;
-    it stops when no entry changes by more than the working precision relative to itself, so
-    small entries are resolved as well as large ones.
+    it runs 20 bits above the working precision and stops when no entry changes by more than
+    2⁸ units of that precision, relative to itself or absolutely (Q's entries are at most 1).
+    So Q is accurate to the working precision relatively in every entry above 2⁻¹², and
+    absolutely to 2⁻¹² of it in the smaller ones: an entry near zero (a product of an input's
+    small entries, say) carries the iteration's rounding noise, which a relative test alone
+    would never see settle. The callers' precision loops (``_estimate``) raise the precision
+    until the digits they hand out are settled.
     """
     x = a
     with mpmath.extraprec(20):
         tol = mpmath.ldexp(mpmath.mpf(1), -mpmath.mp.prec + 8)
         for _ in range(200):
             nxt = scale(mpmath.mpf(1) / 2, add(x, transpose(inverse(x))))
-            # Q's entries are at most 1, so an absolute change below tol² only matters for an
-            # entry that converges to zero without being exactly zero
             done = all(
-                abs(u - v) <= tol * abs(v) or abs(u - v) <= tol * tol
+                abs(u - v) <= tol * max(abs(v), 1)
                 for ru, rv in zip(x, nxt)
                 for u, v in zip(ru, rv)
             )
