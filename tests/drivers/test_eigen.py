@@ -11,22 +11,22 @@ from __future__ import annotations
 import importlib
 import json
 import shutil
-import struct
 import subprocess
 from pathlib import Path
 
+import driver_checks as checks
 import numpy as np
 import pytest
+from driver_checks import frame
 
 from reference.conventions import Convention
 from reference.precise import evaluate
 from verify import bounds, gate, runner
 from verify.cli import main
-from verify.drivers import drivers, eigen_targets
+from verify.drivers import eigen_targets
 from verify.drivers.eigen_targets import VARIANTS, snippet
 from verify.targets.libs.conformance import check_conventions
 from verify.worker.client import WorkerClient
-from verify.worker.protocol import ProtocolError, encode, read_message
 
 ROOT = Path(__file__).resolve().parents[2]
 EIGEN_DIR = ROOT / "verify" / "drivers" / "eigen"
@@ -56,55 +56,12 @@ def built():
         pytest.fail(f"make -C {EIGEN_DIR} failed:\n{proc.stdout[-2000:]}\n{proc.stderr[-2000:]}")
     # build records are read when the module is imported: again, now that the binaries exist
     importlib.reload(eigen_targets)
-    found = drivers()
-    for name in NAMES:
-        assert found[name].built(), f"{found[name].path} missing after make"
-    return found
+    return checks.built_drivers(NAMES)
 
 
 @pytest.fixture(scope="module")
 def cache(tmp_path_factory):
     return tmp_path_factory.mktemp("eigen-reference-cache")
-
-
-# ----------------------------------------------------------------------------------------------
-# Raw protocol sessions: bytes in, every reply frame and the exit status out.
-
-def _session(binary: Path, data: bytes, timeout: float = 30):
-    proc = subprocess.run([str(binary)], input=data, capture_output=True, timeout=timeout)
-    stream, replies = memoryview(proc.stdout), []
-    pos = 0
-
-    def read_exact(n):
-        nonlocal pos
-        if pos >= len(stream):
-            raise EOFError
-        if pos + n > len(stream):
-            raise ProtocolError(f"reply stream ended after {len(stream) - pos} of {n} bytes")
-        chunk = bytes(stream[pos:pos + n])
-        pos += n
-        return chunk
-
-    while True:
-        try:
-            replies.append(read_message(read_exact))
-        except EOFError:
-            break
-    return proc.returncode, replies, proc.stderr.decode("utf-8", "replace")
-
-
-def _call(id_, group, op, dtype, arrays, **override):
-    payload = b"".join(np.ascontiguousarray(a, dtype="<f8" if dtype == "float64" else "<f4")
-                       .tobytes() for a in arrays)
-    n = len(arrays[0]) if arrays else 0
-    header = {"type": "call", "id": id_, "group": group, "op": op, "dtype": dtype, "n": n,
-              "sizes": [a.shape[1] for a in arrays]}
-    header.update(override)
-    return encode(header, payload)
-
-
-def _frame(header_bytes: bytes, payload: bytes = b"") -> bytes:
-    return b"LVWP" + struct.pack("<I", len(header_bytes)) + header_bytes + payload
 
 
 # ----------------------------------------------------------------------------------------------
@@ -132,15 +89,7 @@ def test_declared_conventions_match_what_the_driver_computes(built, name):
 
 
 def test_standard_run_has_outputs_for_every_offered_case(built, cache):
-    run_ = runner.run("eigen-O2", budget="standard", n=16, cache_dir=cache, progress=False)
-    ran = [c for c in run_.cases if not c.result.skipped]
-    assert {(c.case.group, c.case.op) for c in ran} == OFFERED
-    assert {c.case.dtype for c in ran} == {"float64", "float32"}
-    for c in ran:
-        assert c.result.error is None, f"{c.case.key()}: {c.result.error}"
-        assert c.outputs is not None and c.outputs.shape[0] == len(c.samples)
-        assert c.outputs.dtype == np.dtype(c.case.dtype)
-        assert c.result.summaries
+    run_ = checks.check_standard_run("eigen-O2", cache, OFFERED, ("float64", "float32"))
     skipped = {(c.case.group, c.case.op) for c in run_.cases if c.result.skipped}
     assert not skipped & OFFERED
 
@@ -148,92 +97,28 @@ def test_standard_run_has_outputs_for_every_offered_case(built, cache):
 def test_inputs_reach_the_kernel_and_outputs_leave_bit_for_bit(built):
     """SO(3) inverse is a transpose: every bit pattern, NaN payloads and subnormals included,
     must come back moved, never converted, in both dtypes."""
-    rng = np.random.default_rng(3)
-    for dtype, uint in (("float64", np.uint64), ("float32", np.uint32)):
-        bits = rng.integers(0, np.iinfo(uint).max, size=(5, 9), dtype=uint, endpoint=True)
-        bits[0, :3] = np.array([1, 0x7FF0000000000001 if uint is np.uint64 else 0x7F800001, 0],
-                               dtype=uint)  # smallest subnormal, a signalling NaN, +0
-        values = bits.view(dtype)
-        with WorkerClient.for_target("eigen-O2") as client:
-            res = client.call("SO3", "inverse", [values], dtype)
-        assert res.ok, res.failure
-        want = bits.reshape(5, 3, 3).transpose(0, 2, 1).reshape(5, 9)
-        assert np.array_equal(res.output.view(uint), want)
+    checks.check_so3_inverse_moves_every_bit_pattern("eigen-O2", seed=3, n=5)
 
 
 @pytest.mark.parametrize("name", NAMES)
 def test_malformed_calls_get_errors_and_the_driver_keeps_serving(built, name):
-    R = np.eye(3).reshape(1, 9)
-    good = _call(9, "SO3", "inverse", "float64", [R])
-    messages = [
-        _call(1, "SO3", "inverse", "float64", [R], sizes=[3]),
-        _call(2, "SO3", "inverse", "float64", [R], n=2),
-        _call("three", "SO3", "inverse", "float64", [R]),
-        _call(4, "SO3", "jl", "float64", [np.zeros((1, 3))]),
-        _call(5, "SO3", "inverse", "float16", [R]),
-        _call(6, "SO3", "inverse", "float64", [R], n=-1),
-        _call(7, "SO3", None, "float64", [R]),
-        encode({"type": "ping", "id": 8}),
-        good,
-        encode({"type": "shutdown"}),
-        good,  # after shutdown: never answered
-    ]
-    status, replies, _ = _session(built[name].path, b"".join(messages))
-    assert status == 0
-    hello, *answers = replies
-    assert hello[0]["type"] == "hello"
-    kinds = [(h["type"], h.get("id"), h.get("kind")) for h, _ in answers]
-    assert kinds == [
-        ("error", 1, "bad_request"), ("error", 2, "bad_request"),
-        ("error", "three", "bad_request"), ("error", 4, "unsupported"),
-        ("error", 5, "bad_request"), ("error", 6, "bad_request"), ("error", 7, "bad_request"),
-        ("error", 8, "bad_request"), ("result", 9, None),
-    ]
-    text = [h.get("message", "") for h, _ in answers]
-    assert "'sizes' = [3]; SO3.inverse takes [9]" in text[0]
-    assert "payload has 72 bytes; n = 2" in text[1] and "need 144" in text[1]
-    assert "'id' must be an integer" in text[2]
-    assert "does not offer SO3.jl" in text[3]
-    assert "'dtype' = \"float16\"" in text[4]
-    assert "'n' must be a non-negative integer, got -1" in text[5]
-    assert "'group' and 'op'" in text[6]
-    assert "unknown message type 'ping'" in text[7]
-    header, payload = answers[-1]
-    assert (header["n"], header["m"], header["dtype"]) == (1, 9, "float64")
-    assert np.frombuffer(payload, "<f8").tolist() == np.eye(3).ravel().tolist()
+    checks.check_malformed_calls(built[name].path, ("SO3", "jl", 3, "does not offer SO3.jl"),
+                                 id_says="'id' must be an integer",
+                                 ping_says="unknown message type 'ping'")
 
 
 @pytest.mark.parametrize("data, says", [
-    (b"LVWX" + struct.pack("<I", 2) + b"{}", "expected the magic b'LVWP'"),
-    (b"LVWP" + struct.pack("<I", 1) + b"{", "header length 1 outside 2..1048576"),
-    (_frame(b'{"type": "call", "nbytes": 0'), "header is not UTF-8 JSON"),
-    (_frame(b'{"type": "call", "id": NaN, "nbytes": 0}'), "header is not UTF-8 JSON"),
-    (_frame(b'{"type": "\xff", "nbytes": 0}'), "invalid UTF-8"),
-    (_frame(b'[1, 2]'), "header must be a JSON object"),
-    (_frame(b'{"nbytes": 0}'), "no string field 'type'"),
-    (_frame(b'{"type": "call", "nbytes": 1.5}'), "'nbytes' must be a non-negative integer"),
-    (_frame(b'{"type": "call", "nbytes": 16}', b"12345678"), "stream ended inside a message"),
+    *checks.NOT_FRAMES,
+    (frame(b'{"type": "\xff", "nbytes": 0}'), "invalid UTF-8"),
     (b"LVWP\x10\x00", "stream ended inside a message"),
 ])
 def test_a_stream_that_is_not_frames_gets_a_fatal_message_and_exit_status_3(built, data, says):
-    for name in NAMES:
-        status, replies, _ = _session(built[name].path, data)
-        assert status == 3, name
-        assert [h["type"] for h, _ in replies] == ["hello", "fatal"], name
-        assert "malformed message from the harness" in replies[1][0]["message"]
-        assert says in replies[1][0]["message"], name
+    checks.check_not_frames_are_fatal({name: built[name].path for name in NAMES}, data, says)
 
 
 def test_unknown_header_fields_are_ignored_and_end_of_input_is_a_clean_exit(built):
-    R = np.eye(3).reshape(1, 9)
-    status, replies, _ = _session(
-        built["eigen-O2"].path,
-        _call(1, "SO3", "inverse", "float64", [R], extra={"nested": [1, {"a": None}]},
-              note="caf\u00e9 \\\"q\\\""))
-    assert status == 0
-    assert [h["type"] for h, _ in replies] == ["hello", "result"]
-    status, replies, _ = _session(built["eigen-O2"].path, b"")  # no call at all
-    assert status == 0 and [h["type"] for h, _ in replies] == ["hello"]
+    checks.check_unknown_fields_and_end_of_input(
+        built["eigen-O2"].path, extra={"nested": [1, {"a": None}]}, note="caf\u00e9 \\\"q\\\"")
 
 
 def _verdict(name, cache, dtype="float64"):

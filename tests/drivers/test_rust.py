@@ -18,8 +18,10 @@ import struct
 import subprocess
 from pathlib import Path
 
+import driver_checks as checks
 import numpy as np
 import pytest
+from driver_checks import call, frame, session
 
 from reference import ops as catalogue
 from reference.conventions import Convention
@@ -29,7 +31,6 @@ from verify.drivers import drivers
 from verify.drivers.rust_targets import ops_of, snippet
 from verify.targets.libs.conformance import check_conventions
 from verify.worker.client import WorkerClient
-from verify.worker.protocol import ProtocolError, encode, read_message
 
 ROOT = Path(__file__).resolve().parents[2]
 RUST_DIR = ROOT / "verify" / "drivers" / "rust"
@@ -70,10 +71,7 @@ def built():
                           timeout=1800)
     if proc.returncode != 0:
         pytest.fail(f"make -C {RUST_DIR} failed:\n{proc.stdout[-2000:]}\n{proc.stderr[-3000:]}")
-    found = drivers()
-    for name in NAMES:
-        assert found[name].built(), f"{found[name].path} missing after make"
-    return found
+    return checks.built_drivers(NAMES)
 
 
 @pytest.fixture(scope="module")
@@ -93,44 +91,6 @@ def _reference(group, op, inputs, name, dtype="float64"):
 
 def _relerr(got, want):
     return float(np.linalg.norm(got - want) / np.linalg.norm(want))
-
-
-# ----------------------------------------------------------------------------------------------
-# Raw protocol sessions: bytes in, every reply frame, the exit status and stderr out.
-
-def _session(binary: Path, data: bytes, timeout: float = 30):
-    proc = subprocess.run([str(binary)], input=data, capture_output=True, timeout=timeout)
-    stream, replies, pos = memoryview(proc.stdout), [], 0
-
-    def read_exact(n):
-        nonlocal pos
-        if pos >= len(stream):
-            raise EOFError
-        if pos + n > len(stream):
-            raise ProtocolError(f"reply stream ended after {len(stream) - pos} of {n} bytes")
-        chunk = bytes(stream[pos:pos + n])
-        pos += n
-        return chunk
-
-    while True:
-        try:
-            replies.append(read_message(read_exact))
-        except EOFError:
-            break
-    return proc.returncode, replies, proc.stderr.decode("utf-8", "replace")
-
-
-def _call(id_, group, op, dtype, arrays, **override):
-    payload = b"".join(np.ascontiguousarray(a, dtype="<f8" if dtype == "float64" else "<f4")
-                       .tobytes() for a in arrays)
-    header = {"type": "call", "id": id_, "group": group, "op": op, "dtype": dtype,
-              "n": len(arrays[0]) if arrays else 0, "sizes": [a.shape[1] for a in arrays]}
-    header.update(override)
-    return encode(header, payload)
-
-
-def _frame(header_bytes: bytes, payload: bytes = b"") -> bytes:
-    return b"LVWP" + struct.pack("<I", len(header_bytes)) + header_bytes + payload
 
 
 # ----------------------------------------------------------------------------------------------
@@ -170,15 +130,7 @@ def test_declared_conventions_match_what_the_driver_computes(built, name):
 
 @pytest.mark.parametrize("name", NAMES)
 def test_standard_run_has_outputs_for_every_offered_case(built, cache, name):
-    run_ = runner.run(name, budget="standard", n=16, cache_dir=cache, progress=False)
-    ran = [c for c in run_.cases if not c.result.skipped]
-    assert {(c.case.group, c.case.op) for c in ran} == OFFERED[name]
-    assert {c.case.dtype for c in ran} == set(DTYPES[name])
-    for c in ran:
-        assert c.result.error is None, f"{c.case.key()}: {c.result.error}"
-        assert c.outputs is not None and c.outputs.shape[0] == len(c.samples)
-        assert c.outputs.dtype == np.dtype(c.case.dtype)
-        assert c.result.summaries
+    run_ = checks.check_standard_run(name, cache, OFFERED[name], DTYPES[name])
     skipped = {(c.case.group, c.case.op, c.case.dtype): c.result.skipped for c in run_.cases
                if c.result.skipped}
     for (group, op, dtype), why in skipped.items():
@@ -194,16 +146,7 @@ def test_standard_run_has_outputs_for_every_offered_case(built, cache, name):
 def test_nalgebra_moves_every_bit_pattern_unchanged(built):
     """Rotation3::inverse is a transpose: every bit pattern, NaN payloads and subnormals
     included, must come back moved, never converted, in both dtypes."""
-    rng = np.random.default_rng(5)
-    for dtype, uint in (("float64", np.uint64), ("float32", np.uint32)):
-        bits = rng.integers(0, np.iinfo(uint).max, size=(6, 9), dtype=uint, endpoint=True)
-        nan = 0x7FF0000000000001 if uint is np.uint64 else 0x7F800001
-        bits[0, :3] = np.array([1, nan, 0], dtype=uint)  # smallest subnormal, a NaN, +0
-        with WorkerClient.for_target("nalgebra") as client:
-            res = client.call("SO3", "inverse", [bits.view(dtype)], dtype)
-        assert res.ok, res.failure
-        want = bits.reshape(6, 3, 3).transpose(0, 2, 1).reshape(6, 9)
-        assert np.array_equal(res.output.view(uint), want)
+    checks.check_so3_inverse_moves_every_bit_pattern("nalgebra", seed=5, n=6)
 
 
 def test_sophus_so2_inverse_negates_exactly(built):
@@ -224,8 +167,8 @@ def test_a_point_the_crate_refuses_is_nan_and_the_others_are_answered(built):
     output is NaN (a failure for the harness) and the rest of the batch is computed."""
     good = _reference("SO2", "exp", [np.array([[0.5]])], "sophus-rs")
     bad = np.array([[2.0, 0.0, 0.0, 2.0]])  # 2·I: not a rotation
-    status, replies, stderr = _session(
-        built["sophus-rs"].path, _call(1, "SO2", "log", "float64", [np.vstack([good, bad])]))
+    status, replies, stderr = session(
+        built["sophus-rs"].path, call(1, "SO2", "log", "float64", [np.vstack([good, bad])]))
     assert status == 0
     (header, payload), = replies[1:]
     out = np.frombuffer(payload, "<f8")
@@ -240,51 +183,17 @@ def test_a_point_the_crate_refuses_is_nan_and_the_others_are_answered(built):
 @pytest.mark.parametrize("name", NAMES)
 def test_malformed_calls_get_errors_and_the_driver_keeps_serving(built, name):
     R = np.eye(3).reshape(1, 9)
-    good = _call(10, "SO3", "inverse", "float64", [R])
-    messages = [
-        _call(1, "SO3", "inverse", "float64", [R], sizes=[3]),
-        _call(2, "SO3", "inverse", "float64", [R], n=2),
-        _call("three", "SO3", "inverse", "float64", [R]),
-        _call(4, "Sim3", "exp", "float64", [np.zeros((1, 7))]),
-        _call(5, "SO3", "inverse", "float16", [R]),
-        _call(6, "SO3", "inverse", "float64", [R], n=-1),
-        _call(7, "SO3", None, "float64", [R]),
-        encode({"type": "ping", "id": 8}),
-        _call(9, "SO3", "inverse", "float64", [R], sizes=[9.0]),
-        good,
-        encode({"type": "shutdown"}),
-        good,  # after shutdown: never answered
-    ]
-    status, replies, _ = _session(built[name].path, b"".join(messages))
-    assert status == 0
-    hello, *answers = replies
-    assert hello[0]["type"] == "hello"
-    kinds = [(h["type"], h.get("id"), h.get("kind")) for h, _ in answers]
-    assert kinds == [
-        ("error", 1, "bad_request"), ("error", 2, "bad_request"),
-        ("error", "three", "bad_request"), ("error", 4, "unsupported"),
-        ("error", 5, "bad_request"), ("error", 6, "bad_request"), ("error", 7, "bad_request"),
-        ("error", 8, "bad_request"), ("error", 9, "bad_request"), ("result", 10, None),
-    ]
-    text = [h.get("message", "") for h, _ in answers]
-    assert "'sizes' = [3]; SO3.inverse takes [9]" in text[0]
-    assert "payload has 72 bytes; n = 2" in text[1] and "need 144" in text[1]
-    assert "'id' must be an integer, got \"three\"" in text[2]
-    assert f"target '{name}' does not offer Sim3.exp" in text[3]
-    assert "'dtype' = \"float16\"" in text[4]
-    assert "'n' must be a non-negative integer, got -1" in text[5]
-    assert "'group' and 'op'" in text[6]
-    assert "unknown message type \"ping\"" in text[7]
-    assert "'sizes' = [9.0]" in text[8]
-    header, payload = answers[-1]
-    assert (header["n"], header["m"], header["dtype"]) == (1, 9, "float64")
+    header = checks.check_malformed_calls(
+        built[name].path, ("Sim3", "exp", 7, f"target '{name}' does not offer Sim3.exp"),
+        id_says="'id' must be an integer, got \"three\"",
+        ping_says="unknown message type \"ping\"",
+        extra=[(call(9, "SO3", "inverse", "float64", [R], sizes=[9.0]), "'sizes' = [9.0]")])
     assert isinstance(header["seconds"], float)
-    assert np.frombuffer(payload, "<f8").tolist() == np.eye(3).ravel().tolist()
 
 
 def test_float32_is_refused_by_the_f64_only_crate(built):
-    status, replies, _ = _session(
-        built["sophus-rs"].path, _call(1, "SO3", "exp", "float32", [np.zeros((1, 3))]))
+    status, replies, _ = session(
+        built["sophus-rs"].path, call(1, "SO3", "exp", "float32", [np.zeros((1, 3))]))
     assert status == 0
     (header, _), = replies[1:]
     assert header["kind"] == "unsupported"
@@ -292,41 +201,23 @@ def test_float32_is_refused_by_the_f64_only_crate(built):
 
 
 @pytest.mark.parametrize("data, says", [
+    *checks.NOT_FRAMES,
     (b"definitely not a frame", "expected the magic b'LVWP'"),
-    (b"LVWX" + struct.pack("<I", 2) + b"{}", "expected the magic b'LVWP'"),
-    (b"LVWP" + struct.pack("<I", 1) + b"{", "header length 1 outside 2..1048576"),
     (b"LVWP" + struct.pack("<I", (1 << 20) + 1), "header length 1048577 outside"),
-    (_frame(b'{"type": "call", "nbytes": 0'), "header is not UTF-8 JSON"),
-    (_frame(b'{"type": "call", "id": NaN, "nbytes": 0}'), "header is not UTF-8 JSON"),
-    (_frame(b'{"type": "\xff", "nbytes": 0}'), "header is not UTF-8 JSON"),
-    (_frame(b'[1, 2]'), "header must be a JSON object"),
-    (_frame(b'{"nbytes": 0}'), "no string field 'type'"),
-    (_frame(b'{"type": "call", "nbytes": 1.5}'), "'nbytes' must be a non-negative integer"),
-    (_frame(b'{"type": "call", "nbytes": -1}'), "'nbytes' must be a non-negative integer"),
-    (_frame(b'{"type": "call", "nbytes": 16}', b"12345678"), "stream ended inside a message"),
-    (_frame(b'{"type": "call", "nbytes": 99999999999}'), "more than the 1073741824 accepted"),
+    (frame(b'{"type": "\xff", "nbytes": 0}'), "header is not UTF-8 JSON"),
+    (frame(b'{"type": "call", "nbytes": -1}'), "'nbytes' must be a non-negative integer"),
+    (frame(b'{"type": "call", "nbytes": 99999999999}'), "more than the 1073741824 accepted"),
     (b"LVWP\x10\x00", "stream ended after 6 of 8 bytes"),
 ])
 def test_a_stream_that_is_not_frames_gets_a_fatal_message_and_exit_status_3(built, data, says):
-    for name in NAMES:
-        status, replies, _ = _session(built[name].path, data)
-        assert status == 3, name
-        assert [h["type"] for h, _ in replies] == ["hello", "fatal"], name
-        assert "malformed message from the harness" in replies[1][0]["message"]
-        assert says in replies[1][0]["message"], name
+    checks.check_not_frames_are_fatal({name: built[name].path for name in NAMES}, data, says)
 
 
 def test_unknown_fields_are_ignored_and_end_of_input_is_a_clean_exit(built):
-    R = np.eye(3).reshape(1, 9)
     for name in NAMES:
-        status, replies, _ = _session(
-            built[name].path,
-            _call(1, "SO3", "inverse", "float64", [R], extra={"nested": [1, {"a": None}]},
-                  note="caf\u00e9 \\\"q\\\" \ud83d\ude00", big=1e308, small=-1.5e-300))
-        assert status == 0
-        assert [h["type"] for h, _ in replies] == ["hello", "result"]
-        status, replies, _ = _session(built[name].path, b"")  # no call at all
-        assert status == 0 and [h["type"] for h, _ in replies] == ["hello"]
+        checks.check_unknown_fields_and_end_of_input(
+            built[name].path, extra={"nested": [1, {"a": None}]},
+            note="caf\u00e9 \\\"q\\\" \ud83d\ude00", big=1e308, small=-1.5e-300)
 
 
 def test_command_line_build_info_and_usage(built):

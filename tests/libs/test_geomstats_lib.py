@@ -4,8 +4,8 @@ measured against the reference."""
 
 from __future__ import annotations
 
-import json
 import subprocess
+from functools import partial
 
 import numpy as np
 import pytest
@@ -17,39 +17,22 @@ PYTHON = ADAPTER.python()
 if PYTHON is None:
     pytest.skip("geomstats not installed: make setup", allow_module_level=True)
 
+import lib_checks as checks  # noqa: E402
+from lib_checks import condition_number, hex_row, hex_rows, normwise_eps, programs_output  # noqa: E402
+
 from reference.conventions import NOTE  # noqa: E402
 from reference.precise import evaluate  # noqa: E402
-from verify import metrics, runner  # noqa: E402
-from verify.targets.libs.conformance import check_conventions  # noqa: E402
 from verify.targets.resolve import resolve_target  # noqa: E402
 from verify.worker.client import WorkerClient  # noqa: E402
 
 NAME = "geomstats"
-EPS = 2.0**-52
 
-# Programs run in one interpreter of .venvs/geomstats (one geomstats import for all): each
-# source is executed in a fresh namespace, and its one printed line is collected.
-RUN_SOURCES = """
-import contextlib, io, json, sys
-out = []
-for source in json.load(sys.stdin):
-    buf = io.StringIO()
-    with contextlib.redirect_stdout(buf):
-        exec(compile(source, "<snippet>", "exec"), {"__name__": "__main__"})
-    out.append(buf.getvalue().strip())
-print(json.dumps(out))
-"""
-
-
-def _programs_output(sources):
-    done = subprocess.run([PYTHON, "-c", RUN_SOURCES], input=json.dumps(sources),
-                          capture_output=True, text=True, timeout=120, check=True)
-    return [np.array([float.fromhex(h) for h in json.loads(line)])
-            for line in json.loads(done.stdout)]
+# Programs run in one interpreter of .venvs/geomstats (one geomstats import for all).
+_programs_output = partial(programs_output, python=PYTHON)
 
 
 def _snippet(group, op, inputs):
-    return lib.snippet(group, op, "float64", [[float(v).hex() for v in row] for row in inputs])
+    return lib.snippet(group, op, "float64", hex_rows(inputs))
 
 
 @pytest.fixture(scope="module")
@@ -64,29 +47,8 @@ def _adapter(worker, group, op, *inputs):
     return np.asarray(res.output)
 
 
-def _normwise_eps(got, truth):
-    exact = truth.hi + truth.lo
-    return float(np.linalg.norm(got - exact) / np.linalg.norm(exact) / EPS)
-
-
-def _kappa(group, op, x, truth):
-    def values_at(moved):
-        out = []
-        for m in moved:
-            t = evaluate(group, op, m, NOTE)
-            out.append((t.hi, t.lo, np.ones(len(t), bool)))
-        return out
-
-    return float(metrics.condition_numbers(values_at, [x], truth.hi + truth.lo)[0])
-
-
-def _hex_row(values):
-    return np.array([[float.fromhex(h) for h in values]])
-
-
 def test_declared_conventions_fit():
-    mismatches = check_conventions(NAME)
-    assert not mismatches, "\n".join(map(str, mismatches))
+    checks.check_declared_conventions_fit(NAME)
 
 
 def test_target_metadata_and_environment(worker):
@@ -111,30 +73,14 @@ def test_own_env_has_the_numpy_geomstats_needs():
 
 
 def test_standard_run_gives_outputs_for_every_offered_case():
-    run = runner.run(NAME, budget="standard", n=16, progress=False)
-    offered = [cr for cr in run.cases if cr.result.skipped is None]
-    assert {(cr.case.group, cr.case.op) for cr in offered} == set(lib.EXPRESSIONS)
-    for cr in offered:
-        assert cr.result.error is None, f"{cr.result.name}: {cr.result.error}"
-        assert cr.outputs is not None and np.all(np.isfinite(cr.outputs)), cr.result.name
-        failures = sum(s.failures for s in cr.result.summaries)
-        assert failures == 0, f"{cr.result.name}: {failures} failures"
+    checks.check_standard_run(NAME, lib.EXPRESSIONS)
 
 
 def test_snippets_compute_what_the_adapter_computes(worker):
-    from verify.sampling.inputs import sample
-    from verify.sampling.sampleset import Case
-
-    keys = sorted(lib.EXPRESSIONS)
-    points, sources = [], []
-    for group, op in keys:
-        s = sample(Case(group, op, "float64", NOTE), 32, 3)
-        point = [a[5:6] for a in s.inputs]
-        points.append(point)
-        sources.append(_snippet(group, op, [a[0] for a in point]))
-    printed = _programs_output(sources)
-    for (group, op), point, got in zip(keys, points, printed):
-        assert np.array_equal(got, _adapter(worker, group, op, *point)[0]), f"{group}.{op}"
+    checks.check_snippets_compute(
+        sorted(lib.EXPRESSIONS), NOTE,
+        lambda group, op, point: _adapter(worker, group, op, *point)[0],
+        _snippet, _programs_output)
 
 
 def test_jacobian_near_pi_is_wrong_inside_a_batch(worker):
@@ -146,10 +92,10 @@ def test_jacobian_near_pi_is_wrong_inside_a_batch(worker):
         truth = evaluate("SO3", op, [batch[:1]], NOTE)
         alone = _adapter(worker, "SO3", op, batch[:1])
         batched = _adapter(worker, "SO3", op, batch)
-        assert _normwise_eps(alone, truth) < 4
-        assert _normwise_eps(batched[:1], truth) > 1e14, op
+        assert normwise_eps(alone, truth) < 4
+        assert normwise_eps(batched[:1], truth) > 1e14, op
         # The second point is not near π and is unaffected.
-        assert _normwise_eps(batched[1:], evaluate("SO3", op, [batch[1:]], NOTE)) < 4
+        assert normwise_eps(batched[1:], evaluate("SO3", op, [batch[1:]], NOTE)) < 4
     # The same with the library's public API alone.
     program = lib.IMPORTS + (
         "\nimport json\n"
@@ -168,8 +114,8 @@ def test_se3_exp_past_pi_regularises_the_tangent(worker):
     x = np.array([[4.0, 0.0, 0.0, 0.0, 1.0, 0.0]])
     truth = evaluate("SE3", "exp", [x], NOTE)
     got = _adapter(worker, "SE3", "exp", x)
-    kappa = _kappa("SE3", "exp", x, truth)
-    error = _normwise_eps(got, truth)
+    kappa = condition_number("SE3", "exp", x, truth)
+    error = normwise_eps(got, truth)
     assert kappa < 10
     assert error > 1e14, f"error {error:.3g} eps, κ {kappa:.3g}"
     assert np.array_equal(_programs_output([_snippet("SE3", "exp", [x[0]])])[0], got[0])
@@ -183,8 +129,8 @@ def test_se3_log_cancels_for_small_rotations(worker):
     X = evaluate("SE3", "exp", [x], NOTE).rounded
     truth = evaluate("SE3", "log", [X], NOTE)
     got = _adapter(worker, "SE3", "log", X)
-    kappa = _kappa("SE3", "log", X, truth)
-    error = _normwise_eps(got, truth)
+    kappa = condition_number("SE3", "log", X, truth)
+    error = normwise_eps(got, truth)
     assert kappa < 10
     assert error > 1e12, f"error {error:.3g} eps, κ {kappa:.3g}"
     assert np.array_equal(_programs_output([_snippet("SE3", "log", [X[0]])])[0], got[0])
@@ -196,11 +142,11 @@ def test_so3_log_near_pi(worker):
     # (I + R)/2, which can give the rotation by −θ: twice the answer's norm off. Below that
     # window, arccos of the trace loses digits. κ < 1 at all three points.
     generic = np.array([[0.3, 0.4, 0.5]]) / np.sqrt(0.5) * (np.pi - 5e-3)
-    wrong_sign = _hex_row([
+    wrong_sign = hex_row([
         "-0x1.517bcd4cd8620p-3", "0x1.e0027eb86177dp-1", "-0x1.39ca7daf06941p-2",
         "0x1.e078fddbfa1f3p-1", "0x1.b540fcc1cd1adp-5", "-0x1.5d8849040fd47p-2",
         "-0x1.36f1c5f6a0c17p-2", "-0x1.60112afbfb383p-2", "-0x1.c6f4a1653f7bcp-1"])
-    acos = _hex_row([
+    acos = hex_row([
         "0x1.998fde72a9ab7p-4", "-0x1.a5d2512b600e0p-1", "0x1.1da3940b8344dp-1",
         "-0x1.aab178715390ap-1", "-0x1.80adac8e3fe3ep-2", "-0x1.9f2062f9d037fp-2",
         "0x1.164f1d46a2826p-1", "-0x1.b295f8389d73fp-2", "-0x1.72c5a1387bafep-1"])
@@ -210,8 +156,8 @@ def test_so3_log_near_pi(worker):
     got = _adapter(worker, "SO3", "log", R)
     exact = truth.hi + truth.lo
     rows = [evaluate("SO3", "log", [R[i:i + 1]], NOTE) for i in range(3)]
-    errors = [_normwise_eps(got[i:i + 1], t) for i, t in enumerate(rows)]
-    kappas = [_kappa("SO3", "log", R[i:i + 1], t) for i, t in enumerate(rows)]
+    errors = [normwise_eps(got[i:i + 1], t) for i, t in enumerate(rows)]
+    kappas = [condition_number("SO3", "log", R[i:i + 1], t) for i, t in enumerate(rows)]
     assert max(kappas) < 1
     assert errors[0] > 1e9  # O(δ²) at δ = 5e-3
     assert np.allclose(got[1], -exact[1], rtol=1e-4)  # the rotation by −θ
@@ -222,7 +168,4 @@ def test_so3_log_near_pi(worker):
 
 
 def test_snippet_rejects_what_the_adapter_does_not_offer():
-    with pytest.raises(ValueError, match="does not offer SO3.jl"):
-        lib.snippet("SO3", "jl", "float64", [["0x0p+0"] * 3])
-    with pytest.raises(ValueError, match="float64 only"):
-        lib.snippet("SO3", "exp", "float32", [["0x0p+0"] * 3])
+    checks.check_snippet_rejects(lib.snippet, ("SO3", "jl"), [["0x0p+0"] * 3], ("SO3", "exp"))

@@ -3,9 +3,6 @@ every offered case, the reproducer snippets, and the defects the standard run fo
 
 from __future__ import annotations
 
-import json
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -16,32 +13,21 @@ try:
 except ImportError:
     pytest.skip("gtsam not installed: make setup", allow_module_level=True)
 
+import lib_checks as checks
+from lib_checks import programs_output
+
 from reference import ops as catalogue
 from reference.precise import evaluate
 from verify import runner
 from verify.sampling.inputs import sample
 from verify.sampling.sampleset import Case
 from verify.targets.libs import adapters, gtsam_lib
-from verify.targets.libs.conformance import check_conventions
 
 NAMES = ("gtsam", "gtsam-se2")
 PIN = Path(__file__).resolve().parents[2] / "envs" / "main" / "gtsam.txt"
 EPS = np.finfo(np.float64).eps
 # inf outputs, a real defect (see NOT_FINITE below): Pose2::LogmapDerivative at θ = ±fl(2π).
 KNOWN_FAILURES = {("SE2", "jl_inv"): {"near_2pi"}, ("SE2", "jr_inv"): {"near_2pi"}}
-
-
-def _run_snippets(sources: list[str]) -> list[list[float]]:
-    """Run each stand-alone snippet (one interpreter, each in a fresh namespace); its outputs."""
-    driver = ("import contextlib, io, json, sys\n"
-              "for src in json.load(sys.stdin):\n"
-              "    buf = io.StringIO()\n"
-              "    with contextlib.redirect_stdout(buf):\n"
-              "        exec(compile(src, '<snippet>', 'exec'), {'__name__': '__main__'})\n"
-              "    print(buf.getvalue().strip())\n")
-    done = subprocess.run([sys.executable, "-c", driver], input=json.dumps(sources),
-                          capture_output=True, text=True, timeout=120, check=True)
-    return [[float.fromhex(h) for h in json.loads(line)] for line in done.stdout.splitlines()]
 
 
 def test_adapters_are_listed_with_the_pinned_version():
@@ -56,8 +42,7 @@ def test_adapters_are_listed_with_the_pinned_version():
 
 @pytest.mark.parametrize("name", NAMES)
 def test_declared_conventions_fit_the_reference(name):
-    mismatches = check_conventions(name)
-    assert not mismatches, "\n".join(map(str, mismatches))
+    checks.check_declared_conventions_fit(name)
 
 
 @pytest.mark.parametrize("name", NAMES)
@@ -87,7 +72,7 @@ def test_snippets_reproduce_the_adapter_bit_for_bit():
             expected.append(t.run(group, op, point, "float64")[0])
             sources.append(gtsam_lib.snippet(group, op, "float64",
                                              [[float(v).hex() for v in a[0]] for a in point]))
-    for want, got in zip(expected, _run_snippets(sources)):
+    for want, got in zip(expected, programs_output(sources)):
         assert np.array_equal(np.asarray(got), want)
 
 
@@ -155,14 +140,14 @@ def test_defects_reproduce_through_the_public_api():
     """Each defect's snippet (the library's public API alone, run as its own program) still
     shows an error of at least the stated size against the reference."""
     sources = [gtsam_lib.snippet(g, o, "float64", x) for _, g, o, x, _ in DEFECTS]
-    for (name, group, op, inputs_hex, at_least), got in zip(DEFECTS, _run_snippets(sources)):
+    for (name, group, op, inputs_hex, at_least), got in zip(DEFECTS, programs_output(sources)):
         err, _ = _eps_error(name, group, op, inputs_hex, got)
         assert err >= at_least, f"{name} {group}.{op}: {err:.3g} eps, expected ≥ {at_least:g}"
 
 
 def test_pose2_logmap_derivative_is_infinite_at_float_two_pi():
     sources = [gtsam_lib.snippet(g, o, "float64", x) for _, g, o, x in NOT_FINITE]
-    for (name, group, op, inputs_hex), got in zip(NOT_FINITE, _run_snippets(sources)):
+    for (name, group, op, inputs_hex), got in zip(NOT_FINITE, programs_output(sources)):
         _, exact = _eps_error(name, group, op, inputs_hex, got)
         assert np.all(np.isfinite(exact))
         assert not np.all(np.isfinite(got))

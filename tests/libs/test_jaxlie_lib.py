@@ -17,35 +17,20 @@ if importlib.util.find_spec("jaxlie") is None:
     pytest.skip("jaxlie not installed: make setup", allow_module_level=True)
 os.environ.setdefault("JAX_PLATFORMS", "cpu")
 
+import lib_checks as checks
+from lib_checks import EPS, condition_number, normwise_eps, programs_output
+
 from reference.precise import evaluate
-from verify import metrics, runner
+from verify import runner
 from verify.targets.libs import jaxlie_lib
-from verify.targets.libs.conformance import check_conventions
 from verify.targets.resolve import resolve_target
 
-EPS = 2.0**-52
 CONVENTION = jaxlie_lib.CONVENTION
 
 
 @pytest.fixture(scope="module")
 def target():
     return resolve_target("jaxlie")
-
-
-def _normwise_eps(got, truth):
-    exact = truth.hi + truth.lo
-    return float(np.linalg.norm(got - exact) / np.linalg.norm(exact) / EPS)
-
-
-def _kappa(group, op, x, truth):
-    def values_at(moved):
-        out = []
-        for m in moved:
-            t = evaluate(group, op, m, CONVENTION)
-            out.append((t.hi, t.lo, np.ones(len(t), bool)))
-        return out
-
-    return float(metrics.condition_numbers(values_at, [x], truth.hi + truth.lo)[0])
 
 
 def _snippet_output(group, op, dtype, inputs):
@@ -73,8 +58,7 @@ def test_standard_run_gives_outputs_for_every_offered_case():
 
 
 def test_declared_conventions_fit():
-    mismatches = check_conventions("jaxlie")
-    assert not mismatches, "\n".join(map(str, mismatches))
+    checks.check_declared_conventions_fit("jaxlie")
 
 
 def test_target_metadata(target):
@@ -100,17 +84,6 @@ def test_float32_is_computed_in_float32(target):
     assert target.run("SE3", "exp", [x.astype(np.float64)], "float64").dtype == np.float64
 
 
-# Runs each program given as a JSON list on stdin in a fresh namespace; prints their lines.
-RUN_ALL = """
-import contextlib, io, json, sys
-for source in json.load(sys.stdin):
-    buffer = io.StringIO()
-    with contextlib.redirect_stdout(buffer):
-        exec(compile(source, "<snippet>", "exec"), {"__name__": "__main__"})
-    print(buffer.getvalue().strip())
-"""
-
-
 def test_snippets_compute_what_the_adapter_computes(target):
     from verify.sampling.inputs import sample
     from verify.sampling.sampleset import Case
@@ -124,12 +97,9 @@ def test_snippets_compute_what_the_adapter_computes(target):
         expected.append(np.asarray(target.run(group, op, point, dtype))[0])
         sources.append(jaxlie_lib.snippet(
             group, op, dtype, [[float(v).hex() for v in a[0]] for a in point]))
-    done = subprocess.run([sys.executable, "-c", RUN_ALL], input=json.dumps(sources),
-                          capture_output=True, text=True, timeout=300, check=True)
-    lines = done.stdout.strip().splitlines()
-    assert len(lines) == len(sources)
-    for key, line, want in zip(keys, lines, expected):
-        got = np.array([float.fromhex(h) for h in json.loads(line)])
+    printed = programs_output(sources, timeout=300)
+    assert len(printed) == len(sources)
+    for key, got, want in zip(keys, printed, expected):
         assert np.array_equal(got, want.astype(np.float64)), f"{key}: {got} != {want}"
 
 
@@ -150,8 +120,8 @@ def test_se3_exp_takes_the_rotation_matrix_for_V_below_its_switch(target):
     x = np.array([[1.0, 2.0, 3.0, 0.0, 0.0, 1e-6]])
     truth = evaluate("SE3", "exp", [x], CONVENTION)
     got = np.asarray(target.run("SE3", "exp", [x], "float64"))
-    kappa = _kappa("SE3", "exp", x, truth)
-    error = _normwise_eps(got, truth)
+    kappa = condition_number("SE3", "exp", x, truth, CONVENTION)
+    error = normwise_eps(got, truth)
     assert kappa < 4 and error > 1e8, f"error {error:.3g} eps, κ {kappa:.3g}"
     # the translation is what R ρ would give: R from the reference SO(3) Exp
     r = evaluate("SO3", "exp", [x[:, 3:]], CONVENTION).rounded.reshape(3, 3)
@@ -159,8 +129,8 @@ def test_se3_exp_takes_the_rotation_matrix_for_V_below_its_switch(target):
     assert np.array_equal(_snippet_output("SE3", "exp", "float64", [x[0]]), got[0])
     # control: above the switch (θ = 0.5) it is accurate, so the adapter is not the cause
     y = np.array([[1.0, 2.0, 3.0, 0.0, 0.0, 0.5]])
-    assert _normwise_eps(np.asarray(target.run("SE3", "exp", [y], "float64")),
-                         evaluate("SE3", "exp", [y], CONVENTION)) < 4
+    assert normwise_eps(np.asarray(target.run("SE3", "exp", [y], "float64")),
+                        evaluate("SE3", "exp", [y], CONVENTION)) < 4
 
 
 def test_se2_exp_and_log_cancel_in_one_minus_cos(target):
@@ -170,15 +140,15 @@ def test_se2_exp_and_log_cancel_in_one_minus_cos(target):
     x = np.array([[0.0, 1.0, 1e-7]])
     truth = evaluate("SE2", "exp", [x], CONVENTION)
     got = np.asarray(target.run("SE2", "exp", [x], "float64"))
-    assert _kappa("SE2", "exp", x, truth) < 4
-    assert _normwise_eps(got, truth) > 1e4
+    assert condition_number("SE2", "exp", x, truth, CONVENTION) < 4
+    assert normwise_eps(got, truth) > 1e4
     assert np.array_equal(_snippet_output("SE2", "exp", "float64", [x[0]]), got[0])
     t = np.array([[3.0, -2.0, 1e-4]])
     element = evaluate("SE2", "exp", [t], CONVENTION).rounded
     truth = evaluate("SE2", "log", [element], CONVENTION)
     got = np.asarray(target.run("SE2", "log", [element], "float64"))
-    assert _kappa("SE2", "log", element, truth) < 4
-    assert _normwise_eps(got, truth) > 1e5
+    assert condition_number("SE2", "log", element, truth, CONVENTION) < 4
+    assert normwise_eps(got, truth) > 1e5
 
 
 def test_so3_log_returns_exactly_pi_inside_its_near_pi_branch(target):
@@ -191,8 +161,8 @@ def test_so3_log_returns_exactly_pi_inside_its_near_pi_branch(target):
     got = np.asarray(target.run("SO3", "log", [element], "float64"))
     assert abs(np.linalg.norm(truth.hi[0]) - theta) < 1e-15
     assert abs(np.linalg.norm(got[0]) - math.pi) < 4 * EPS
-    assert _kappa("SO3", "log", element, truth) < 4
-    assert _normwise_eps(got, truth) > 1e4
+    assert condition_number("SO3", "log", element, truth, CONVENTION) < 4
+    assert normwise_eps(got, truth) > 1e4
     assert np.array_equal(_snippet_output("SO3", "log", "float64", [element[0]]), got[0])
 
 

@@ -7,20 +7,16 @@ fresh interpreter, so they also prove each reproducer reproduces.
 
 from __future__ import annotations
 
-import json
-import subprocess
 import sys
+from functools import partial
 
+import lib_checks as checks
 import numpy as np
 import pytest
+from lib_checks import element, error_eps, snippet_output
 
-from reference import ops as catalogue
-from reference.precise import evaluate
-from reference.precise.types import Status
-from verify import metrics, runner
 from verify.targets.libs import LibraryNotInstalled
 from verify.targets.libs import lielab_lib as lib
-from verify.targets.libs.conformance import check_conventions
 
 NAME = "lielab"
 PI = float(np.pi)
@@ -34,44 +30,17 @@ def target():
         pytest.skip("lielab not installed: make setup")
 
 
-def _snippet_output(group: str, op: str, inputs: list[np.ndarray]) -> np.ndarray:
-    source = lib.snippet(group, op, "float64", [[float(v).hex() for v in x] for x in inputs])
-    done = subprocess.run([sys.executable, "-c", source], capture_output=True, text=True,
-                          timeout=120)
-    assert done.returncode == 0, done.stderr
-    return np.array([float.fromhex(h) for h in json.loads(done.stdout.strip().splitlines()[-1])])
-
-
-def _error_eps(group: str, op: str, inputs: list[np.ndarray], got: np.ndarray) -> float:
-    """The harness's normwise error of ``got`` at one point, in eps, against the reference."""
-    conv = lib._convention()
-    truth = evaluate(group, op, [x[None, :] for x in inputs], conv)
-    assert truth.status[0] == Status.CERTIFIED
-    e = metrics.measure(group, op, got[None, :], truth.hi, truth.lo, dtype="float64",
-                        convention=conv, branch_cut=truth.branch_cut,
-                        certified=truth.status == Status.CERTIFIED)
-    return float(e.normwise[0])
-
-
-def _element(group: str, tangent: list[float]) -> np.ndarray:
-    """The correctly rounded reference Exp of ``tangent`` (how the harness builds elements)."""
-    return evaluate(group, "exp", [np.array([tangent])], lib._convention()).rounded[0]
+_snippet_output = partial(snippet_output, lib, sys.executable)
+_error_eps = partial(error_eps, lib)
+_element = partial(element, lib)
 
 
 def test_declared_conventions_fit(target):
-    mismatches = check_conventions(NAME)
-    assert not mismatches, "\n".join(str(m) for m in mismatches)
+    checks.check_declared_conventions_fit(NAME)
 
 
 def test_standard_run_produces_outputs_for_every_offered_case(target):
-    run = runner.run(NAME, budget="standard", n=16, progress=False)
-    measured = [cr for cr in run.cases if cr.result.skipped is None]
-    assert {(cr.case.group, cr.case.op) for cr in measured} == set(lib.EXPRESSIONS)
-    for cr in measured:
-        assert cr.result.error is None, f"{cr.result.name}: {cr.result.error}"
-        size = catalogue.output_size(cr.case.group, cr.case.op, cr.case.convention)
-        assert cr.outputs.shape == (cr.samples.n, size), cr.result.name
-        assert cr.result.summaries, cr.result.name
+    checks.check_standard_run_shapes(NAME, lib.EXPRESSIONS)
 
 
 @pytest.mark.parametrize("delta", [1e-9, 1e-12])

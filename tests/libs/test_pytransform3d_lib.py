@@ -3,9 +3,8 @@ programs, and the defects found, each measured against the reference."""
 
 from __future__ import annotations
 
-import json
-import subprocess
 import sys
+from functools import partial
 
 import numpy as np
 import pytest
@@ -15,100 +14,40 @@ try:
 except ImportError:
     pytest.skip("pytransform3d not installed: make setup", allow_module_level=True)
 
+import lib_checks as checks
+from lib_checks import condition_number, hex_rows, normwise_eps, programs_output, run_quietly
+
 from reference.conventions import Convention
 from reference.precise import evaluate
-from verify import metrics, runner
 from verify.targets.libs import pytransform3d_lib
-from verify.targets.libs.conformance import check_conventions
-from verify.targets.resolve import resolve_target
 
-EPS = 2.0**-52
 CONVENTION = Convention()  # phi_rho, wxyz, matrices: the defaults
 
-# Runs each program given as a JSON list on stdin in a fresh namespace; prints their lines.
-RUN_ALL = """
-import contextlib, io, json, sys
-for source in json.load(sys.stdin):
-    buffer = io.StringIO()
-    with contextlib.redirect_stdout(buffer):
-        exec(compile(source, "<snippet>", "exec"), {"__name__": "__main__"})
-    print(buffer.getvalue().strip())
-"""
+_run = partial(run_quietly, "pytransform3d")
+_programs_output = partial(programs_output, flags=("-W", "ignore"))
 
 
-def _hex_rows(inputs):
-    return [[float(v).hex() for v in row] for row in inputs]
-
-
-def _run_snippets(sources):
-    done = subprocess.run([sys.executable, "-W", "ignore", "-c", RUN_ALL],
-                          input=json.dumps(sources), capture_output=True, text=True,
-                          timeout=120, check=True)
-    return [np.array([float.fromhex(h) for h in json.loads(line)])
-            for line in done.stdout.strip().splitlines()]
-
-
-def _normwise_eps(got, truth):
-    exact = truth.hi + truth.lo
-    return float(np.linalg.norm(got - exact) / np.linalg.norm(exact) / EPS)
-
-
-def _run(group, op, inputs):
-    with np.errstate(all="ignore"):
-        return np.asarray(resolve_target("pytransform3d").run(group, op, inputs, "float64"))
-
-
-def _kappa(group, op, x, truth):
-    def values_at(moved):
-        out = []
-        for m in moved:
-            t = evaluate(group, op, m, CONVENTION)
-            out.append((t.hi, t.lo, np.ones(len(t), bool)))
-        return out
-
-    return float(metrics.condition_numbers(values_at, [x], truth.hi + truth.lo)[0])
+def _snippet(group, op, inputs):
+    return pytransform3d_lib.snippet(group, op, "float64", hex_rows(inputs))
 
 
 def test_declared_conventions_fit():
-    mismatches = check_conventions("pytransform3d")
-    assert not mismatches, "\n".join(map(str, mismatches))
+    checks.check_declared_conventions_fit("pytransform3d")
 
 
 def test_target_metadata():
-    t = resolve_target("pytransform3d")
-    assert t.version == "3.18.0"
-    assert t.dtypes == ("float64",)
-    assert t.convention == CONVENTION
-    assert set(t.ops) == set(pytransform3d_lib.EXPRESSIONS)
+    checks.check_target_metadata(
+        "pytransform3d", "3.18.0", CONVENTION, pytransform3d_lib.EXPRESSIONS)
 
 
 def test_standard_run_gives_outputs_for_every_offered_case():
-    run = runner.run("pytransform3d", budget="standard", n=16, progress=False)
-    offered = [cr for cr in run.cases if cr.result.skipped is None]
-    assert {(cr.case.group, cr.case.op) for cr in offered} == set(pytransform3d_lib.EXPRESSIONS)
-    for cr in offered:
-        assert cr.result.error is None, f"{cr.result.name}: {cr.result.error}"
-        assert cr.outputs is not None and np.all(np.isfinite(cr.outputs)), cr.result.name
-        failures = sum(s.failures for s in cr.result.summaries)
-        assert failures == 0, f"{cr.result.name}: {failures} failures"
+    checks.check_standard_run("pytransform3d", pytransform3d_lib.EXPRESSIONS)
 
 
 def test_snippets_compute_what_the_adapter_computes():
-    from verify.sampling.inputs import sample
-    from verify.sampling.sampleset import Case
-
-    keys = sorted(pytransform3d_lib.EXPRESSIONS)
-    sources, expected = [], []
-    for group, op in keys:
-        s = sample(Case(group, op, "float64", CONVENTION), 32, 3)
-        point = [a[5:6] for a in s.inputs]
-        expected.append(_run(group, op, point)[0])
-        sources.append(pytransform3d_lib.snippet(group, op, "float64",
-                                                 _hex_rows([a[0] for a in point])))
-    got = _run_snippets(sources)
-    assert len(got) == len(keys)
-    for (group, op), g, want in zip(keys, got, expected):
-        assert np.array_equal(g, want), f"{group}.{op}: {g} != {want}"
+    checks.check_snippets_compute(
+        sorted(pytransform3d_lib.EXPRESSIONS), CONVENTION,
+        lambda group, op, point: _run(group, op, point)[0], _snippet, _programs_output)
 
 
 def test_quaternion_log_returns_zero_below_two_eps():
@@ -120,11 +59,11 @@ def test_quaternion_log_returns_zero_below_two_eps():
         truth = evaluate("S3", "log", [q], CONVENTION)
         got = _run("S3", "log", [q])
         assert np.all(got == 0) and truth.rounded[0, 0] > 0
-        assert _normwise_eps(got, truth) > 1e15
+        assert normwise_eps(got, truth) > 1e15
     # Just above the threshold the same function is accurate: the defect is the threshold.
     phi = np.array([[1e-15, 0.0, 0.0]])
     q = evaluate("S3", "exp", [phi], CONVENTION).rounded
-    assert _normwise_eps(_run("S3", "log", [q]), evaluate("S3", "log", [q], CONVENTION)) < 4
+    assert normwise_eps(_run("S3", "log", [q]), evaluate("S3", "log", [q], CONVENTION)) < 4
 
 
 def test_matrix_log_loses_half_the_digits_near_pi():
@@ -138,20 +77,18 @@ def test_matrix_log_loses_half_the_digits_near_pi():
     truth = evaluate("SO3", "log", [R], CONVENTION)
     assert not truth.branch_cut[0]
     got = _run("SO3", "log", [R])
-    kappa = _kappa("SO3", "log", R, truth)
-    error = _normwise_eps(got, truth)
+    kappa = condition_number("SO3", "log", R, truth, CONVENTION)
+    error = normwise_eps(got, truth)
     assert kappa < 2
     assert error > 1e7 * kappa, f"error {error:.3g} eps, κ {kappa:.3g}"
     assert abs(got[0, 1] / truth.rounded[0, 1] - 1) > 0.01
-    (again,) = _run_snippets([pytransform3d_lib.snippet("SO3", "log", "float64", _hex_rows(R))])
+    (again,) = _programs_output([_snippet("SO3", "log", R)])
     assert np.array_equal(again, got[0])
 
 
 def test_snippet_rejects_what_the_adapter_does_not_offer():
-    with pytest.raises(ValueError, match="does not offer SO3.compose"):
-        pytransform3d_lib.snippet("SO3", "compose", "float64", [["0x0p+0"] * 9] * 2)
-    with pytest.raises(ValueError, match="float64 only"):
-        pytransform3d_lib.snippet("S3", "exp", "float32", [["0x0p+0"] * 3])
+    checks.check_snippet_rejects(
+        pytransform3d_lib.snippet, ("SO3", "compose"), [["0x0p+0"] * 9] * 2, ("S3", "exp"))
 
 
 def test_missing_library_is_named_with_its_pin(monkeypatch):

@@ -4,9 +4,6 @@ not offered, and the defects the standard run found."""
 
 from __future__ import annotations
 
-import json
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -17,6 +14,9 @@ try:
 except ImportError:
     pytest.skip("symforce-sym not installed: make setup", allow_module_level=True)
 
+import lib_checks as checks
+from lib_checks import programs_output
+
 from reference import ops as catalogue
 from reference.conventions import Convention
 from reference.precise import evaluate
@@ -24,7 +24,6 @@ from verify import runner
 from verify.sampling.inputs import sample
 from verify.sampling.sampleset import Case
 from verify.targets.libs import adapters, symforce_lib
-from verify.targets.libs.conformance import check_conventions
 
 NAMES = ("symforce", "symforce-eps")
 PIN = Path(__file__).resolve().parents[2] / "envs" / "main" / "symforce.txt"
@@ -35,19 +34,6 @@ CONVENTION = Convention(tangent_order="phi_rho", quaternion_order="xyzw",
 
 def _target(name):
     return getattr(symforce_lib, adapters()[name].factory)()
-
-
-def _run_snippets(sources: list[str]) -> list[list[float]]:
-    """Run each stand-alone snippet (one interpreter, each in a fresh namespace); its outputs."""
-    driver = ("import contextlib, io, json, sys\n"
-              "for src in json.load(sys.stdin):\n"
-              "    buf = io.StringIO()\n"
-              "    with contextlib.redirect_stdout(buf):\n"
-              "        exec(compile(src, '<snippet>', 'exec'), {'__name__': '__main__'})\n"
-              "    print(buf.getvalue().strip())\n")
-    done = subprocess.run([sys.executable, "-c", driver], input=json.dumps(sources),
-                          capture_output=True, text=True, timeout=120, check=True)
-    return [[float.fromhex(h) for h in json.loads(line)] for line in done.stdout.splitlines()]
 
 
 def test_adapters_are_listed_with_the_pinned_version():
@@ -62,8 +48,7 @@ def test_adapters_are_listed_with_the_pinned_version():
 
 @pytest.mark.parametrize("name", NAMES)
 def test_declared_conventions_fit_the_reference(name):
-    mismatches = check_conventions(name)
-    assert not mismatches, "\n".join(map(str, mismatches))
+    checks.check_declared_conventions_fit(name)
 
 
 @pytest.mark.parametrize("name", NAMES)
@@ -92,7 +77,7 @@ def test_snippets_reproduce_the_adapter_bit_for_bit(name):
         sources.append(symforce_lib.snippet(group, op, "float64",
                                             [[float(v).hex() for v in a[0]] for a in point],
                                             name=name))
-    for want, got in zip(expected, _run_snippets(sources)):
+    for want, got in zip(expected, programs_output(sources)):
         assert np.array_equal(np.asarray(got), want)
 
 
@@ -147,7 +132,7 @@ def test_defects_reproduce_through_the_public_api():
     """Each defect's snippet (the library's public API alone, run as its own program) still
     shows an error of at least the stated size against the reference."""
     sources = [symforce_lib.snippet(g, o, "float64", x, name=n) for n, g, o, x, _ in DEFECTS]
-    for (name, group, op, inputs_hex, at_least), got in zip(DEFECTS, _run_snippets(sources)):
+    for (name, group, op, inputs_hex, at_least), got in zip(DEFECTS, programs_output(sources)):
         err = _eps_error(group, op, inputs_hex, got)
         assert err >= at_least, f"{name} {group}.{op}: {err:.3g} eps, expected ≥ {at_least:g}"
 
@@ -155,6 +140,6 @@ def test_defects_reproduce_through_the_public_api():
 def test_the_default_epsilon_is_what_biases_rot2_to_tangent():
     """The same SO(2) point with epsilon = sym.epsilon: the error drops from ≥ 1e7 eps to the
     size of sym.epsilon itself (10 eps), so the default argument is the cause."""
-    (got,) = _run_snippets([symforce_lib.snippet("SO2", "log", "float64", SO2_MEDIUM,
+    (got,) = programs_output([symforce_lib.snippet("SO2", "log", "float64", SO2_MEDIUM,
                                                  name="symforce-eps")])
     assert _eps_error("SO2", "log", SO2_MEDIUM, got) <= 16

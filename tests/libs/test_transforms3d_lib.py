@@ -3,10 +3,9 @@ programs, and the defects found, each measured against the reference (or exact a
 
 from __future__ import annotations
 
-import json
-import subprocess
 import sys
 from fractions import Fraction
+from functools import partial
 
 import numpy as np
 import pytest
@@ -16,60 +15,30 @@ try:
 except ImportError:
     pytest.skip("transforms3d not installed: make setup", allow_module_level=True)
 
+import lib_checks as checks
+from lib_checks import hex_rows, normwise_eps, programs_output, run_quietly
+
 from reference.conventions import Convention
 from reference.precise import evaluate
 from verify import runner
 from verify.targets.libs import transforms3d_lib
-from verify.targets.libs.conformance import check_conventions
-from verify.targets.resolve import resolve_target
 
-EPS = 2.0**-52
 CONVENTION = Convention()  # wxyz, the default
 
-# Runs each program given as a JSON list on stdin in a fresh namespace; prints their lines.
-RUN_ALL = """
-import contextlib, io, json, sys
-for source in json.load(sys.stdin):
-    buffer = io.StringIO()
-    with contextlib.redirect_stdout(buffer):
-        exec(compile(source, "<snippet>", "exec"), {"__name__": "__main__"})
-    print(buffer.getvalue().strip())
-"""
+_run = partial(run_quietly, "transforms3d")
+_programs_output = partial(programs_output, flags=("-W", "ignore"))
 
 
-def _hex_rows(inputs):
-    return [[float(v).hex() for v in row] for row in inputs]
-
-
-def _run_snippets(sources):
-    done = subprocess.run([sys.executable, "-W", "ignore", "-c", RUN_ALL],
-                          input=json.dumps(sources), capture_output=True, text=True,
-                          timeout=120, check=True)
-    return [np.array([float.fromhex(h) for h in json.loads(line)])
-            for line in done.stdout.strip().splitlines()]
-
-
-def _normwise_eps(got, truth):
-    exact = truth.hi + truth.lo
-    return float(np.linalg.norm(got - exact) / np.linalg.norm(exact) / EPS)
-
-
-def _run(group, op, inputs):
-    with np.errstate(all="ignore"):
-        return np.asarray(resolve_target("transforms3d").run(group, op, inputs, "float64"))
+def _snippet(group, op, inputs):
+    return transforms3d_lib.snippet(group, op, "float64", hex_rows(inputs))
 
 
 def test_declared_conventions_fit():
-    mismatches = check_conventions("transforms3d")
-    assert not mismatches, "\n".join(map(str, mismatches))
+    checks.check_declared_conventions_fit("transforms3d")
 
 
 def test_target_metadata():
-    t = resolve_target("transforms3d")
-    assert t.version == "0.4.2"
-    assert t.dtypes == ("float64",)
-    assert t.convention == CONVENTION
-    assert set(t.ops) == set(transforms3d_lib.EXPRESSIONS)
+    checks.check_target_metadata("transforms3d", "0.4.2", CONVENTION, transforms3d_lib.EXPRESSIONS)
 
 
 def test_standard_run_gives_outputs_for_every_offered_case():
@@ -90,21 +59,10 @@ def test_standard_run_gives_outputs_for_every_offered_case():
 
 
 def test_snippets_compute_what_the_adapter_computes():
-    from verify.sampling.inputs import sample
-    from verify.sampling.sampleset import Case
-
-    keys = sorted(transforms3d_lib.EXPRESSIONS)
-    sources, expected = [], []
-    for group, op in keys:
-        s = sample(Case(group, op, "float64", CONVENTION), 32, 3)
-        point = [a[5:6] for a in s.inputs]
-        expected.append(_run(group, op, point)[0])
-        sources.append(transforms3d_lib.snippet(group, op, "float64",
-                                                _hex_rows([a[0] for a in point])))
-    got = _run_snippets(sources)
-    assert len(got) == len(keys)
-    for (group, op), g, want in zip(keys, got, expected):
-        assert np.array_equal(g, want, equal_nan=True), f"{group}.{op}: {g} != {want}"
+    checks.check_snippets_compute(
+        sorted(transforms3d_lib.EXPRESSIONS), CONVENTION,
+        lambda group, op, point: _run(group, op, point)[0], _snippet, _programs_output,
+        equal_nan=True)
 
 
 def test_quaternion_log_returns_zero_for_small_rotations():
@@ -114,8 +72,8 @@ def test_quaternion_log_returns_zero_for_small_rotations():
     truth = evaluate("S3", "log", [q], CONVENTION)
     got = _run("S3", "log", [q])
     assert np.all(got == 0) and np.any(truth.rounded != 0)
-    assert _normwise_eps(got, truth) > 1e15
-    (again,) = _run_snippets([transforms3d_lib.snippet("S3", "log", "float64", _hex_rows(q))])
+    assert normwise_eps(got, truth) > 1e15
+    (again,) = _programs_output([_snippet("S3", "log", q)])
     assert np.array_equal(again, got[0])
 
 
@@ -125,7 +83,7 @@ def test_quaternion_log_is_inaccurate_at_moderate_angles():
     q = np.array([[float.fromhex("0x1.fffe590d69497p-1"), float.fromhex("-0x1.be88aa268fba2p-9"),
                    float.fromhex("-0x1.e32e3f5ec8492p-9"), float.fromhex("0x1.ef5555d0c5d7ep-14")]])
     truth = evaluate("S3", "log", [q], CONVENTION)
-    assert _normwise_eps(_run("S3", "log", [q]), truth) > 1000
+    assert normwise_eps(_run("S3", "log", [q]), truth) > 1000
 
 
 def test_axis_normalisation_underflows_to_nan():
@@ -147,7 +105,7 @@ def test_axis_normalisation_underflows_to_nan():
         assert not np.any(np.isfinite(axangle2mat(np.array([2.0**-700, 0.0, 0.0]), 0.5)))
     with pytest.raises(ZeroDivisionError):
         axangle2mat([2.0**-700, 0.0, 0.0], 0.5)
-    assert _normwise_eps(axangle2mat([1.0, 0.0, 0.0], 0.5).reshape(1, 9), want) < 4
+    assert normwise_eps(axangle2mat([1.0, 0.0, 0.0], 0.5).reshape(1, 9), want) < 4
 
 
 def test_qinverse_is_wrong_for_non_unit_quaternions():
@@ -166,10 +124,8 @@ def test_qinverse_is_wrong_for_non_unit_quaternions():
 
 
 def test_snippet_rejects_what_the_adapter_does_not_offer():
-    with pytest.raises(ValueError, match="does not offer SO3.compose"):
-        transforms3d_lib.snippet("SO3", "compose", "float64", [["0x0p+0"] * 9] * 2)
-    with pytest.raises(ValueError, match="float64 only"):
-        transforms3d_lib.snippet("S3", "exp", "float32", [["0x0p+0"] * 3])
+    checks.check_snippet_rejects(
+        transforms3d_lib.snippet, ("SO3", "compose"), [["0x0p+0"] * 9] * 2, ("S3", "exp"))
 
 
 def test_missing_library_is_named_with_its_pin(monkeypatch):
