@@ -37,7 +37,9 @@ Semantics, applied everywhere:
   Cauchy tail bound for |θ| ≤ 2⁻⁶). Sim(3)'s (θ, λ) coefficients are used only where
   |θ|, |λ| > 2⁻⁶; nearer those lines, and for SO(3)/SE(3) as a test-only second path
   (``GENERIC`` in each group module), the definitions are evaluated: expm of the algebra
-  matrix (``arb_mat.exp``), Σ adⁿ/(n+1)! as a block of an expm, certified inverses.
+  matrix (``arb_mat.exp``), Σ adⁿ/(n+1)! as a block of an expm, certified inverses. Each
+  closed form of SO(3), S³, SE(3) and Sim(3) runs as one compiled program of the tangent and
+  its coefficients (``fused``, ``compile``): the derived form, evaluated in another order.
 """
 
 from __future__ import annotations
