@@ -12,6 +12,12 @@ Each file ``envs/<kind>/<name>.txt`` is a pip requirements file for one library:
 
 Idempotent: an environment whose requirement files are unchanged since it was last installed
 (a stamp holds their sha256) is left alone. Runs on the standard library only.
+
+A ``main`` file with a line ``# warm-up: TARGET`` has that target's every operation run once,
+in one process, right after its environment is installed (``conformance.check_conventions``):
+quaternionic's numba code is compiled then and written to numba's on-disk cache, which later
+runs only read. Compiled by several processes at once (two test workers, say), that cache was
+written concurrently, came out corrupt, and every later load of it segfaulted.
 """
 
 from __future__ import annotations
@@ -48,7 +54,26 @@ def _install(python: Path | str, files: list[Path], stamp: Path, extra: list[str
     for f in files:
         args += ["-r", str(f)]
     _pip(python, args)
+    for name in _warm_ups(files):
+        _warm_up(python, name)
     stamp.write_text(digest + "\n")
+
+
+def _warm_ups(files: list[Path]) -> list[str]:
+    """The targets named on "# warm-up: NAME" lines."""
+    tag = "# warm-up:"
+    return [line[len(tag):].strip() for f in files for line in f.read_text().splitlines()
+            if line.startswith(tag)]
+
+
+_WARM = ("import sys\n"
+         "from verify.targets.libs.conformance import check_conventions\n"
+         "check_conventions(sys.argv[1])\n")
+
+
+def _warm_up(python: Path | str, name: str) -> None:
+    print(f"+ warm-up: every operation of {name} once", flush=True)
+    subprocess.run([str(python), "-c", _WARM, name], check=True)
 
 
 def _pip_options(f: Path) -> list[str]:
