@@ -8,4 +8,4 @@ exist, what their inputs and outputs are, and how a library lays them out.
 This package never imports ``verify``.
 """
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"
