@@ -9,7 +9,7 @@ import math
 import mpmath
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from reference import ops
@@ -74,13 +74,20 @@ def _exact_pi(group: str, conv: Convention) -> np.ndarray:
     if group == "SE2":
         return np.array([[-1.0, 0.0, 0.5, 0.0, -1.0, 2.0, 0.0, 0.0, 1.0]])
     if group == "SO3":
-        return np.diag([1.0, -1.0, -1.0]).reshape(1, 9)
+        return _with_block(group, conv, np.diag([1.0, -1.0, -1.0]))
     q = [0.0, 1.0, 0.0, 0.0] if conv.quaternion_order == "wxyz" else [1.0, 0.0, 0.0, 0.0]
     if group == "S3":
         return np.array([q])
     if conv.rotation_form == "quaternion":
         return np.array([q + [0.25, -1.0, 3.0] + ([2.0] if group == "Sim3" else [])])
-    m = np.diag([1.0, -1.0, -1.0, 1.0])
+    return _with_block(group, conv, np.diag([1.0, -1.0, -1.0]))
+
+
+def _with_block(group: str, conv: Convention, r: np.ndarray) -> np.ndarray:
+    if group == "SO3":
+        return r.reshape(1, 9)
+    m = np.eye(4)
+    m[:3, :3] = r
     m[:3, 3] = [0.25, -1.0, 3.0]
     if group == "Sim3":
         if conv.sim3_matrix == "sR_t_1":
@@ -217,10 +224,24 @@ UNIT = st.tuples(*[st.floats(-1, 1)] * 3).filter(lambda u: 0.1 < math.hypot(*u))
 @settings(max_examples=25, deadline=None)
 @given(ANGLE, UNIT, st.tuples(*[st.floats(-1e3, 1e3)] * 3),
        st.sampled_from(["exp", "log", "jl", "jr_inv", "adjoint", "V_inv"]))
+@example(5e-324, (0.0, 0.0, 1.0), (0.0, 0.0, 0.0), "jr_inv")
+@example(5e-324, (0.6, 0.8, 0.0), (1.0, -2.0, 3.0), "V_inv")
 def test_backends_agree_at_random_points(theta, u, rho, op):
     n = math.hypot(*u)
     tau = np.array([[theta * c / n for c in u] + list(rho)])
     x = evaluate("SE3", "exp", [tau], NOTE).rounded if op in ("log", "adjoint") else tau
+    if op in ("jr_inv", "V_inv") and 5e-324 in np.abs(tau[0, :3]):
+        # J⁻¹ and V⁻¹ are I ∓ Φ/2 + …: an entry φ_k/2 = 2⁻¹⁰⁷⁵ (where the Φ² term is 0) is
+        # exactly a rounding tie. The mpmath backend estimates radii, so it can never settle an
+        # exact tie in a series op and leaves the point UNCERTIFIED (documented in
+        # reference.precise.mp); Arb's exact balls decide it (ties to even: 0).
+        arb = evaluate("SE3", op, [x], NOTE, decimal_digits=DIGITS)
+        mp = evaluate_mp("SE3", op, [x], NOTE)
+        assert arb.status[0] == Status.CERTIFIED and mp.status[0] == Status.UNCERTIFIED
+        tie = mpmath.ldexp(mpmath.mpf(1), -1075)
+        half = np.array([abs(abs(mpmath.mpf(d)) - tie) <= tie * AGREE for d in arb.decimal[0]])
+        assert half.any() and (arb.rounded[0][half] == 0).all()
+        return
     compared, bad = compare("SE3", op, [x], NOTE)
     assert compared == 1 and not bad, bad
 
@@ -230,20 +251,6 @@ SYMMETRIC_PI = np.array([float.fromhex(h) for h in (
     "-0x1.899a08p-3", "0x1.94463ep-2", "-0x1.899a08p-3", "-0x1.cc0088p-1")]).reshape(3, 3)
 """An exactly symmetric rotation block, about a non-coordinate axis (a near-π float64 rotation
 cast to float32): its polar factor is exactly symmetric, so θ = π exactly."""
-
-
-def _with_block(group: str, conv: Convention, r: np.ndarray) -> np.ndarray:
-    if group == "SO3":
-        return r.reshape(1, 9)
-    m = np.eye(4)
-    m[:3, :3] = r
-    m[:3, 3] = [0.25, -1.0, 3.0]
-    if group == "Sim3":
-        if conv.sim3_matrix == "sR_t_1":
-            m[:3, :3] *= 2.0
-        else:
-            m[3, 3] = 0.5
-    return m.reshape(1, 16)
 
 
 SYMMETRIC_CASES = [("SO3", "log", NOTE), ("SO3", "to_quaternion", NOTE), ("SE3", "log", NOTE),
