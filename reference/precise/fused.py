@@ -16,7 +16,6 @@ they contain.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from functools import cache
 
 import sympy as sp
 from flint import arb, arb_mat
@@ -78,8 +77,9 @@ def _evaluate(form: Form | Product | BlockForm, coefficients: dict[str, sp.Expr]
 
 
 def program(form: Form | Product | BlockForm, sizes: tuple[int, ...] = (3,)) -> Program:
-    """``_program``, looked up by the form's identity (hashing a form walks all its terms;
-    the entry keeps the form, so its id cannot be reused while cached)."""
+    """``_program``, compiled once per form and looked up by the form's identity (hashing a
+    form walks all its terms; the entry keeps the form, so its id cannot be reused while
+    cached)."""
     key = (id(form), sizes)
     hit = _PROGRAMS.get(key)
     if hit is None or hit[0] is not form:
@@ -90,7 +90,6 @@ def program(form: Form | Product | BlockForm, sizes: tuple[int, ...] = (3,)) -> 
 _PROGRAMS: dict[tuple[int, tuple[int, ...]], tuple[object, Program]] = {}
 
 
-@cache
 def _program(form: Form | Product | BlockForm, sizes: tuple[int, ...]) -> Program:
     """The program of ``form``'s entries (row-major) in the variables φ_x, φ_y, φ_z, then
     ρ_x, ρ_y, ρ_z if the form uses ρ (``uses_rho``), then its coefficients in

@@ -89,16 +89,15 @@ def vee3(m: arb_mat) -> list[arb]:
 
 
 def dot(a: Sequence[arb], b: Sequence[arb]) -> arb:
-    total = arb(0)
-    for x, y in zip(a, b):
+    if not a:
+        return arb(0)
+    total = a[0] * b[0]  # the same ball as 0 + a₀b₀, one operation fewer
+    for x, y in zip(a[1:], b[1:]):
         total += x * y
     return total
 
 
 def norm(v: Sequence[arb]) -> arb:
-    if len(v) == 3:  # the rotation vectors, unrolled
-        x, y, z = v
-        return (x * x + y * y + z * z).sqrt()
     return dot(v, v).sqrt()
 
 
@@ -189,7 +188,7 @@ def polar_factor(m: arb_mat, scale: arb | None = None) -> arb_mat:
         inv2 = 1 / (scale * scale)
         e = (e + _identity(n)) * inv2 - _identity(n)
         m = m * (1 / scale)
-    pattern = _pattern(flat(e), n)
+    pattern = tuple(zero_pattern(e))
     if not any(pattern):
         return m
     # the exact E is symmetric, so tr(E·E) = Σ E_ij² = ‖E‖_F² ≥ ‖E‖₂²; the ball of the trace
@@ -204,19 +203,6 @@ def polar_factor(m: arb_mat, scale: arb | None = None) -> arb_mat:
         total = e * total + scaled[k]
     tail = (eps ** (terms + 1) / (1 - eps)).abs_upper()
     return m * (total + _reach_matrix(pattern) * arb(0, tail))
-
-
-def _pattern(entries: Sequence[arb], n: int) -> tuple[int, ...]:
-    """Row i of an n×n matrix's non-zero pattern as a bit set (bit j: entry (i, j) is not an
-    exact zero)."""
-    rows = []
-    for i in range(n):
-        bits = 0
-        for j in range(n):
-            if not entries[i * n + j].is_zero():
-                bits |= 1 << j
-        rows.append(bits)
-    return tuple(rows)
 
 
 _REACH: dict[tuple[int, ...], arb_mat] = {}

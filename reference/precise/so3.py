@@ -175,12 +175,12 @@ def to_quaternion(args, cx: Context):
     from reference.precise import s3
 
     m = rotation_matrix(args[0])
-    if la.exactly_symmetric(m):
-        q = project(m)
-        if not (q[0, 0] + q[1, 1] + q[2, 2] + 1).mid() > 0:
-            # θ = π exactly: q = (cos π/2, sin(π/2) u) = (0, u) exactly, either sign
-            return quat_out(cx.conv, [arb(0)] + pi_axis(q, arb.pi())), True
-    phi, cut = principal_log(m, cx.dtype)
+    q = project(m)
+    symmetric = la.exactly_symmetric(m)
+    if symmetric and not (q[0, 0] + q[1, 1] + q[2, 2] + 1).mid() > 0:
+        # θ = π exactly: q = (cos π/2, sin(π/2) u) = (0, u) exactly, either sign
+        return quat_out(cx.conv, [arb(0)] + pi_axis(q, arb.pi())), True
+    phi, cut = log_rotation(q, cx.dtype, symmetric=symmetric)
     return quat_out(cx.conv, s3.exp_quaternion(phi)), cut
 
 
