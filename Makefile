@@ -37,9 +37,17 @@ drivers:
 	@for d in $(DRIVER_DIRS); do $(MAKE) -j2 -C $$d || exit 1; done
 
 # The Python set-up (mostly downloads) and the driver builds (compilers) run side by side.
+# Then the tests that compare float outputs with stored ones (marked `dispatch`) run again as
+# each lower x86-64 dispatch level runs them (numpy's SIMD loops, glibc's libm variants:
+# verify/dispatch.py), so that they hold on machines other than this one.
 test:
 	$(MAKE) -j2 lint drivers
 	$(PY) -m pytest --ignore=tests/benchmarks -q -n 2 --dist worksteal
+	@for level in $$($(PY) -m verify.dispatch --lower); do \
+	  echo "make test: the dispatch tests as an $$level machine runs them"; \
+	  $(PY) -m verify.dispatch --run $$level -- $(PY) -m pytest --ignore=tests/benchmarks \
+	    -m dispatch -q -n 2 --dist worksteal -p no:cacheprovider || exit 1; \
+	done
 
 seed-claims: setup
 	$(VENV)/bin/lieverify claims --report reports/seed-claims.md

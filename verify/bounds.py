@@ -9,6 +9,8 @@ Bounds live in ``[tool.lieverify]`` of a ``pyproject.toml`` or at the top level 
     baseline = "lieverify-baseline.json"
     baseline_tolerance = 1.5       # fail when max error grows past 1.5 × the baseline …
     baseline_slack = 0.5           # … and by more than 0.5 eps
+    dispatch_tolerance = 4.0       # the same two, where the baseline was made under another
+    dispatch_slack = 2.0           # dispatch (CPU level, numpy, libm or target version)
     allow_non_principal = false    # a valid but non-principal Log fails the gate unless true
 
     [tool.lieverify.bounds]
@@ -46,6 +48,8 @@ class Bounds:
     baseline: str | None = None
     baseline_tolerance: float = 1.5
     baseline_slack: float = 0.5
+    dispatch_tolerance: float = 4.0
+    dispatch_slack: float = 2.0
     allow_non_principal: bool = False
     source: str = "<defaults>"
     extra: dict = field(default_factory=dict)
@@ -85,7 +89,7 @@ def _flag(value, where: str) -> bool:
 
 def parse(table: dict, source: str) -> Bounds:
     known = {"default", "metric", "bounds", "baseline", "baseline_tolerance", "baseline_slack",
-             "allow_non_principal"}
+             "dispatch_tolerance", "dispatch_slack", "allow_non_principal"}
     unknown = sorted(set(table) - known)
     if unknown:
         raise UserError(f"{source}: unknown key(s) {', '.join(unknown)} in [tool.lieverify]; "
@@ -115,6 +119,9 @@ def parse(table: dict, source: str) -> Bounds:
         baseline_tolerance=_number(table.get("baseline_tolerance", 1.5),
                                    f"{source}: baseline_tolerance"),
         baseline_slack=_number(table.get("baseline_slack", 0.5), f"{source}: baseline_slack"),
+        dispatch_tolerance=_number(table.get("dispatch_tolerance", 4.0),
+                                   f"{source}: dispatch_tolerance"),
+        dispatch_slack=_number(table.get("dispatch_slack", 2.0), f"{source}: dispatch_slack"),
         allow_non_principal=_flag(table.get("allow_non_principal", False),
                                   f"{source}: allow_non_principal"),
         source=source,

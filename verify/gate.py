@@ -4,6 +4,12 @@ A check fails when a bounded metric's max crosses its bound, when any point fail
 a case failed as a whole (crash, hang, exception, wrong shape), or when the max error grew past
 the checked-in baseline by more than its tolerance (ratio and slack both exceeded). Each check
 returns a message, not a bool, so CI logs say what broke and where.
+
+A baseline keeps the dispatch signature (``verify.dispatch``) and the target version it was
+made with. Checked under another one — another CI runner's CPU level, numpy or libm — the last
+bits of the target's results move, so the wider ``dispatch_tolerance`` and ``dispatch_slack``
+apply there (×4 and +2 eps by default: a real regression, a moved switch point or a lost
+branch, is far past them), and the message says so.
 """
 
 from __future__ import annotations
@@ -73,9 +79,22 @@ def _fmt(x: float) -> str:
 
 
 def judge(
-    results: Iterable[CaseResult], bounds: Bounds, baseline: dict | None = None
+    results: Iterable[CaseResult], bounds: Bounds, baseline: dict | None = None,
+    dispatch: dict | None = None, version: str | None = None,
 ) -> GateResult:
+    """The verdict; ``dispatch`` and ``version``: the run's dispatch signature and target
+    version, compared with the baseline's to pick its tolerance."""
+    from verify import dispatch as dispatch_
+
     base = (baseline or {}).get("entries", {})
+    same = baseline is None or (dispatch_.same(baseline.get("dispatch"), dispatch)
+                                and baseline.get("version") == version)
+    tolerance = bounds.baseline_tolerance if same else max(bounds.baseline_tolerance,
+                                                           bounds.dispatch_tolerance)
+    slack = bounds.baseline_slack if same else max(bounds.baseline_slack, bounds.dispatch_slack)
+    other = "" if same else (f" (baseline made under {dispatch_.describe(baseline.get('dispatch'))}"
+                             f", version {baseline.get('version')}; here "
+                             f"{dispatch_.describe(dispatch)}, version {version})")
     checks: list[Check] = []
     for case in results:
         if case.skipped is not None:
@@ -110,24 +129,27 @@ def judge(
                     + ("" if ok else hint), "bound"))
                 ref = base.get(f"{case.name}.{s.regime}", {}).get(metric)
                 if ref is not None:
-                    worse = (stat.max > ref * bounds.baseline_tolerance
-                             and stat.max - ref > bounds.baseline_slack)
+                    worse = stat.max > ref * tolerance and stat.max - ref > slack
                     checks.append(Check(
                         case.name, s.regime, not worse,
                         f"{where}: {metric} max {_fmt(stat.max)} eps vs baseline {_fmt(ref)} eps"
-                        + (f" — worse than ×{bounds.baseline_tolerance} and "
-                           f"+{bounds.baseline_slack} eps" if worse else ""), "baseline"))
+                        + (f" — worse than ×{tolerance:g} and +{slack:g} eps{other}"
+                           if worse else ""), "baseline"))
     return GateResult(tuple(checks))
 
 
-def baseline_from(results: Iterable[CaseResult], target: str) -> dict:
+def baseline_from(results: Iterable[CaseResult], target: str, *, dispatch: dict | None = None,
+                  version: str | None = None) -> dict:
+    """The baseline of a run: every cell's max per metric, with the run's dispatch signature
+    and target version."""
     entries: dict[str, dict[str, float]] = {}
     for case in results:
         for s in case.summaries:
             entries[f"{case.name}.{s.regime}"] = {
                 m: st.max for m, st in s.stats.items() if not math.isnan(st.max)
             }
-    return {"schema": BASELINE_SCHEMA, "target": target, "entries": entries}
+    return {"schema": BASELINE_SCHEMA, "target": target, "version": version,
+            "dispatch": dispatch, "entries": entries}
 
 
 def load_baseline(path: str | Path) -> dict | None:

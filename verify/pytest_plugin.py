@@ -68,7 +68,8 @@ def _judge(target: str, values: dict):
     b = bounds.load(values.get("config"))
     run_ = runner.run(target, progress=False, **run_kwargs(values))
     baseline = gate.load_baseline(b.baseline) if b.baseline else None
-    return gate.judge(run_.results, b, baseline)
+    return gate.judge(run_.results, b, baseline, dispatch=run_.worker.get("dispatch"),
+                      version=run_.target.version)
 
 
 def pytest_collection_modifyitems(session, config, items) -> None:
@@ -98,7 +99,8 @@ def lieverify_gate(request):
         b = bounds.load(values.get("config"))
         run_ = runner.run(target, progress=False, **kw)
         verdict = gate.judge(run_.results, b,
-                             gate.load_baseline(b.baseline) if b.baseline else None)
+                             gate.load_baseline(b.baseline) if b.baseline else None,
+                             dispatch=run_.worker.get("dispatch"), version=run_.target.version)
         if not verdict.passed:
             pytest.fail("\n".join(c.message for c in verdict.failures), pytrace=False)
         return verdict

@@ -2,8 +2,14 @@
 reference at points across regimes: normwise error in eps (verify.metrics.measure).
 
 The aim is ≤ 2 eps everywhere. Where the implementation does not reach it the bound below is
-the figure it does reach (worst over seeds 0–3, rounded up to the next 0.5 eps), with the
-reason, so that a regression past it fails.
+the figure it does reach (worst over seeds 0–3 and over the CPU dispatch levels it was run
+under, rounded up to the next 0.5 eps), with the reason, so that a regression past it fails.
+The float32 figures are the same on every CPU: what the CPU would decide (the elementary
+functions, matrix products, the Q blocks' sums of words) is evaluated in float64 and rounded
+once (``verify.exemplary._wide``); they were taken on AVX2 and the x86-64-v2 baseline, with
+OpenBLAS's Haswell, Sandybridge and Nehalem kernels. The float64 paths round as numpy's float64
+loops and the BLAS kernel do on the CPU; their figures were set on AVX-512 and are raised to
+what AVX2 and the x86-64-v2 baseline (OpenBLAS's Nehalem kernel, no FMA) reach.
 """
 
 from __future__ import annotations
@@ -16,31 +22,42 @@ from hypothesis import strategies as st
 
 from verify.exemplary import target
 
+pytestmark = pytest.mark.dispatch  # make test runs these again under each lower dispatch level
+
 AIM = 2.0
 
 SHORTFALL: dict[tuple[str, str, str], tuple[float, str]] = {
     ("S3", "act", "float32"): (2.5, "R(q/‖q‖) then R p: two roundings of the rotation"),
-    ("SE3", "jl", "float64"): (4.0, "beyond π with |ρ| ≫ 1: the Q block's four terms reach "
-                               "1.5 |Q| and each carries ~1.5 eps"),
-    ("SE3", "jl", "float32"): (2.5, "as in float64"),
+    ("SE3", "jl", "float64"): (4.5, "beyond π with |ρ| ≫ 1: the Q block's four terms reach "
+                               "1.5 |Q| and each carries ~1.5 eps; 4.24 over the seeds with "
+                               "OpenBLAS's Nehalem kernel (x86-64-v2)"),
+    ("SE3", "jl", "float32"): (2.5, "near π with |ρ| ≫ 1: the rounding of Q's coefficients; 2.0 at "
+                               "the seeds, 2.2 at points test_se3_any_point samples"),
     ("SE3", "jr", "float64"): (4.5, "as jl"),
-    ("SE3", "jr", "float32"): (2.5, "as jl"),
-    ("SE3", "jl_inv", "float32"): (2.5, "−J⁻¹QJ⁻¹: three rounded matrix products"),
+    ("SE3", "jl_inv", "float64"): (2.5, "−J⁻¹QJ⁻¹: three rounded matrix products; 2.37 with "
+                                   "OpenBLAS's Nehalem kernel (x86-64-v2), whose products "
+                                   "do not fuse"),
+    ("SE3", "jl_inv", "float32"): (2.5, "−J⁻¹QJ⁻¹: Q and two rounded matrix products"),
     ("SE3", "jr_inv", "float64"): (2.5, "as jl_inv"),
     ("SE3", "jr_inv", "float32"): (2.5, "as jl_inv"),
     ("Sim3", "exp", "float64"): (2.5, "near π with λ = 4: uρ + W_b φ×ρ + W_c φ(φ·ρ), three rounded "
                                  "coefficients"),
+    ("Sim3", "exp", "float32"): (2.5, "as in float64"),
     ("Sim3", "log", "float64"): (2.5, "near π with λ = 4: W⁻¹t at the θ the Log rounds"),
-    ("Sim3", "log", "float32"): (3.5, "at the branch cut with λ = 4: ρ = W⁻¹t inherits θ's "
-                                 "conditioning there"),
+    ("Sim3", "log", "float32"): (6.0, "at the branch cut with λ = 4: ρ = W⁻¹t cancels along φ "
+                                 "and inherits the rounding of θ (one ulp of θ moves the worst "
+                                 "point between 1.7 and 5.6 eps) and of Wi_c (2.4 eps)"),
     ("Sim3", "jl", "float64"): (3.5, "beyond π with |ρ| ≫ 1: Q's nine words, as SE(3)"),
-    ("Sim3", "jl", "float32"): (3.5, "as in float64"),
+    ("Sim3", "jl", "float32"): (5.0, "beyond π with |ρ| ≫ 1 and λ = 4: Q's nine words cancel; "
+                                "the rounding of their coefficients alone makes 3.7 eps"),
     ("Sim3", "jr", "float64"): (3.0, "as jl"),
-    ("Sim3", "jr", "float32"): (3.0, "as jl"),
+    ("Sim3", "jr", "float32"): (2.5, "as jl"),
     ("Sim3", "jl_inv", "float64"): (3.5, "−M⁻¹QJ⁻¹: three rounded matrix products"),
-    ("Sim3", "jl_inv", "float32"): (3.5, "as in float64"),
+    ("Sim3", "jl_inv", "float32"): (3.5, "−M⁻¹QJ⁻¹: Q and two rounded matrix products"),
     ("Sim3", "jr_inv", "float64"): (5.0, "−M⁻¹QJ⁻¹ near π with λ = −10 and |ρ| = 1e6"),
-    ("Sim3", "jr_inv", "float32"): (3.5, "as jl_inv"),
+    ("Sim3", "jr_inv", "float32"): (3.0, "as jl_inv"),
+    ("Sim3", "V_inv", "float32"): (2.5, "near π with λ = 4: Wi_c = 2(wBK₂ + w̄BD)/den rounds "
+                                   "to 2.2 eps"),
 }
 
 CASES = [(g, o, d) for (g, o) in target.ops for d in ("float64", "float32")]

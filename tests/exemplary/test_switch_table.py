@@ -14,6 +14,8 @@ import pytest
 from verify.commands import advise
 from verify.exemplary import coefficients, switches
 
+pytestmark = pytest.mark.dispatch  # make test runs these again under each lower dispatch level
+
 RULES = coefficients.rules()
 KEYS = sorted(k for k in RULES if k[0] in switches.ORDER)
 LAMBDA_KEYS = sorted(k for k in RULES if k[0] in switches.LAMBDA_ORDER)

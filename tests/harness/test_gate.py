@@ -72,24 +72,53 @@ def test_gate_fails_on_bound_failures_and_case_errors():
     assert gate.judge([skipped], b).passed
 
 
+V3 = {"host": "x86-64-v3", "level": "x86-64-v3", "libm": "glibc 2.36 AVX2 FMA",
+      "numpy": "2.4.6", "numpy_dispatch": ["X86_V3"]}
+V4 = {"host": "x86-64-v4", "level": "x86-64-v4", "libm": "glibc 2.36 AVX2 FMA AVX512F",
+      "numpy": "2.4.6", "numpy_dispatch": ["X86_V3", "X86_V4"]}
+
+
 def test_baseline_regression_needs_ratio_and_slack(tmp_path):
     b = bounds_mod.Bounds(default=100, baseline_tolerance=1.5, baseline_slack=0.5)
-    base = gate.baseline_from([_case(small=1.0, medium=10.0)], "t")
+    base = gate.baseline_from([_case(small=1.0, medium=10.0)], "t", dispatch=V3, version="1")
     path = tmp_path / "base.json"
     gate.save_baseline(path, base)
     loaded = gate.load_baseline(path)
-    assert gate.judge([_case(small=1.4, medium=14.0)], b, loaded).passed
+    assert loaded["dispatch"] == V3 and loaded["version"] == "1"
+
+    def judge(case, baseline):
+        return gate.judge([case], b, baseline, dispatch=V3, version="1")
+
+    assert judge(_case(small=1.4, medium=14.0), loaded).passed
     # 1.0 -> 1.45: ratio 1.45 < 1.5 passes; 1.0 -> 1.6: ratio 1.6 but only +0.6 > 0.5 fails
-    assert not gate.judge([_case(small=1.6, medium=10.0)], b, loaded).passed
+    assert not judge(_case(small=1.6, medium=10.0), loaded).passed
     # small absolute changes never fail, whatever the ratio
-    tiny = gate.baseline_from([_case(small=0.01)], "t")
-    assert gate.judge([_case(small=0.4)], b, tiny).passed
+    tiny = gate.baseline_from([_case(small=0.01)], "t", dispatch=V3, version="1")
+    assert judge(_case(small=0.4), tiny).passed
     path.write_text("{not json")
     with pytest.raises(UserError, match="not valid JSON"):
         gate.load_baseline(path)
     path.write_text(json.dumps({"schema": 99, "entries": {}}))
     with pytest.raises(UserError, match="schema 99"):
         gate.load_baseline(path)
+
+
+def test_baseline_from_another_runner_allows_dispatch_but_not_regressions():
+    """A baseline written on an AVX-512 runner, checked on an AVX2 one: last-bit moves pass,
+    a real regression still fails, and the message names both dispatches."""
+    b = bounds_mod.Bounds(default=1e9)
+    base = gate.baseline_from([_case(small=1.0, medium=1000.0)], "t", dispatch=V4, version="1")
+    moved = _case(small=2.2, medium=2300.0)  # what another dispatch does (×2.3, +1.2 eps)
+    assert not gate.judge([moved], b, base, dispatch=V4, version="1").passed  # same runner
+    assert gate.judge([moved], b, base, dispatch=V3, version="1").passed
+    assert gate.judge([moved], b, base, dispatch=V4, version="2").passed  # another version
+    regressed = gate.judge([_case(small=1.0, medium=9000.0)], b, base, dispatch=V3,
+                           version="1")
+    (f,) = regressed.failures
+    assert "worse than ×4" in f.message and "x86-64-v4" in f.message and "x86-64-v3" in f.message
+    # an old baseline without a signature is never taken as the same dispatch
+    old = {k: v for k, v in base.items() if k not in ("dispatch", "version")}
+    assert gate.judge([moved], b, old, dispatch=V4, version="1").passed
 
 
 def test_junit_xml_is_well_formed_and_counts():

@@ -1,14 +1,17 @@
 """Every finding of the committed reports reproduces from its listed input.
 
 For each finding of ``reports/report.json`` (and ``reports/torch/report.json`` when there is
-one): the library's own snippet, run in the adapter's interpreter, prints exactly the recorded
-output, bit for bit (or fails, for a crash or an exception); and the recorded input sent alone
-to the target through the worker gives the recorded output again. Skipped, saying why, where
-the library is not installed or the driver not built.
+one): the library's own snippet, run in the adapter's interpreter, prints the recorded output
+(or fails, for a crash or an exception); and the recorded input sent alone to the target through
+the worker gives the recorded output again. Bit for bit where the target runs with the record's
+dispatch signature and version (``verify.dispatch``); elsewhere the finding must reproduce
+within ``verify.reproduce.FACTOR`` (the same class, the error within the factor), and the
+terminal summary says how many did which. Skipped, saying why, where the library is not
+installed or the driver not built.
 """
 
+import functools
 import json
-import math
 import os
 import subprocess
 from pathlib import Path
@@ -21,8 +24,6 @@ RECORDS = [Path(p) for p in os.environ.get("LIEVERIFY_REPORT_RECORDS", "").split
            if p] or [ROOT / "reports" / "report.json", ROOT / "reports" / "torch" / "report.json"]
 """The records checked; ``LIEVERIFY_REPORT_RECORDS`` (paths separated by ``os.pathsep``) checks
 others, such as a freshly made report before it is committed."""
-POINTWISE = ("wrong answer", "non-principal", "NaN", "inf")
-
 
 ALL = os.environ.get("LIEVERIFY_REPRODUCE_ALL") == "1"
 """Run every snippet (``make check-report``); by default the first finding of each target and
@@ -30,6 +31,7 @@ class of defect, so that ``make test`` stays within its time (every finding's in
 sent alone through its target's worker)."""
 
 
+@functools.cache
 def _records():
     out = []
     for path in RECORDS:
@@ -50,8 +52,9 @@ def _findings(every: bool = True):
             if f.get("reproducer", {}).get("input"):
                 rel = path.relative_to(ROOT).as_posix() if path.is_relative_to(ROOT) \
                     else str(path)
-                out.append(pytest.param(f, id=f"{rel}:F{i}:{f['target']}:{f['case']}:"
-                                              f"{f['regime']}:{f['class']}"))
+                out.append(pytest.param({**f, "_record": path},
+                                        id=f"{rel}:F{i}:{f['target']}:{f['case']}:"
+                                           f"{f['regime']}:{f['class']}"))
     if not out:
         out.append(pytest.param(None, marks=pytest.mark.skip(
             reason="no committed report with findings (reports/report.json); `make report` "
@@ -61,23 +64,44 @@ def _findings(every: bool = True):
 
 def _findings_by_target():
     groups: dict[str, list] = {}
-    for _path, data in _records():
+    for path, data in _records():
         for f in data["findings"]:
             if f.get("reproducer", {}).get("input"):
-                groups.setdefault(f["target"], []).append(f)
+                groups.setdefault(f["target"], []).append({**f, "_record": path})
     if not groups:
         return [pytest.param(None, marks=pytest.mark.skip(
             reason="no committed report with findings (reports/report.json)"))]
     return [pytest.param(t, fs, id=t) for t, fs in sorted(groups.items())]
 
 
-def _bits(values) -> list[str]:
-    """Hex floats normalised (float.hex of the parsed value; any NaN as 'nan')."""
-    out = []
-    for v in values:
-        x = float.fromhex(v) if isinstance(v, str) else float(v)
-        out.append("nan" if math.isnan(x) else x.hex())
-    return out
+def _target_entry(record_path: Path, target: str) -> dict:
+    for path, data in _records():
+        if path == record_path:
+            for t in data["targets"]:
+                if t["name"] == target:
+                    return t
+    return {}
+
+
+def _exact(entry: dict, dispatch_now: dict, version_now) -> bool:
+    """The record was made with this dispatch signature and target version."""
+    from verify import dispatch
+
+    return (dispatch.same((entry.get("environment") or {}).get("dispatch"), dispatch_now)
+            and entry.get("version") == version_now)
+
+
+@functools.cache
+def _worker_here(target: str):
+    """(dispatch signature, version) of ``target``'s worker here, or the reason it cannot run."""
+    from verify.errors import UserError
+    from verify.worker.client import WorkerClient
+
+    try:
+        with WorkerClient.for_target(target, timeout=60) as client:
+            return client.worker["dispatch"], client.info.version
+    except (UserError, RuntimeError, OSError) as exc:
+        return str(exc)
 
 
 def _printed(stdout: str):
@@ -88,8 +112,15 @@ def _printed(stdout: str):
     return data
 
 
+def _record(request, outcomes) -> None:
+    request.node.user_properties.append(("reproduced", [o.how for o in outcomes]))
+
+
+@pytest.mark.dispatch
 @pytest.mark.parametrize("f", _findings(every=ALL))
-def test_snippet_prints_the_recorded_output(f):
+def test_snippet_prints_the_recorded_output(f, request):
+    from verify import reproduce
+
     sn = f.get("snippet") or {}
     if not sn.get("source") or "python" not in sn:
         why = sn.get("error") or "not a Python library; see the worker check"
@@ -102,17 +133,26 @@ def test_snippet_prints_the_recorded_output(f):
     if "ModuleNotFoundError" in proc.stderr:
         pytest.skip(f"{f['target']}: not installed in {sn['python']}: "
                     f"{proc.stderr.strip().splitlines()[-1]}")
-    if f["class"] in POINTWISE:
-        assert proc.returncode == 0, proc.stderr[-2000:]
-        want = f["reproducer"].get("got_alone", f["reproducer"]["got"])
-        assert _bits(_printed(proc.stdout)) == _bits(want)
-    else:  # a crash or an exception: the library fails on this input alone
-        assert proc.returncode != 0, proc.stdout[-2000:]
+    here = _worker_here(f["target"])
+    if isinstance(here, str):
+        pytest.skip(f"{f['target']} cannot be started here: {here}")
+    entry = _target_entry(f["_record"], f["target"])
+    ok = proc.returncode == 0
+    output = _printed(proc.stdout) if ok and f["class"] in reproduce.POINTWISE else None
+    if output is not None:
+        output = [float.fromhex(v) if isinstance(v, str) else float(v) for v in output]
+    outcome = reproduce.judge_output(
+        f, ok=ok, output=output, failure=proc.stderr[-2000:], exact=_exact(entry, *here),
+        convention=entry.get("convention"))
+    _record(request, [outcome])
+    assert outcome.ok, f"{f['case']} {f['regime']}: {outcome.message}"
 
 
+@pytest.mark.dispatch
 @pytest.mark.parametrize("target,findings", _findings_by_target())
-def test_worker_gives_the_recorded_output_for_each_input_alone(target, findings):
+def test_worker_gives_the_recorded_output_for_each_input_alone(target, findings, request):
     """Every finding of a target, its input sent alone through one worker."""
+    from verify import reproduce
     from verify.errors import UserError
     from verify.worker.client import WorkerClient
 
@@ -120,22 +160,21 @@ def test_worker_gives_the_recorded_output_for_each_input_alone(target, findings)
         client = WorkerClient.for_target(target, timeout=60)
     except (UserError, RuntimeError, OSError) as exc:
         pytest.skip(f"{target} cannot be started here: {exc}")
-    wrong = []
+    wrong, outcomes = [], []
     with client:
         for f in findings:
+            entry = _target_entry(f["_record"], target)
+            exact = _exact(entry, client.worker["dispatch"], client.info.version)
             r = f["reproducer"]
             dt = np.dtype(f["dtype"])
             inputs = [np.array([[float.fromhex(h) for h in v]], dtype=np.float64).astype(dt)
                       for v in r["input"]]
             res = client.call(f["group"], f["op"], inputs, f["dtype"])
-            if f["class"] in POINTWISE:
-                want = r.get("got_alone", r["got"])  # batch_dependent: the batch gave r["got"]
-                if not res.ok:
-                    wrong.append(f"{f['case']} {f['regime']}: {res.kind}: {res.failure}")
-                elif _bits([float(x).hex() for x in np.asarray(res.output, np.float64).ravel()]
-                           ) != _bits(want):
-                    wrong.append(f"{f['case']} {f['regime']}: output differs from the record")
-            elif res.ok:
-                wrong.append(f"{f['case']} {f['regime']}: recorded as {f['class']}, "
-                             f"but the input alone succeeded")
+            o = reproduce.judge_output(f, ok=res.ok, output=res.output if res.ok else None,
+                                       failure=f"{res.kind}: {res.failure}", exact=exact,
+                                       convention=entry.get("convention"))
+            outcomes.append(o)
+            if not o.ok:
+                wrong.append(f"{f['case']} {f['regime']} ({f['class']}): {o.message}")
+    _record(request, outcomes)
     assert not wrong, "\n".join(wrong)

@@ -2,12 +2,17 @@
 
 import json
 import os
+import subprocess
+import sys
+from pathlib import Path
 
 import pytest
 from report_targets import PICKY
 
-from verify import cli
+from verify import cli, dispatch
 from verify.report import build
+
+ROOT = Path(__file__).resolve().parents[2]
 
 
 @pytest.fixture
@@ -70,3 +75,36 @@ def test_check_compares_the_remade_report(report_cli, tmp_path, capsys):
     err = capsys.readouterr().err
     assert "record.settings.seed: committed 7, remade 0" in err
     assert "report.md differs" in err
+
+
+@pytest.mark.skipif(not dispatch.lower_levels(),
+                    reason=f"host {dispatch.host_level()} has no lower dispatch level")
+def test_check_under_another_dispatch_compares_within_the_factor(report_cli, tmp_path):
+    """A report made here, checked as a machine of a lower level runs it: the findings
+    reproduce within the factor (and it says how many); a committed finding ten times worse
+    than what the code gives does not."""
+    args = ["report", "--targets", "careful,bad-log-acos", "--budget", "quick",
+            "--group", "SO3", "--op", "exp", "--op", "log", "--n", "20", "--no-claims",
+            "--no-speed", "--no-plots", "--out", str(tmp_path)]
+    assert report_cli(args) == 0
+    data = json.loads((tmp_path / "report.json").read_text())
+    assert data["findings"], "bad-log-acos has findings"
+    env = dispatch.level_env(dispatch.lower_levels()[-1])
+    env["PYTHONPATH"] = str(ROOT)
+
+    def check():
+        return subprocess.run([sys.executable, "-m", "verify.cli", *args, "--check"], env=env,
+                              cwd=ROOT, capture_output=True, text=True, timeout=600)
+
+    done = check()
+    assert done.returncode == 0, done.stderr[-3000:]
+    assert "ran under another dispatch" in done.stderr
+    assert f"findings {len(data['findings'])} bit for bit" in done.stderr or \
+        "within ×4" in done.stderr
+    f = next(f for f in data["findings"] if f["class"] == "wrong answer")
+    f["max_eps"] *= 10
+    (tmp_path / "report.json").write_text(json.dumps(data))
+    done = check()
+    assert done.returncode == 1
+    assert f"finding {f['target']} {f['case']} {f['regime']} (wrong answer)" in done.stderr
+    assert "beyond ×4" in done.stderr

@@ -325,7 +325,11 @@ def test_a_worker_written_in_c_from_the_protocol_alone(tmp_path):
     subprocess.run([compiler, "-O1", "-o", str(exe), str(HERE / "c_worker.c"), "-lm"],
                    check=True, capture_output=True)
     with WorkerClient([str(exe)], timeout=10) as client:
-        assert client.info.name == "c-so2" and client.worker == {"language": "c"}
+        assert client.info.name == "c-so2"
+        # what the worker said, and the dispatch signature the client adds (no numpy)
+        assert {k: v for k, v in client.worker.items() if k != "dispatch"} == \
+            {"language": "c"}
+        assert set(client.worker["dispatch"]) == {"host", "level", "libm"}
         theta = np.array([[0.0], [0.5], [-3.0], [1e-300]])
         result = client.call("SO2", "exp", [theta])
         assert result.ok, result.failure

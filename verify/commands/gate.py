@@ -41,10 +41,13 @@ def run(args) -> int:
     if args.update_baseline:
         if not baseline_path:
             raise UserError("--update-baseline needs --baseline PATH or 'baseline' in the config")
-        gate.save_baseline(baseline_path, gate.baseline_from(run_.results, run_.target.name))
+        gate.save_baseline(baseline_path, gate.baseline_from(
+            run_.results, run_.target.name, dispatch=run_.worker.get("dispatch"),
+            version=run_.target.version))
         print(f"baseline written to {baseline_path}")
     baseline = gate.load_baseline(baseline_path) if baseline_path else None
-    verdict = gate.judge(run_.results, b, baseline)
+    verdict = gate.judge(run_.results, b, baseline, dispatch=run_.worker.get("dispatch"),
+                         version=run_.target.version)
     speed_checks = []
     if args.bench:
         speed_checks = speed.compare(speed.load(args.bench), speed.load(args.bench_baseline),

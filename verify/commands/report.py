@@ -9,7 +9,9 @@ alone writes only the JSON record, to PATH. A target that cannot be measured (li
 installed, driver not built, a spec naming nothing) is in the report with the reason. Exit 0
 once written; 2 for bad usage (an unknown target name, say). ``--check`` remakes the report in a
 temporary folder and exits 1 when its reproducible part (report.md, the record less
-``provenance`` and ``speed``) differs from the one in ``--out``.
+``provenance`` and ``speed``) differs from the one in ``--out``: bit for bit for each target
+measured with the committed dispatch signature and version, within a factor for the others
+(``verify.report.compare``); it says how many findings reproduced which way.
 """
 
 from __future__ import annotations
@@ -101,6 +103,13 @@ def run(args) -> int:
     out = args.out or ("reports" if args.suite == "default" else "reports/torch")
     if args.check:
         return check(args, names, Path(out))
+    from verify.report import record
+
+    git = record.git_commit()
+    if git.get("dirty"):
+        print(f"report: the work tree has uncommitted changes to tracked files (git status): "
+              f"the record says dirty: true and commit {git['commit'][:12]} does not reproduce "
+              f"it; commit first for a report that does", file=sys.stderr)
     written = build.make_report(
         names, suite=args.suite, out=out, budget=args.budget, seed=args.seed,
         json_path=args.json_path, json_only=args.json_path is not None,
@@ -118,6 +127,7 @@ def run(args) -> int:
 
 def check(args, names, out: Path) -> int:
     """Remake the report and compare its reproducible part with the one in ``out``."""
+    from verify import reproduce
     from verify.report import build, record
 
     committed_md = out / "report.md"
@@ -132,12 +142,26 @@ def check(args, names, out: Path) -> int:
             timeout=args.timeout, command=committed["generator"]["command"], links_from=out)
         fresh_md = (Path(tmp) / "report.md").read_text(encoding="utf-8")
         fresh = record.load(Path(tmp) / "report.json")
-    problems = record.differences(record.reproducible(committed), record.reproducible(fresh))
-    old_md = committed_md.read_text(encoding="utf-8")
-    if _without_figures(old_md) != _without_figures(fresh_md):
-        problems.append(f"{committed_md} differs from the remade page")
+    from verify.report import compare
+
+    result = compare.compare(committed, fresh)
+    problems = list(result.problems)
+    if not result.other_dispatch:
+        old_md = committed_md.read_text(encoding="utf-8")
+        if _without_figures(old_md) != _without_figures(fresh_md):
+            problems.append(f"{committed_md} differs from the remade page")
+    for name, why in result.other_dispatch.items():
+        print(f"report check: {name} ran under another dispatch ({why}): its cells and "
+              f"findings compared within ×{reproduce.FACTOR:g}", file=sys.stderr)
+    if result.other_dispatch:
+        print(f"report check: {committed_md} not compared line by line "
+              f"({len(result.other_dispatch)} target(s) under another dispatch); the record "
+              f"was compared instead", file=sys.stderr)
     for p in problems[:20]:
         print(p, file=sys.stderr)
+    if len(problems) > 20:
+        print(f"… and {len(problems) - 20} more", file=sys.stderr)
+    print(f"report check: findings {reproduce.summary(result.outcomes)}", file=sys.stderr)
     if problems:
         print(f"report check: {len(problems)} difference(s) from {out}", file=sys.stderr)
         return 1

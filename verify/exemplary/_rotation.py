@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from verify.exemplary import _wide as wide
+
 _UNDERFLOW = {"float64": 1e-150, "float32": 1e-18}
 """Below this norm the sum of squares may have lost bits to underflow."""
 
@@ -19,7 +21,7 @@ def norm3(v: np.ndarray) -> np.ndarray:
     low = out < _UNDERFLOW[v.dtype.name]
     if low.any():
         w = v[low]
-        out[low] = np.hypot(np.hypot(w[:, 0], w[:, 1]), w[:, 2])
+        out[low] = wide.hypot(wide.hypot(w[:, 0], w[:, 1]), w[:, 2])
     return out
 
 
@@ -159,7 +161,7 @@ def cofactor(m: np.ndarray) -> np.ndarray:
 
 def matmul3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """A·B for row-major batches (n, 9)."""
-    return np.matmul(a.reshape(-1, 3, 3), b.reshape(-1, 3, 3)).reshape(-1, 9)
+    return wide.matmul(a.reshape(-1, 3, 3), b.reshape(-1, 3, 3)).reshape(-1, 9)
 
 
 def matvec3(a: np.ndarray, v: np.ndarray) -> np.ndarray:

@@ -37,6 +37,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from verify.exemplary import _wide as wide
+
 TABLE_PATH = Path(__file__).with_name("switch_table.json")
 
 if TYPE_CHECKING:  # annotations only: the worker may run this under Python 3.8
@@ -74,22 +76,22 @@ class Rule:
 
 
 def _a(theta):
-    return np.sin(theta) / theta
+    return wide.sin(theta) / theta
 
 
 def _b(theta):
     h = theta / 2
-    s = np.sin(h) / h
+    s = wide.sin(h) / h
     return (s * s) / 2
 
 
 def _c(theta):
-    return (theta - np.sin(theta)) / (theta * theta * theta)
+    return (theta - wide.sin(theta)) / (theta * theta * theta)
 
 
 def _e(theta):
     h = theta / 2
-    return h * np.cos(h) / np.sin(h)
+    return h * wide.cos(h) / wide.sin(h)
 
 
 def _d(theta):
@@ -109,13 +111,13 @@ def _q21(theta):
 
 
 def _b_sin2(theta):
-    s = np.sin(theta / 2)
+    s = wide.sin(theta / 2)
     return 2 * (s * s) / (theta * theta)
 
 
 def _q11_direct(theta):
     t2 = theta * theta
-    return ((1 - np.cos(theta)) - theta * np.sin(theta) / 2) / (t2 * t2)
+    return ((1 - wide.cos(theta)) - theta * wide.sin(theta) / 2) / (t2 * t2)
 
 
 FORMS: dict[str, dict[str, Closed]] = {
@@ -287,15 +289,15 @@ def evaluate(name: str, theta: np.ndarray) -> np.ndarray:
 # on |λ| and the series is in powers of λ.
 
 def _phi1_neg(lam):
-    return -np.expm1(-lam) / lam
+    return -wide.expm1(-lam) / lam
 
 
 def _phi2_neg(lam):
-    return (np.expm1(-lam) + lam) / (lam * lam)
+    return (wide.expm1(-lam) + lam) / (lam * lam)
 
 
 def _phi3_neg(lam):
-    return -((np.expm1(-lam) + lam) - lam * lam / 2) / (lam * lam * lam)
+    return -((wide.expm1(-lam) + lam) - lam * lam / 2) / (lam * lam * lam)
 
 
 def _phi3_neg_recurrence(lam):
@@ -307,13 +309,13 @@ def _k2(lam):
     # whose two terms have one sign from x = 2 up
     x = np.abs(lam)
     h = x / 2
-    q = np.exp(-x)
-    return ((h - 1) + q * (h + 1)) / (-np.expm1(-x) * (x * x))
+    q = wide.exp(-x)
+    return ((h - 1) + q * (h + 1)) / (-wide.expm1(-x) * (x * x))
 
 
 def _k2_tanh(lam):
     h = lam / 2
-    return (h / np.tanh(h) - 1) / (lam * lam)
+    return (h / wide.tanh(h) - 1) / (lam * lam)
 
 
 def _k2_from_phi(lam):

@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from verify.exemplary import _rotation as rot
+from verify.exemplary import _wide as wide
 from verify.exemplary import so3
 from verify.exemplary.coefficients import evaluate as coef
 
@@ -20,7 +21,7 @@ def exp(phi: np.ndarray) -> np.ndarray:
     theta, delta, inv = so3.angle(phi)
     half, dh = theta / 2, delta / 2
     a = coef("A", half)
-    cos = np.cos(half)
+    cos = wide.cos(half)
     # the rounding of θ corrected to first order: cos′ = −sin h = −hA, A′ = (cos h − A)/h
     q = np.empty((phi.shape[0], 4), dtype=phi.dtype)
     q[:, 0] = cos - dh * (half * a)
@@ -33,7 +34,7 @@ def log(q: np.ndarray) -> np.ndarray:
     w = sign * q[:, 0]
     v = sign[:, None] * q[:, 1:]
     n = rot.norm3(v)
-    k = np.divide(2 * np.arctan2(n, w), n, out=np.zeros_like(n), where=n > 0)
+    k = np.divide(2 * wide.arctan2(n, w), n, out=np.zeros_like(n), where=n > 0)
     return k[:, None] * v
 
 

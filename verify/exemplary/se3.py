@@ -21,6 +21,7 @@ from __future__ import annotations
 import numpy as np
 
 from verify.exemplary import _rotation as rot
+from verify.exemplary import _wide as wide
 from verify.exemplary import so3
 from verify.exemplary.coefficients import evaluate as coef
 from verify.exemplary.coefficients import evaluate_at
@@ -83,10 +84,16 @@ def q_block(tau: np.ndarray) -> np.ndarray:
     """Q(φ, ρ) (n, 3, 3), the lower-left block of SE(3)'s left Jacobian, in the words of
     ``reference.symbolic.se3.Q``: Q00 P + C (ΦP + PΦ) + Q11 (ΦPΦ + Φ²P + PΦ²) + Q21 (Φ²PΦ +
     ΦPΦ²), P = ρ^. (Reducing the words to vectors by a^b^ = baᵀ − (a·b)I was measured to round
-    worse in float32, and no better in float64.)"""
+    worse in float32, and no better in float64.) Beyond π the terms reach 1.5 |Q|: in float32
+    the words and their sum are one operation rounded once (``wide.once``), which leaves the
+    rounding of the four coefficients, whatever BLAS kernel forms the products."""
     phi, rho = tau[:, :3], tau[:, 3:]
-    q00, c, q11, q21 = (v[:, None, None] for v in
-                        so3.coefficients_of(phi, "Q00", "C", "Q11", "Q21"))
+    coefficients = so3.coefficients_of(phi, "Q00", "C", "Q11", "Q21")
+    return wide.once(_q_words, phi, rho, *coefficients)
+
+
+def _q_words(phi, rho, q00, c, q11, q21) -> np.ndarray:
+    q00, c, q11, q21 = (v[:, None, None] for v in (q00, c, q11, q21))
     p, r = _hat(phi), _hat(rho)
     pr = p @ r
     rp = r @ p
@@ -114,7 +121,7 @@ def jr(tau: np.ndarray) -> np.ndarray:
 
 def jl_inv(tau: np.ndarray) -> np.ndarray:
     j_inv = so3.jl_inv(tau[:, :3]).reshape(-1, 3, 3)
-    return _blocks(j_inv, -(j_inv @ q_block(tau) @ j_inv))
+    return _blocks(j_inv, -wide.matmul(wide.matmul(j_inv, q_block(tau)), j_inv))
 
 
 def jr_inv(tau: np.ndarray) -> np.ndarray:
@@ -135,7 +142,7 @@ def adjoint(x: np.ndarray) -> np.ndarray:
     out = np.zeros((x.shape[0], 6, 6), dtype=x.dtype)
     out[:, :3, :3] = cof
     out[:, 3:, 3:] = r.reshape(-1, 3, 3)
-    out[:, 3:, :3] = _hat(t) @ cof
+    out[:, 3:, :3] = wide.matmul(_hat(t), cof)
     return out.reshape(-1, 36)
 
 

@@ -64,6 +64,7 @@ from functools import lru_cache
 import numpy as np
 
 from verify.exemplary import _rotation as rot
+from verify.exemplary import _wide as wide
 from verify.exemplary import so3
 from verify.exemplary.coefficients import evaluate as coef
 from verify.exemplary.coefficients import evaluate_at, evaluate_lambda
@@ -112,7 +113,7 @@ def adjoint(x: np.ndarray) -> np.ndarray:
     hat_t[:, 1, 0], hat_t[:, 2, 0], hat_t[:, 2, 1] = t[:, 2], -t[:, 1], t[:, 0]
     out = np.zeros((x.shape[0], 7, 7), dtype=x.dtype)
     out[:, :3, :3] = cof
-    out[:, 3:6, :3] = (hat_t @ cof) / a[:, None, None]
+    out[:, 3:6, :3] = wide.matmul(hat_t, cof) / a[:, None, None]
     out[:, 3:6, 3:6] = r.reshape(-1, 3, 3) * ia
     out[:, 3:6, 6] = -t / a[:, None]
     out[:, 6, 6] = 1
@@ -145,14 +146,14 @@ def w_parts(theta: np.ndarray, delta: np.ndarray, lam: np.ndarray):
     al = np.abs(lam)
     cos = so3.cosine(theta, delta, a)
     wb = _better(w * p2 + wbar * (b - lam * c), w * p2 + wbar * (b + al * c),
-                 lam * a + (np.exp(-lam) - cos), al * np.abs(a) + np.exp(-lam) + 1,
+                 lam * a + (wide.exp(-lam) - cos), al * np.abs(a) + wide.exp(-lam) + 1,
                  theta, lam)
     wc = _better(w * p3 + wbar * (c - lam * g), w * p3 + wbar * (c + al * g),
                  lam * b + (p1 - a), al * b + p1 + np.abs(a), theta, lam)
     t2 = theta * theta
     u = _better(w * p1 + wbar * (a - lam * b), w * p1 + wbar * (np.abs(a) + al * b),
-                lam * (cos - np.exp(-lam)) + t2 * a,
-                al * (np.abs(cos) + np.exp(-lam)) + t2 * np.abs(a), theta, lam)
+                lam * (cos - wide.exp(-lam)) + t2 * a,
+                al * (np.abs(cos) + wide.exp(-lam)) + t2 * np.abs(a), theta, lam)
     return p1, wb, wc, u, a, b
 
 
@@ -174,7 +175,7 @@ def w_inv_parts(theta: np.ndarray, lam: np.ndarray, wa, wb, u, a, b):
     """(Wi_a, Wi_b, Wi_c, Wi_a − θ²Wi_c) of W⁻¹ from W's parts and A, B (as corrected for the
     rounding of θ: near 2π, A and B are the small differences that fix the pole)."""
     w, wbar = _weights(theta, lam)
-    q = np.exp(-lam)
+    q = wide.exp(-lam)
     den = w * (wa * wa) + wbar * (2 * q * b)
     k2 = evaluate_lambda("sim3_K2", lam)
     # B·D, as (2B − A)/(2θ²) past π, where D has its pole at 2π and B its zero
@@ -203,14 +204,14 @@ def exp(tau: np.ndarray) -> np.ndarray:
         along[far] = rot.dot3_accurate(phi[far], rho[far])
     pr = rot.cross(phi, rho)
     out[:, :3, 3] = u[:, None] * rho + wb[:, None] * pr + (wc * along)[:, None] * phi
-    out[:, 3, 3] = np.exp(-lam)
+    out[:, 3, 3] = wide.exp(-lam)
     return out.reshape(-1, 16)
 
 
 def log(x: np.ndarray) -> np.ndarray:
     r, t, a = _split(x)
     phi, theta = so3.log_with_angle(r)
-    lam = -np.log(a)
+    lam = -wide.log(a)
     wa, wb, _, u, a, b = w_parts(theta, np.zeros_like(theta), lam)
     ia, ib, ic, outer = w_inv_parts(theta, lam, wa, wb, u, a, b)
     pt = rot.cross(phi, t)
@@ -315,7 +316,7 @@ def jacobian_parts(theta: np.ndarray, lam: np.ndarray):
     alpha = (np.ones_like(ut), u * coef("A", ut), (u * u) * coef("B", ut))
     beta = (np.broadcast_to(x, ut.shape), (x * x) * coef("B", xt), (x * x * x) * coef("C", xt))
     with np.errstate(over="ignore"):
-        e = np.exp(lam[:, None] * u[None, :]) * wq
+        e = wide.exp(lam[:, None] * u[None, :]) * wq
     c = np.empty((theta.shape[0], 3, 3), dtype=theta.dtype)
     h = np.empty((theta.shape[0], 3), dtype=theta.dtype)
     for i in range(3):
@@ -333,6 +334,12 @@ def _sum(f: np.ndarray, g: np.ndarray) -> np.ndarray:
 
 
 def _q_block(phi: np.ndarray, rho: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """Σ_ij c_ij Φ^i P Φ^j; in float32 the nine words and their sum are one operation rounded
+    once (``wide.once``): the terms cancel beyond π, as in SE(3)."""
+    return wide.once(_q_words, phi, rho, c)
+
+
+def _q_words(phi: np.ndarray, rho: np.ndarray, c: np.ndarray) -> np.ndarray:
     p, r = _hat(phi), _hat(rho)
     pw = (np.broadcast_to(np.eye(3, dtype=phi.dtype), p.shape), p, p @ p)
     out = np.zeros_like(p)
@@ -349,7 +356,7 @@ def _m_parts(theta, delta, lam):
     four of M⁻¹."""
     wa, wb, wc, u, a, b = w_parts(theta, delta, lam)
     ia, ib, ic, outer = w_inv_parts(theta, lam, wa, wb, u, a, b)
-    s = np.exp(lam)
+    s = wide.exp(lam)
     m = (evaluate_lambda("sim3_phi1", -lam), s * wb, s * wc, s * u)
     mi = (1 / m[0], ib / s, ic / s, outer / s)
     return m, mi
@@ -401,7 +408,7 @@ def jl_inv(tau: np.ndarray) -> np.ndarray:
     m_inv = _matrix(phi, mi).reshape(-1, 3, 3)
     q = _q_block(phi, rho, c)
     col = _apply(phi, _apply(phi, rho, hparts), mi)
-    return _blocks(j_inv, -(m_inv @ q @ j_inv), m_inv, col)
+    return _blocks(j_inv, -wide.matmul(wide.matmul(m_inv, q), j_inv), m_inv, col)
 
 
 def jr_inv(tau: np.ndarray) -> np.ndarray:

@@ -11,15 +11,17 @@ from __future__ import annotations
 
 import numpy as np
 
+from verify.exemplary import _wide as wide
+
 
 def rotation(theta: np.ndarray) -> np.ndarray:
-    c, s = np.cos(theta), np.sin(theta)
+    c, s = wide.cos(theta), wide.sin(theta)
     return np.stack([c, -s, s, c], axis=1)
 
 
 def angle(r: np.ndarray) -> np.ndarray:
     """The polar factor's angle: M = [[a, −b], [b, a]] + symmetric part, θ = atan2(b, a)."""
-    return np.arctan2(r[:, 2] - r[:, 1], r[:, 0] + r[:, 3])
+    return wide.arctan2(r[:, 2] - r[:, 1], r[:, 0] + r[:, 3])
 
 
 def exp(theta: np.ndarray) -> np.ndarray:
@@ -42,7 +44,7 @@ def adjoint(r: np.ndarray) -> np.ndarray:
 
 
 def compose(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    return np.matmul(a.reshape(-1, 2, 2), b.reshape(-1, 2, 2)).reshape(-1, 4)
+    return wide.matmul(a.reshape(-1, 2, 2), b.reshape(-1, 2, 2)).reshape(-1, 4)
 
 
 def inverse(r: np.ndarray) -> np.ndarray:

@@ -21,6 +21,7 @@ from __future__ import annotations
 import numpy as np
 
 from verify.exemplary import _rotation as rot
+from verify.exemplary import _wide as wide
 from verify.exemplary.coefficients import evaluate_at
 
 
@@ -49,7 +50,7 @@ def exp(phi: np.ndarray) -> np.ndarray:
 
 def cosine(theta: np.ndarray, delta: np.ndarray, a: np.ndarray) -> np.ndarray:
     """cos(θ + δ) ≈ cos θ − δ sin θ, sin θ = θA."""
-    return np.cos(theta) - delta * (theta * a)
+    return wide.cos(theta) - delta * (theta * a)
 
 
 def log_with_angle(r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -60,7 +61,7 @@ def log_with_angle(r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     w[:, 2] = (r[:, 3] - r[:, 1]) / 2
     s = rot.norm3(w)
     c = (r[:, 0] + r[:, 4] + r[:, 8] - 1) / 2
-    theta = np.arctan2(s, c)
+    theta = wide.arctan2(s, c)
     far = c < 0
     phi = np.empty_like(w)
     near = ~far

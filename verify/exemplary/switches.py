@@ -12,7 +12,10 @@ form and then to the shorter series, which is cheaper. θ_s is put in the middle
 of the range of switch points that achieve it, rounded to two significant digits, and the table
 records the error re-measured with the rounded switch.
 
-Regenerate the committed table with ``lieverify advise --remeasure --write``.
+Regenerate the committed table with ``lieverify advise --remeasure --write``. The errors are
+those of the CPU dispatch level the measurement runs under; ``update_table`` (``python -m
+verify.exemplary.switches``) re-measures some rules only, and with ``keep_larger`` makes each
+claim the max over the levels it has been run under.
 """
 
 from __future__ import annotations
@@ -20,6 +23,7 @@ from __future__ import annotations
 import json
 import math
 from collections.abc import Sequence
+from dataclasses import replace
 from fractions import Fraction
 from functools import cache
 
@@ -171,9 +175,9 @@ def piecewise_errors(name: str, dtype: str, theta: np.ndarray, switch: float, k:
     return _errors(got, hi, lo, dtype)
 
 
-def measure(name: str, dtype: str) -> numeric.Rule:
-    """The rule for ``name`` in ``dtype`` (see the module docstring). Coefficients it is
-    evaluated through must already be in force."""
+def _measurement_grid(name: str, dtype: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(θ, hi, lo) that ``measure`` chooses and records the error on: ``grid`` and
+    ``REFINE_POINTS`` more around the switch a first choice on ``grid`` makes, ascending."""
     theta = grid(name, dtype)
     hi, lo = exact(name, theta)
     _, _, switch, _ = _select(theta, hi, lo, name, dtype)
@@ -182,9 +186,14 @@ def measure(name: str, dtype: str) -> numeric.Rule:
     ehi, elo = exact(name, extra)
     theta_all = np.concatenate([theta, extra])
     order = np.argsort(theta_all)
-    theta_all = theta_all[order]
-    hi_all = np.concatenate([hi, ehi])[order]
-    lo_all = np.concatenate([lo, elo])[order]
+    return (theta_all[order], np.concatenate([hi, ehi])[order],
+            np.concatenate([lo, elo])[order])
+
+
+def measure(name: str, dtype: str) -> numeric.Rule:
+    """The rule for ``name`` in ``dtype`` (see the module docstring). Coefficients it is
+    evaluated through must already be in force."""
+    theta_all, hi_all, lo_all = _measurement_grid(name, dtype)
     form, k, switch, _ = _select(theta_all, hi_all, lo_all, name, dtype)
     switch = _round2(switch)
     err = float(np.max(piecewise_errors(name, dtype, theta_all, switch, k, hi_all, lo_all,
@@ -339,9 +348,9 @@ def lambda_piecewise_errors(name: str, dtype: str, lam: np.ndarray, switch: floa
     return _errors(got, hi, lo, dtype)
 
 
-def measure_lambda(name: str, dtype: str) -> numeric.Rule:
-    """The rule for the λ function ``name`` in ``dtype``: as ``measure``, on ``lambda_grid``
-    refined around the chosen |λ| switch (both signs)."""
+def _lambda_measurement_grid(name: str,
+                             dtype: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(λ, hi, lo) that ``measure_lambda`` records the error on, sorted by |λ|."""
     lam = lambda_grid(dtype)
     hi, lo = lambda_exact(name, lam)
     _, _, switch, _ = _lambda_select(lam, hi, lo, name, dtype)
@@ -350,9 +359,14 @@ def measure_lambda(name: str, dtype: str) -> numeric.Rule:
     ehi, elo = lambda_exact(name, extra)
     lam_all = np.concatenate([lam, extra])
     order = np.argsort(np.abs(lam_all), kind="stable")
-    lam_all = lam_all[order]
-    hi_all = np.concatenate([hi, ehi])[order]
-    lo_all = np.concatenate([lo, elo])[order]
+    return (lam_all[order], np.concatenate([hi, ehi])[order],
+            np.concatenate([lo, elo])[order])
+
+
+def measure_lambda(name: str, dtype: str) -> numeric.Rule:
+    """The rule for the λ function ``name`` in ``dtype``: as ``measure``, on ``lambda_grid``
+    refined around the chosen |λ| switch (both signs)."""
+    lam_all, hi_all, lo_all = _lambda_measurement_grid(name, dtype)
     form, k, switch, _ = _lambda_select(lam_all, hi_all, lo_all, name, dtype)
     switch = _round2(switch)
     err = float(np.max(lambda_piecewise_errors(name, dtype, lam_all, switch, k, hi_all, lo_all,
@@ -371,3 +385,81 @@ def measure_all_lambda(dtypes: Sequence[str] = DTYPES,
             numeric.use_lambda(rule)
             out[(name, dtype)] = rule
     return out
+
+
+# ------------------------------------------------- the table over several CPU dispatch levels
+
+def error_here(rule: numeric.Rule) -> float:
+    """The max error of ``rule`` as it stands (its switch, order and form), measured again in
+    this process, on the grid ``measure`` or ``measure_lambda`` records its error on. Rules it
+    is evaluated through must be in force (the table's, unless ``use`` says otherwise)."""
+    name, dtype = rule.name, rule.dtype
+    if name in LAMBDA_ORDER:
+        lam, hi, lo = _lambda_measurement_grid(name, dtype)
+        e = lambda_piecewise_errors(name, dtype, lam, rule.switch, rule.order, hi, lo, rule.form)
+    else:
+        theta, hi, lo = _measurement_grid(name, dtype)
+        e = piecewise_errors(name, dtype, theta, rule.switch, rule.order, hi, lo, rule.form)
+    return float(np.max(e))
+
+
+def update_table(dtypes: Sequence[str] = DTYPES, names: Sequence[str] | None = None, *,
+                 keep_larger: bool = False, path=numeric.TABLE_PATH
+                 ) -> dict[tuple[str, str], tuple[float, float]]:
+    """Measure the rules ``names`` (default all) in ``dtypes`` in this process and write them
+    into the table at ``path``, every other rule left as it is; returns (old, new) max error
+    per rule written.
+
+    numpy's float64 loops (and whatever else the coefficients call) may round differently
+    under another CPU dispatch level (AVX-512, AVX2, the x86-64-v2 baseline; numpy's
+    ``NPY_DISABLE_CPU_FEATURES`` and glibc's ``GLIBC_TUNABLES=glibc.cpu.hwcaps=…`` select a
+    lower one), so a claim should be the max over the levels it is to hold on. Without
+    ``keep_larger`` each rule is chosen afresh (``measure_all``) and replaces the table's; with
+    it the table's rule is kept as it stands and its max error becomes the larger of the
+    claim and ``error_here``. Measure once at one level, then once with ``keep_larger`` under
+    each other level: ``python -m verify.exemplary.switches --help``."""
+    table = numeric.rules()
+    theta_names = [n for n in ORDER if names is None or n in names]
+    lambda_names = [n for n in LAMBDA_ORDER if names is None or n in names]
+    if keep_larger:
+        new = {}
+        for dtype in dtypes:
+            for name in theta_names + lambda_names:
+                rule = table[(name, dtype)]
+                new[(name, dtype)] = replace(rule, max_error=max(rule.max_error,
+                                                                 error_here(rule)))
+    else:
+        new = measure_all(dtypes, theta_names, lambda_names)
+    changes = {key: (table[key].max_error, rule.max_error) for key, rule in new.items()}
+    table.update(new)
+    write(table, path)
+    numeric._load.cache_clear()
+    return changes
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    import argparse
+
+    parser = argparse.ArgumentParser(
+        prog="python -m verify.exemplary.switches",
+        description="Measure some rules of the switch table and write them into it (all "
+        "others kept). To make each claim the max over CPU dispatch levels, run it once, then "
+        "with --keep-larger under each other level, e.g. the x86-64-v2 baseline with "
+        "NPY_DISABLE_CPU_FEATURES='X86_V3 AVX2 FMA3 F16C AVX X86_V4 AVX512F …' "
+        "GLIBC_TUNABLES=glibc.cpu.hwcaps=-AVX2,-FMA,-AVX512F.")
+    parser.add_argument("--dtype", choices=DTYPES, action="append",
+                        help="only this dtype (repeatable; default both)")
+    parser.add_argument("--name", choices=ORDER + LAMBDA_ORDER, action="append",
+                        help="only this rule (repeatable; default all)")
+    parser.add_argument("--keep-larger", action="store_true",
+                        help="keep each rule as the table has it; its max error becomes the "
+                        "larger of the table's and the one measured now")
+    args = parser.parse_args(argv)
+    changes = update_table(tuple(args.dtype or DTYPES), args.name, keep_larger=args.keep_larger)
+    for (name, dtype), (old, new) in changes.items():
+        print(f"{dtype:8s} {name:10s} max error {old:.3f} -> {new:.3f} eps")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -10,6 +10,7 @@ import math
 from collections import Counter, defaultdict
 
 from reference import ops as catalogue
+from verify import reproduce
 from verify.report import document as d
 from verify.report.findings import CLASSES, THRESHOLD_EPS
 from verify.sampling import regimes as rg
@@ -84,6 +85,7 @@ def intro(record: dict) -> list:
                f"or valid but non-principal Log outputs (`branch×k`). The JSON record "
                f"(`report.json`) holds every number, the worst input of every cell, the "
                f"versions and the machine; speed is in [speed.md](speed.md)."),
+        *_dispatch_para(record),
         *([d.Para("Restricted run: " + ", ".join(f"{k} = {v}" for k, v in
                                                   s["restrictions"].items() if v))]
           if any(s["restrictions"].values()) else []),
@@ -100,10 +102,26 @@ def _env(t: dict) -> str:
     if t.get("driver"):
         bits.append(t["driver"]["language"])
     if env.get("language") == "python":
-        bits.append(f"Python {env.get('python')}, numpy {env.get('numpy')}")
+        simd = (env.get("dispatch") or {}).get("numpy_dispatch")
+        bits.append(f"Python {env.get('python')}, numpy {env.get('numpy')}"
+                    + (f" [{' '.join(simd) or 'baseline'}]" if simd is not None else ""))
     elif env:
-        bits.append(", ".join(f"{k} {v}" for k, v in env.items()))
+        bits.append(", ".join(f"{k} {v}" for k, v in env.items() if k != "dispatch"))
     return "; ".join(bits)
+
+
+def _dispatch_para(record: dict) -> list:
+    sigs = [(t.get("environment") or {}).get("dispatch") for t in record["targets"]]
+    sigs = [x for x in sigs if x]
+    if not sigs:
+        return []
+    levels = sorted({str(x.get("level")) for x in sigs})
+    libms = sorted({str(x.get("libm")) for x in sigs})
+    return [d.Para(f"Measured at dispatch level {', '.join(levels)} ({'; '.join(libms)}; "
+                   f"numpy's SIMD targets per target below). Elsewhere a library's last bits "
+                   f"move: `lieverify report --check` and the reproduce tests compare a target "
+                   f"bit for bit only under the same dispatch signature and version, and "
+                   f"within ×{reproduce.FACTOR:g} otherwise.")]
 
 
 def targets_section(record: dict) -> list:

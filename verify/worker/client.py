@@ -23,6 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from verify import dispatch
 from verify.errors import UserError
 from verify.targets.base import TargetError, TargetInfo, TargetInputError
 from verify.targets.resolve import resolve_target
@@ -314,6 +315,7 @@ class WorkerClient:
             raise WorkerStartError(f"{self._label()}: the restarted worker declares a different "
                                    f"target ({info.name} {info.version}) than before "
                                    f"({self.info.name} {self.info.version})")
+        worker = {**worker, "dispatch": dispatch.signature(worker, self._env)}
         self._process, self.info, self.worker = process, info, worker
         return info
 

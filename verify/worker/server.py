@@ -62,9 +62,20 @@ class _Channel:
         return read_message(_read_exact(self.incoming))
 
 
+def _numpy_dispatch() -> list:
+    """The SIMD targets numpy enabled in this process (after ``NPY_DISABLE_CPU_FEATURES``)."""
+    try:
+        from numpy._core import _multiarray_umath as m
+    except ImportError:  # numpy 1.x
+        from numpy.core import _multiarray_umath as m
+    feats = getattr(m, "__cpu_features__", {})
+    return sorted(d for d in getattr(m, "__cpu_dispatch__", []) if feats.get(d))
+
+
 def _worker_info() -> dict:
     return {"language": "python", "implementation": platform.python_implementation(),
-            "python": platform.python_version(), "numpy": np.__version__, "pid": os.getpid()}
+            "python": platform.python_version(), "numpy": np.__version__,
+            "numpy_dispatch": _numpy_dispatch(), "pid": os.getpid()}
 
 
 def _error(call_id: Any, kind: str, message: str, tb: str = "") -> dict:
