@@ -175,16 +175,6 @@ def describe(sig: dict | None) -> str:
     return ", ".join(parts)
 
 
-def numpy_dispatch() -> list[str]:
-    """The SIMD targets this process's numpy enabled (numpy 1.x and 2.x)."""
-    try:
-        from numpy._core import _multiarray_umath as m
-    except ImportError:  # numpy 1.x
-        from numpy.core import _multiarray_umath as m
-    feats = getattr(m, "__cpu_features__", {})
-    return sorted(d for d in getattr(m, "__cpu_dispatch__", []) if feats.get(d))
-
-
 def main(argv: list[str] | None = None) -> int:
     """``python -m verify.dispatch [--lower | --env LEVEL | --run LEVEL -- COMMAND…]``: the
     levels this machine can take (with ``--lower``, those below the host's, highest first),

@@ -31,7 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
-from verify import metrics, runner
+from verify import metrics, reproduce, runner
 from verify.bounds import Bounds
 from verify.metrics import Failure, Flag
 
@@ -252,16 +252,10 @@ def confirm_alone(found: list[dict], timeout: float = 60.0) -> None:
                     f["alone"] = f"{res.kind}: {(res.failure or '').splitlines()[0][:300]}"
                     continue
                 alone = [float(x).hex() for x in np.asarray(res.output, np.float64).ravel()]
-                if _norm_hex(alone) != _norm_hex(r["got"]):
+                if reproduce.norm_hex(alone) != reproduce.norm_hex(r["got"]):
                     r["got_alone"] = alone
                     f["batch_dependent"] = True
         finally:
             client.close()
 
 
-def _norm_hex(values) -> list[str]:
-    out = []
-    for v in values:
-        x = float.fromhex(v)
-        out.append("nan" if math.isnan(x) else x.hex())
-    return out
