@@ -33,7 +33,11 @@ to the dtype forces (floats are rounded component by component: a normwise κ wo
 an SO(3) Log losing digits in the θ-sized entries of R near the identity, or an SE(3) Exp losing
 the rotation when ‖ρ‖ ≫ ‖φ‖); ``excess`` = normwise / max(κ, 1) tells error the implementation
 adds apart from error forced by conditioning (where κ is NaN, excess = normwise: an upper
-bound).
+bound). κ is not computed here: it is the derivative of the exact operation at the float input,
+evaluated by the reference in Arb with a step of 2⁻⁸⁰ of each component, one-sided (the smaller
+side, so a branch cut does not count), at high precision (``reference.precise.condition``; the
+harness calls it through ``verify.truth.condition_numbers``, cached), so that a pole within an
+ulp (J⁻¹ and V⁻¹ at θ = 2π) is measured rather than stepped across.
 """
 
 from __future__ import annotations
@@ -203,7 +207,10 @@ def measure(*args, **kwargs) -> PointErrors:
     """Errors of ``got`` (n, m) against the reference ``hi + lo`` for one (group, op).
 
     ``measure(group, op, got, hi, lo, *, dtype, convention=NOTE, branch_cut=None,
-    certified=None, condition=None)``; NaN and inf outputs become failures, not numbers.
+    certified=None, condition=None, is_a_log=None)``; NaN and inf outputs become failures, not
+    numbers. ``is_a_log`` (Log only) decides whether an output that lies on another branch is a
+    valid Log of the input (``_branches``); the runner and ``verify.reproduce`` pass one that
+    asks the reference for Exp of the output (``exp_reproduces``).
     """
     with np.errstate(invalid="ignore", over="ignore", divide="ignore"):
         return _measure(*args, **kwargs)
@@ -221,6 +228,7 @@ def _measure(
     branch_cut: np.ndarray | None = None,
     certified: np.ndarray | None = None,
     condition: np.ndarray | None = None,
+    is_a_log: IsALog | None = None,
 ) -> PointErrors:
     eps = EPS[dtype]
     kind = ops.op(group, op_name).output
@@ -240,7 +248,7 @@ def _measure(
     rot = rotation_part(group, kind, convention, exact)
 
     if kind == "tangent" and op_name == "log":
-        d, flags = _branches(group, convention, got, hi, lo, d, flags, branch_cut)
+        d, flags = _branches(group, convention, got, hi, lo, d, flags, branch_cut, is_a_log)
 
     normwise = _normwise(d, exact, eps, float(np.finfo(dtype).tiny))
     componentwise = _componentwise(d, exact, dtype, eps)
@@ -280,14 +288,47 @@ def _quaternion_slice(group: str, kind: str, convention: Convention) -> slice | 
     return None
 
 
-def _branches(group, convention, got, hi, lo, d, flags, branch_cut):
+IsALog = Callable[[np.ndarray, np.ndarray], np.ndarray]
+"""(indices, outputs (k, m) float64) → (k,) bool: does Exp of each output reproduce the input?"""
+
+VALID_LOG_EPS = 4.0
+"""A Log output on another branch is *non-principal* (a valid Log, kept out of the error
+statistics) only when Exp of it reproduces the input element within this many eps, normwise
+(‖Exp(y) − X‖_F / ‖X‖_F; either sign of a quaternion): what the rounding of a valid Log and of
+the input leave is about one eps. An output near the cut that is merely *closer* to another
+branch but whose Exp is another element (say +π·eₓ for a rotation by π − 2e-15 about −eₓ:
+8 eps) is a wrong answer, measured against the principal value."""
+
+
+def exp_reproduces(group: str, convention: Convention, element: np.ndarray,
+                   exp_hi: np.ndarray, exp_lo: np.ndarray, dtype: str,
+                   certified: np.ndarray | None = None) -> np.ndarray:
+    """(k,) bool: is Exp(y) = ``exp_hi + exp_lo`` within ``VALID_LOG_EPS`` of ``element``?"""
+    x = np.asarray(element, np.float64)
+    e = np.asarray(exp_hi, np.float64) + np.asarray(exp_lo, np.float64)
+    diff = _norm(e - x)
+    q = _quaternion_slice(group, "element", convention)
+    if q is not None:  # q and −q are one rotation
+        other = e.copy()
+        other[:, q] = -other[:, q]
+        diff = np.minimum(diff, _norm(other - x))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        rel = diff / np.where(_norm(x) > 0, _norm(x), 1.0) / EPS[dtype]
+    ok = rel <= VALID_LOG_EPS
+    return ok if certified is None else ok & np.asarray(certified, bool)
+
+
+def _branches(group, convention, got, hi, lo, d, flags, branch_cut, is_a_log=None):
     """Accept the other branch at the cut; flag other valid branches elsewhere.
 
     A rotation vector φ and φ + 2πk·u (u = φ/θ) give the same rotation. At the cut (θ within
     rounding of π) the output may take either: for SO(2), SO(3) and S³ the error is measured
     against the branch it took; for the groups with a translation part the other branch's ρ
-    differs too, so such a point is flagged and kept out of the statistics, as is a valid
-    non-principal output away from the cut.
+    differs too, so such a point is flagged and kept out of the statistics. Away from the cut
+    an output nearer another branch is flagged non-principal only if it is a valid Log:
+    ``is_a_log`` (Exp of it reproduces the input, ``VALID_LOG_EPS``); without one, any output
+    within 1e-6 of another branch is taken as one. Otherwise it is a wrong answer, its error
+    measured against the principal value.
     """
     sl = tangent_rotation_slice(group, convention)
     phi = (hi + lo)[:, sl]
@@ -306,67 +347,12 @@ def _branches(group, convention, got, hi, lo, d, flags, branch_cut):
             d[at_cut] = d_alt[at_cut]
         else:
             flags[at_cut] |= Flag.OTHER_BRANCH
-        valid = closer & ~cut & (_norm(d_alt) < 1e-6 * np.maximum(theta, 1.0))
-        flags[valid] |= Flag.OTHER_BRANCH
+        candidate = closer & ~cut & (_norm(d_alt) < 1e-6 * np.maximum(theta, 1.0))
+        idx = np.flatnonzero(candidate)
+        if idx.size and is_a_log is not None:
+            idx = idx[np.asarray(is_a_log(idx, got[idx]), bool)]
+        flags[idx] |= Flag.OTHER_BRANCH
     return d, flags
-
-
-# --- condition numbers --------------------------------------------------------------------------
-
-CONDITION_STEP = 2.0**-51
-"""Relative step of the central differences: two float64 ulps of ‖x‖. The envelope is about
-what rounding can force, so κ is measured at that scale (a step much larger than an ulp would
-step over a pole or a branch cut a few ulps away and miss it); double-double values keep ~55
-bits of the differences."""
-
-Values = tuple[np.ndarray, np.ndarray, np.ndarray]  # (hi, lo, usable) per point
-
-
-def condition_numbers(
-    values_at: Callable[[list[list[np.ndarray]]], list[Values]],
-    inputs: Sequence[np.ndarray],
-    exact: np.ndarray,
-    *,
-    step: float = CONDITION_STEP,
-) -> np.ndarray:
-    """Mixed condition number at each input point (normwise in the output, componentwise in
-    the input), by central differences.
-
-    ``values_at`` maps a list of perturbed input lists (each a list of (n, size) float64 arrays)
-    to their values as (hi, lo, usable) double-doubles, all at once so a caller can batch them
-    (the runner hands them to the reference as one set of jobs); ``exact`` is the (n, m) value
-    at ``inputs``. Each input component x_j is moved by ±h_j, h_j = step·|x_j|, and the step
-    actually taken after rounding to float64 is used; κ = max over components of
-    (‖Δy‖/‖y‖) / (|Δx_j|/|x_j|), so κ·eps is the error that rounding each input component alone
-    forces. An exactly zero component (which rounding leaves alone), a step that rounded away
-    (below a subnormal's spacing) or an unusable value does not raise κ.
-    """
-    xs = [np.asarray(x, np.float64) for x in inputs]
-    ynorm = _norm(np.asarray(exact, np.float64))
-    moved, steps, scales = [], [], []
-    for a, arr in enumerate(xs):
-        for j in range(arr.shape[1]):
-            h = step * np.abs(arr[:, j])
-            pair = []
-            for sign in (1.0, -1.0):
-                m = [xx.copy() for xx in xs]
-                m[a][:, j] = arr[:, j] + sign * h
-                pair.append(m)
-            steps.append((pair[0][a][:, j] - pair[1][a][:, j]) / 2)  # exact in float64
-            scales.append(np.abs(arr[:, j]))
-            moved += pair
-    results = values_at(moved)
-    kappa = np.zeros(len(ynorm))
-    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-        for k, (dx, xj) in enumerate(zip(steps, scales)):
-            (hp, lp, okp), (hm, lm, okm) = results[2 * k], results[2 * k + 1]
-            dy = (hp - hm) + (lp - lm)
-            rel_out = _norm(dy) / 2 / np.where(ynorm > 0, ynorm, 1.0)
-            rel_in = np.where(xj > 0, np.abs(dx) / np.where(xj > 0, xj, 1.0), 0.0)
-            usable = np.asarray(okp, bool) & np.asarray(okm, bool) & (rel_in > 0)
-            ratio = np.where(usable, rel_out / np.where(rel_in > 0, rel_in, 1.0), 0.0)
-            kappa = np.maximum(kappa, ratio)
-    return kappa
 
 
 # --- summaries per regime -----------------------------------------------------------------------

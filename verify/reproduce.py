@@ -7,7 +7,8 @@ Under another signature (another CPU level, numpy, libm or library version) the 
 bits move, so the finding must **reproduce**: the same class (NaN, inf, non-principal, crash,
 exception, wrong answer), and for a wrong answer an error within ``FACTOR`` of the recorded one
 (either way). The error is recomputed from the record's certified reference (``expected_hi`` +
-``expected_lo``) and κ, so no reference is recomputed here.
+``expected_lo``) and κ, so no reference is recomputed here (except Exp of a Log output that lies
+on another branch, to tell a valid non-principal Log from a wrong answer).
 
 ``FACTOR`` = 4: a transcendental that moves by an ulp or two moves an error that cancellation
 amplified by the same few ulps of the cancelling difference; over every finding of the committed
@@ -85,7 +86,8 @@ def classify_output(finding: dict, output, convention: dict | None) -> tuple[str
     conv = Convention.from_dict(convention) if convention else Convention()
     kappa = np.array([_number(r.get("condition"))])
     e = metrics.measure(finding["group"], finding["op"], got, hi, lo, dtype=finding["dtype"],
-                        convention=conv, condition=kappa, branch_cut=np.array([False]))
+                        convention=conv, condition=kappa, branch_cut=np.array([False]),
+                        is_a_log=_is_a_log(finding, conv))
     failure = e.failure[0]
     if failure == Failure.NAN:
         return "NaN", math.nan
@@ -95,6 +97,21 @@ def classify_output(finding: dict, output, convention: dict | None) -> tuple[str
         return "non-principal", float(e.normwise[0])
     err, excess = float(e.normwise[0]), float(e.excess[0])
     return ("wrong answer" if excess > THRESHOLD_EPS else "within the bound"), err
+
+
+def _is_a_log(finding: dict, conv):
+    """``metrics.IsALog`` at the finding's input: the reference Exp of the output (one point;
+    the only reference value computed here, and only for a Log output on another branch)."""
+    from reference.precise import Status, evaluate
+    from verify import metrics
+
+    def check(idx, outputs):
+        element = np.array([[float.fromhex(h) for h in finding["reproducer"]["input"][0]]])
+        t = evaluate(finding["group"], "exp", [np.asarray(outputs, np.float64)], conv)
+        return metrics.exp_reproduces(finding["group"], conv, element[idx], t.hi, t.lo,
+                                      finding["dtype"], t.status == Status.CERTIFIED)
+
+    return check
 
 
 def judge_output(finding: dict, *, ok: bool, output=None, failure: str = "",

@@ -21,7 +21,7 @@ from verify.budgets import BUDGETS, Budget  # noqa: F401  (re-exported)
 from verify.gate import CaseResult
 from verify.sampling import inputs as sampling
 from verify.sampling.sampleset import Case, SampleSet
-from verify.truth import TruthSet, sample_sets, truth_sets
+from verify.truth import TruthSet, condition_numbers, sample_sets, truth_sets
 from verify.worker.client import WorkerClient
 
 
@@ -75,22 +75,29 @@ def reproducer(cr: CaseRun, index: int) -> dict:
 
 def condition(cr: CaseRun, index: np.ndarray | None = None, *, cache_dir=None,
               executor=None) -> np.ndarray:
-    """κ at the case's points (or at ``index``): ``metrics.condition_numbers`` with the
-    reference as the function; the perturbed points are reference sample sets like any other
-    (one batch of jobs, cached)."""
-    s = cr.samples
-    idx = np.arange(s.n) if index is None else np.asarray(index)
-    case64 = Case(cr.case.group, cr.case.op, "float64", cr.case.convention)
+    """κ at the case's points (or at ``index``): the derivative of the exact operation at each
+    float input, computed by the reference at high precision (``reference.precise.condition``
+    through ``verify.truth.condition_numbers``: in parallel, cached on disk)."""
+    idx = np.arange(cr.samples.n) if index is None else np.asarray(index)
+    return condition_numbers(cr.samples, idx, cache_dir=cache_dir, executor=executor,
+                             progress=False)
 
-    def values_at(moved):
-        jobs = [sampling.from_inputs(case64, m, spec={"condition_of": s.content_hash})
-                for m in moved]
-        truths = truth_sets(jobs, cache_dir=cache_dir, executor=executor, progress=False,
-                            description="condition numbers")
-        return [(t.value_hi, t.value_lo, t.certified) for t in truths]
 
-    exact = cr.truth.value_hi[idx] + cr.truth.value_lo[idx]
-    return metrics.condition_numbers(values_at, [a[idx] for a in s.inputs], exact)
+def is_a_log(cr: CaseRun, *, cache_dir=None, executor=None) -> metrics.IsALog:
+    """For ``metrics.measure``: does the reference Exp of each (non-principal candidate) output
+    reproduce the case's input element? One cached reference job of Exp at the outputs."""
+    case = Case(cr.case.group, "exp", "float64", cr.case.convention)
+
+    def check(idx: np.ndarray, outputs: np.ndarray) -> np.ndarray:
+        job = sampling.from_inputs(case, [np.asarray(outputs, np.float64)],
+                                   spec={"log_check_of": cr.samples.content_hash})
+        (t,) = truth_sets([job], cache_dir=cache_dir, executor=executor, progress=False,
+                          description="Exp of non-principal Logs")
+        return metrics.exp_reproduces(cr.case.group, cr.case.convention,
+                                      cr.samples.inputs[0][idx], t.value_hi, t.value_lo,
+                                      cr.case.dtype, t.certified)
+
+    return check
 
 
 def _measure(cr: CaseRun, *, kappa: np.ndarray | None = None, cache_dir=None,
@@ -99,7 +106,7 @@ def _measure(cr: CaseRun, *, kappa: np.ndarray | None = None, cache_dir=None,
     cr.errors = metrics.measure(
         case.group, case.op, cr.outputs, t.value_hi, t.value_lo, dtype=case.dtype,
         convention=case.convention, branch_cut=t.branch_cut, certified=t.certified,
-        condition=kappa,
+        condition=kappa, is_a_log=is_a_log(cr, cache_dir=cache_dir, executor=executor),
     )
     summaries = metrics.summarize(cr.errors, cr.samples.regimes)
     worst = np.array([s.worst_index for s in summaries if s.worst_index is not None], int)

@@ -45,8 +45,9 @@ from verify import atomic
 from verify.sampling import inputs as sampling
 from verify.sampling.sampleset import Case, SampleSet
 
-REFERENCE_FORMAT = 1
-"""Bump when the meaning or layout of cached reference values changes."""
+REFERENCE_FORMAT = 2
+"""Bump when the meaning or layout of cached reference values changes (2: certified means the
+rounding is decided *and* hi + lo is within rel_bound, Ziv's strategy)."""
 
 SERIAL_LIMIT = 32
 """Jobs of at most this many points run in this process: a pool costs more than it saves."""
@@ -482,3 +483,151 @@ def standard_corpus(dtype: str = "float64", executor: Executor | None = None,
         second = _truth_sets(second_sets, description="reference: element inputs", **run)
         out.update({(c.group, c.op): t for c, t in zip(sourced, second)})
     return {(c.group, c.op): out[(c.group, c.op)] for c in cases}
+
+
+# ---- condition numbers: κ from the reference's derivative, cached, in parallel ----------------
+
+CONDITION_FORMAT = 1
+"""Bump when the meaning or layout of cached condition numbers changes."""
+
+
+def _condition_chunk(group: str, op: str, inputs: list[np.ndarray],
+                     convention: Convention) -> np.ndarray:
+    """One task: κ at a chunk of points (module-level so that executors pickle it);
+    serialised within a process like ``evaluate_chunk`` (Arb's precision is global)."""
+    from reference.precise import condition_numbers as kappa
+
+    with _LOCK:
+        return kappa(group, op, inputs, convention)
+
+
+class ConditionCache:
+    """κ on disk, under ``<cache_dir>/condition/``: one ``.npz`` per (sample set, indices),
+    its key adding what computed it (``reference.__version__``, ``CONDITION_FORMAT``, the
+    step); checked and replaced like ``TruthCache`` entries. ``stats`` as there."""
+
+    def __init__(self, cache_dir: str | os.PathLike | None = None):
+        self.root = Path(cache_dir).expanduser() if cache_dir is not None else default_cache_dir()
+        self.directory = self.root / "condition"
+        self.stats: Counter[str] = Counter()
+
+    @staticmethod
+    def key(samples: SampleSet, index: np.ndarray) -> dict[str, object]:
+        from reference.precise.condition import STEP_BITS
+
+        idx = np.ascontiguousarray(index, dtype="<i8")
+        return {
+            "samples": samples.content_hash,
+            "case": f"{samples.case.group}.{samples.case.op}",
+            "convention": samples.case.convention.key(),
+            "index": hashlib.sha256(idx.tobytes()).hexdigest(),
+            "count": int(idx.size),
+            "step_bits": STEP_BITS,
+            "reference_version": reference.__version__,
+            "condition_format": CONDITION_FORMAT,
+        }
+
+    def path(self, key: dict[str, object]) -> Path:
+        slot = {k: v for k, v in key.items()
+                if k not in ("reference_version", "condition_format", "step_bits")}
+        digest = hashlib.sha256(json.dumps(slot, sort_keys=True).encode()).hexdigest()[:32]
+        return self.directory / f"{key['case']}.{digest}.npz"
+
+    def load(self, samples: SampleSet, index: np.ndarray) -> np.ndarray | None:
+        key = self.key(samples, index)
+        path = self.path(key)
+        if not path.exists():
+            self.stats["miss"] += 1
+            return None
+        try:
+            with np.load(path, allow_pickle=False) as z:
+                meta = json.loads(bytes(z["meta"]).decode())
+                arrays = {name: z[name] for name in z.files if name != "meta"}
+        except Exception:  # truncated, not a zip, bad CRC, not JSON: unusable either way
+            self.stats["corrupt"] += 1
+            return None
+        if meta.get("key") != key:
+            self.stats["stale"] += 1
+            return None
+        kappa, idx = arrays.get("kappa"), arrays.get("index")
+        if (meta.get("checksum") != _checksum(arrays) or kappa is None or idx is None
+                or kappa.shape != (len(index),) or kappa.dtype != np.float64
+                or not np.array_equal(idx, np.asarray(index, np.int64))):
+            self.stats["corrupt"] += 1
+            return None
+        self.stats["hit"] += 1
+        return kappa
+
+    def store(self, samples: SampleSet, index: np.ndarray, kappa: np.ndarray) -> Path:
+        key = self.key(samples, index)
+        arrays = {"kappa": np.asarray(kappa, np.float64),
+                  "index": np.asarray(index, np.int64)}
+        meta = {"key": key, "checksum": _checksum(arrays)}
+        buf = io.BytesIO()
+        np.savez(buf, meta=np.frombuffer(json.dumps(meta).encode(), dtype=np.uint8), **arrays)
+        path = atomic.write_bytes(self.path(key), buf.getvalue())
+        self.stats["stored"] += 1
+        return path
+
+
+def condition_numbers(samples: SampleSet, index: np.ndarray | Sequence[int] | None = None, *,
+                      cache_dir: str | os.PathLike | None = None,
+                      cache: ConditionCache | None = None, use_cache: bool = True,
+                      executor: Executor | None = None, workers: int | None = None,
+                      chunk_size: int | None = None, progress: bool | None = None,
+                      description: str = "condition numbers") -> np.ndarray:
+    """κ at the points ``index`` of ``samples`` (default: all), as ``reference.precise.
+    condition_numbers`` computes it (the derivative of the exact function at the float input,
+    by the reference at high precision): from the cache where a valid entry exists, else in
+    chunks on ``executor`` (default: a process pool over ``workers`` local cores; jobs of
+    ≤ SERIAL_LIMIT evaluations run here) and stored."""
+    idx = (np.arange(samples.n) if index is None
+           else np.asarray(index, dtype=np.int64).reshape(-1))
+    if idx.size == 0:
+        return np.zeros(0)
+    if cache is None and use_cache:
+        cache = ConditionCache(cache_dir)
+    hit = cache.load(samples, idx) if cache is not None else None
+    if hit is not None:
+        return hit.copy()
+    case = samples.case
+    inputs = [np.asarray(a[idx], np.float64) for a in samples.inputs]
+    # each point costs 1 + 2·(nonzero components) evaluations of the op
+    evaluations = int(idx.size + 2 * sum(np.count_nonzero(a) for a in inputs))
+    with _Pool(executor, workers) as pool:
+        ex = pool.get(evaluations)
+        if chunk_size is None:
+            if ex is None:
+                chunk_size = idx.size
+            else:
+                w = getattr(ex, "_max_workers", None) or default_workers()
+                chunk_size = int(min(16, max(1, math.ceil(idx.size / (4 * w)))))
+        slices = _chunks(idx.size, chunk_size)
+        parts: dict[int, np.ndarray] = {}
+        futures = {} if ex is None else {
+            ex.submit(_condition_chunk, case.group, case.op, [a[sl] for a in inputs],
+                      case.convention): sl
+            for sl in slices
+        }
+        with _progress(progress, idx.size, description) as advance:
+            if ex is None:
+                for sl in slices:
+                    parts[sl.start] = _condition_chunk(case.group, case.op,
+                                                       [a[sl] for a in inputs], case.convention)
+                    if advance:
+                        advance(sl.stop - sl.start)
+            for fut in as_completed(futures):
+                sl = futures[fut]
+                try:
+                    parts[sl.start] = fut.result()
+                except ValueError as e:
+                    for other in futures:
+                        other.cancel()
+                    raise ValueError(f"{case}, condition numbers at points {sl.start}–"
+                                     f"{sl.stop - 1}: {e}") from None
+                if advance:
+                    advance(sl.stop - sl.start)
+    kappa = np.concatenate([np.asarray(parts[sl.start], np.float64) for sl in slices])
+    if cache is not None:
+        cache.store(samples, idx, kappa)
+    return kappa

@@ -5,12 +5,15 @@ Semantics, applied everywhere:
 * Inputs are floats taken exactly: each float64/float32 is a dyadic rational and becomes an
   exact ball. The reference answers for that exact input, never for a nearby intended value.
 * Log of a matrix that is not exactly in the group is the Log of the orthogonal polar factor
-  Q = M (MᵀM)^(−1/2) of its rotation block (a certified series, see ``linalg.polar_factor``);
-  the block must be within ‖MᵀM − I‖ ≤ 1/2 and have det > 0, else ``ValueError``. For Sim(3)
-  the scale is separated per matrix form: [R t; 0 s⁻¹] takes s = 1/X₃₃ and the polar factor
-  of the R block; [sR t; 0 1] takes s = det(sR)^(1/3) and the polar factor of sR; the
-  quaternion form takes s as given. A quaternion that is not exactly unit is normalised
-  exactly (in Arb) before Log, the adjoint and the action.
+  Q = M (MᵀM)^(−1/2) of its rotation block (a certified series, see ``linalg.polar_factor``;
+  a block with ‖MᵀM − I‖ > 1/2 — 3·R, 0.5·R, a shear — is first brought near the group by
+  scaled Newton steps in ball arithmetic, which keep the exact polar factor); the block may be
+  any non-singular matrix with det > 0, else ``ValueError`` (naming a singular block or a
+  reflection; det is decided exactly). For Sim(3) the scale is separated per matrix form:
+  [R t; 0 s⁻¹] takes s = 1/X₃₃ and the polar factor of the R block; [sR t; 0 1] takes
+  s = det(sR)^(1/3) and the polar factor of sR; the quaternion form takes s as given. A
+  quaternion that is not exactly unit is normalised exactly (in Arb) before Log, the adjoint
+  and the action.
 * compose, inverse and act apply the group formula to the exact input, without projection:
   X·Y, (R, t)⁻¹ = (Rᵀ, −Rᵀt), q̄ for quaternions, X·p; quaternion products are not normalised;
   where a rotation matrix of a quaternion is needed it is that of q/‖q‖.
@@ -23,15 +26,17 @@ Semantics, applied everywhere:
 * Conventions are data: inputs are permuted into the note's order and outputs back (only
   entries move). Sim(3) in the [sR t; 0 1] form is computed from its own algebra
   [φ^ + λI, ρ; 0, 0], not converted from the other form.
-* Certification: a component is certified when both ends of its ball round to the same value
-  of the target dtype, or the ball's relative radius is ≤ ``rel_bound`` (and, with
-  ``decimal_digits``, below half a unit of the last digit, or, for a ball that contains 0,
-  below 2⁻¹¹⁰⁰ absolutely: ``ball.NEGLIGIBLE_ZERO_EXP``). The test runs vectorised on the
-  double-double; what that cannot decide (a value within ~2⁻¹⁰⁶ of a rounding boundary, an
-  exact tie, a radius below the float range) is decided on the ball itself
-  (``ball.round_exactly``). The working precision starts at 128 bits and doubles up to
-  ``max_prec``; a point not certified by then is ``Status.UNCERTIFIED`` and its value must not
-  be used. ``rounded`` is then the correct rounding wherever the rounding test certified.
+* Certification (Ziv's strategy): a component is certified when every point of its ball
+  rounds to the same value of the target dtype **and** the ball's relative radius is at most
+  ``rel_bound`` (or, for a ball that contains 0, its radius is below 2⁻¹¹⁰⁰ absolutely:
+  ``ball.NEGLIGIBLE_ZERO_EXP``), so ``rounded`` is the correct rounding and ``hi + lo`` is
+  within rel_bound of the exact value; with ``decimal_digits``, also below half a unit of the
+  last digit. The test runs vectorised on the double-double; what that cannot decide (a value
+  within ~2⁻¹⁰⁶ of a rounding boundary, an exact tie, a radius below the float range) is
+  decided on the ball itself (``ball.round_exactly``: an exact ball on a tie rounds to even).
+  The working precision starts at 128 bits and doubles up to ``max_prec``; a point not
+  certified by then (a rounding still open — an exact tie inside an inexact ball — or a ball
+  still too wide) is ``Status.UNCERTIFIED``, counted, and its value must not be used.
 * Formulas: the closed forms of ``reference.symbolic`` (``FORMS``/``LOG`` of each group, the
   named coefficients compiled from their sympy definitions, exact Taylor series with a
   Cauchy tail bound for |θ| ≤ 2⁻⁶). Sim(3)'s (θ, λ) coefficients are used only where
@@ -53,7 +58,7 @@ from reference import ops
 from reference.conventions import NOTE, Convention
 from reference.precise.types import Status, Truth
 
-__all__ = ["Status", "Truth", "evaluate", "GROUP_MODULES"]
+__all__ = ["Status", "Truth", "evaluate", "condition_numbers", "GROUP_MODULES"]
 
 GROUP_MODULES = {
     "SO2": "so2", "SE2": "se2", "SO3": "so3", "SE3": "se3", "Sim3": "sim3", "S3": "s3",
@@ -121,3 +126,13 @@ def evaluate(group: str, op: str, inputs: Sequence[np.ndarray],
     return run(fn, arrays, n, ops.output_size(group, op, convention), convention,
                dtype=dtype, rel_bound=rel_bound, max_prec=max_prec,
                decimal_digits=decimal_digits)
+
+
+def condition_numbers(group: str, op: str, inputs: Sequence[np.ndarray],
+                      convention: Convention = NOTE) -> np.ndarray:
+    """κ of ``group.op`` at each of n points from the derivative, by the op's own Arb function
+    at high precision (``reference.precise.condition``); NaN where undecided."""
+    ops.op(group, op)
+    from reference.precise.condition import condition_numbers as kappa
+
+    return kappa(group, op, inputs, convention)

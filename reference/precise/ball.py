@@ -6,7 +6,10 @@ radius that bounds |exact − (hi + lo)|: the ball radius, the rounding of m −
 rounding of lo (≤ spacing(lo)/2), all rounded upwards.
 
 A component is *certified* for a target dtype when every point of its ball rounds to the same
-value of that dtype, or when its relative radius is at most ``rel_bound``.
+value of that dtype (``decided``, else ``round_exactly``) **and** its relative radius is at
+most ``rel_bound`` (``tight``, else ``relatively_tight``; a ball known to be 0 within
+2^``NEGLIGIBLE_ZERO_EXP``: ``negligible_zero``), so that both the rounded value and hi + lo
+carry what the record says they do.
 """
 
 from __future__ import annotations
@@ -105,21 +108,17 @@ def round_to(hi: np.ndarray, lo: np.ndarray, dtype: str) -> np.ndarray:
     return f
 
 
-def certified(
+def decided(
     hi: np.ndarray,
     lo: np.ndarray,
     radius: np.ndarray,
     rounded: np.ndarray,
-    *,
-    rel_bound: float,
-    ball_radius: np.ndarray | None = None,
 ) -> np.ndarray:
-    """Per component: does hi + lo ± radius round to ``rounded`` only, or is the relative
-    radius of the ball itself (``ball_radius``, default ``radius``) at most ``rel_bound``?
+    """Per component: does every point of hi + lo ± radius round to ``rounded`` (of its dtype)?
 
-    The relative test reads the ball, not the double-double, whose own rounding (a subnormal
-    lo carries nothing) is part of ``radius`` but says nothing about how well the value is
-    known. Conservative: a False may still be decided by ``round_exactly`` on the ball."""
+    Conservative: a value within ~2⁻¹⁰⁶ of a rounding boundary, an exact tie or a radius below
+    the float range is left undecided here and is decided, or not, by ``round_exactly`` on the
+    ball itself."""
     with np.errstate(over="ignore", invalid="ignore", under="ignore"):
         fd = rounded.astype(np.float64)
         ftype = rounded.dtype.type
@@ -134,10 +133,21 @@ def certified(
         scale = 1074 if rounded.dtype == np.float64 else 149
         tiny_ok = np.ldexp((np.abs(hi) + np.abs(lo) + radius) * _UP, scale) < 0.5
         inside = np.where(tiny & (fd == 0), tiny_ok, inside)
+        return inside & np.isfinite(hi) & np.isfinite(radius)
+
+
+def tight(hi: np.ndarray, ball_radius: np.ndarray, rel_bound: float) -> np.ndarray:
+    """Per component: is the ball's relative radius at most ``rel_bound``, so that hi + lo is
+    within rel_bound (plus the double-double's own 2⁻¹⁰⁶) of the exact value?
+
+    Reads the ball's radius, not the double-double's: lo's own rounding (a subnormal lo carries
+    nothing) is part of the total radius but says nothing about how well the value is known.
+    Conservative: a ball that contains 0 is left to ``negligible_zero``, one with a radius below
+    the float range to ``relatively_tight``."""
+    with np.errstate(over="ignore", invalid="ignore", under="ignore"):
         magnitude = np.abs(hi) * (1 - 2.0**-50)
-        br = radius if ball_radius is None else ball_radius
-        ok = inside | (br <= rel_bound * magnitude) | ((br == 0) & np.isfinite(hi))
-        return ok & np.isfinite(hi) & np.isfinite(radius)
+        ok = (ball_radius <= rel_bound * magnitude) | (ball_radius == 0)
+        return ok & np.isfinite(hi) & np.isfinite(ball_radius)
 
 
 NEGLIGIBLE_ZERO_EXP = -1100

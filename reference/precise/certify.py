@@ -1,7 +1,14 @@
-"""The precision loop: evaluate, split into double-double, certify, raise precision.
+"""The precision loop (Ziv's strategy): evaluate, split into double-double, certify, raise
+precision.
 
 Every point starts at ``FIRST_PREC`` bits (enough for nearly all points away from singular
-inputs); the points not certified are evaluated again at twice the precision, up to the cap.
+inputs). A point is certified when every output component (1) rounds to one value of the target
+dtype over its whole ball and (2) has a ball whose relative radius is at most ``rel_bound`` (or
+that is known to be 0 within 2⁻¹¹⁰⁰), so that both ``rounded`` and ``hi + lo`` are what the
+record says. Points not certified are evaluated again at twice the precision, up to the cap;
+what the cap leaves open is ``UNCERTIFIED``, never labelled correctly rounded. Exact values on
+a rounding boundary are decided exactly where the arithmetic was exact (an exact ball: ties to
+even, exact zeros, exactly representable results); an inexact ball around a tie stays open.
 """
 
 from __future__ import annotations
@@ -78,32 +85,37 @@ def run(fn: OpFn, arrays: Sequence[np.ndarray], n: int, m: int, conv: Convention
             cut[where] = cuts
         radius = ball.total_radius(lo[idx], rad[idx])
         rnd = ball.round_to(hi[idx], lo[idx], dtype)
-        ok = ball.certified(hi[idx], lo[idx], radius, rnd, rel_bound=rel_bound,
-                            ball_radius=rad[idx])
+        # Ziv: a component counts only when its rounding is decided *and* hi + lo is within
+        # rel_bound; the floats decide most components, the balls the rest, and a point with
+        # any component left open is evaluated again at twice the precision
+        decided = ball.decided(hi[idx], lo[idx], radius, rnd)
+        tight = ball.tight(hi[idx], rad[idx], rel_bound)
         if decimal_digits > 0:
             digits_ok = ball.digits_ok(hi[idx], rad[idx], decimal_digits)
         else:
-            digits_ok = np.ones_like(ok)
-        undecided = np.flatnonzero(~(ok.all(axis=1) & digits_ok.all(axis=1)))
-        for row in undecided.tolist():
+            digits_ok = np.ones_like(decided)
+        open_rows = np.flatnonzero(~(decided.all(axis=1) & tight.all(axis=1)
+                                     & digits_ok.all(axis=1)))
+        for row in open_rows.tolist():
             i = pending[row]
             if i not in balls:
                 continue
-            # the floats could not decide (a boundary within the double-double's reach, or a
-            # radius below the float range): decide on the balls themselves
             with ball.working_precision(bits):
-                for j in np.flatnonzero(~ok[row]):
-                    b = balls[i][j]
-                    value = ball.round_exactly(b, dtype)
+                for j in np.flatnonzero(~decided[row]):
+                    # a boundary within the double-double's reach, an exact tie, a radius
+                    # below the float range: compare the ball with the exact boundaries
+                    value = ball.round_exactly(balls[i][j], dtype)
                     if value is not None:
-                        ok[row, j] = True
+                        decided[row, j] = True
                         exact_rounded[i, j] = value
-                    elif ball.relatively_tight(b, rel_bound):
-                        ok[row, j] = True
+                for j in np.flatnonzero(~tight[row]):
+                    b = balls[i][j]
+                    tight[row, j] = ball.relatively_tight(b, rel_bound) or ball.negligible_zero(b)
                 for j in np.flatnonzero(~digits_ok[row]):
                     b = balls[i][j]
                     digits_ok[row, j] = (ball.relatively_tight(b, 0.5 * 10.0**-decimal_digits)
                                          or ball.negligible_zero(b))
+        ok = decided & tight
         ok = ok.all(axis=1) & digits_ok.all(axis=1)
         for i, good in zip(pending, ok):
             if good:

@@ -168,8 +168,13 @@ def polar_factor(m: arb_mat, scale: arb | None = None) -> arb_mat:
     Horner's rule) and T the matrix of balls [0 ± ‖T‖₂] on that pattern, exact 0 off it, so
     ball arithmetic bounds |M_ik T_kj| and exact zeros of a block-structured input stay exact.
     K is chosen from ε so that the tail is below 2^−(prec+16). MᵀM is formed exactly for exact
-    input (so a tiny E is not swamped by the rounding of the diagonal's 1 + E). Requires
-    ε ≤ 1/2.
+    input (so a tiny E is not swamped by the rounding of the diagonal's 1 + E).
+
+    Where ε > 1/2 (any other non-singular M: 3·R, 0.5·R, a shear, an ill-conditioned block)
+    the matrix is first brought near the group by ``_newton_reduce``: scaled Newton steps
+    Q ← (γQ + (γQ)⁻ᵀ)/2 in ball arithmetic, which leave the exact polar factor unchanged, then
+    the same series. A singular M (det exactly 0) raises ``NotInGroup``; a ball too wide to
+    decide raises ``Undetermined`` (more precision helps).
     """
     n = m.nrows()
     entries = flat(m)
@@ -184,6 +189,7 @@ def polar_factor(m: arb_mat, scale: arb | None = None) -> arb_mat:
     finally:
         ctx.prec = saved
     e = e * _ONE  # rounded to the working precision
+    exact_m = m
     if scale is not None:
         inv2 = 1 / (scale * scale)
         e = (e + _identity(n)) * inv2 - _identity(n)
@@ -191,11 +197,25 @@ def polar_factor(m: arb_mat, scale: arb | None = None) -> arb_mat:
     pattern = tuple(zero_pattern(e))
     if not any(pattern):
         return m
-    # the exact E is symmetric, so tr(E·E) = Σ E_ij² = ‖E‖_F² ≥ ‖E‖₂²; the ball of the trace
-    # may reach below 0 (a scaled E is inexact), its upper end bounds it all the same
-    eps = arb((e * e).trace().abs_upper()).sqrt().abs_upper()
+    eps = _gram_bound(e)
     if not eps <= _HALF:
-        raise NotInGroup(f"‖MᵀM − I‖ ≥ {float(eps):.3g} (must be ≤ 1/2 to project)")
+        # far from the group (or the scaled form too loose): Newton first, scale-free
+        m, e, pattern, eps = _newton_reduce(exact_m)
+        if not any(pattern):
+            return m
+    return _series(m, e, pattern, eps)
+
+
+def _gram_bound(e: arb_mat) -> arb:
+    """ε ≥ ‖E‖₂ for the symmetric E = MᵀM − I: the exact E is symmetric, so tr(E·E) =
+    Σ E_ij² = ‖E‖_F² ≥ ‖E‖₂²; the ball of the trace may reach below 0 (a scaled or iterated E
+    is inexact), its upper end bounds it all the same."""
+    return arb((e * e).trace().abs_upper()).sqrt().abs_upper()
+
+
+def _series(m: arb_mat, e: arb_mat, pattern: tuple[int, ...], eps: arb) -> arb_mat:
+    """M (I + E)^(−1/2) by the binomial series with its certified tail (ε ≤ 1/2)."""
+    n = m.nrows()
     terms = _series_terms(eps, ctx.prec + 16)
     scaled = _scaled_identities(n, terms)  # binom(−1/2, k) I
     total = e * scaled[terms] + scaled[terms - 1]
@@ -203,6 +223,121 @@ def polar_factor(m: arb_mat, scale: arb | None = None) -> arb_mat:
         total = e * total + scaled[k]
     tail = (eps ** (terms + 1) / (1 - eps)).abs_upper()
     return m * (total + _reach_matrix(pattern) * arb(0, tail))
+
+
+NEWTON_STEPS = 100
+"""Cap on the scaled Newton steps of ``_newton_reduce`` (3·R or 0.5·R take 1, a shear 3,
+condition numbers 10² … 10¹⁵ take 5; the cap is reached only when the balls stop
+shrinking)."""
+
+_NEWTON_TARGET = arb(2) ** -16
+"""``_newton_reduce`` stops once ε ≤ 2⁻¹⁶: a few series terms per 16 bits from there."""
+
+
+def _newton_reduce(m: arb_mat) -> tuple[arb_mat, arb_mat, tuple[int, ...], arb]:
+    """(Q, E, pattern, ε) with ε ≤ 1/2 bounding ‖QᵀQ − I‖₂, for a ball Q that contains a
+    matrix with the same orthogonal polar factor as the non-singular M.
+
+    Scaled Newton steps Q ← (γQ + (γQ)⁻ᵀ)/2 = (γQ + cof(Q)/(γ det Q))/2: for M = U Σ Vᵀ each
+    step maps the exact iterate U D Vᵀ (D diagonal, positive) to U D' Vᵀ, so the polar factor
+    U Vᵀ of every exact matrix in the ball is that of M; ball arithmetic keeps one such
+    matrix inside each iterate. γ > 0 is an exact dyadic (26 bits of (‖Q⁻¹‖_F/‖Q‖_F)^(1/2),
+    Higham's Frobenius scaling; 1 once that is within 2⁻⁶ of 1); Q⁻ᵀ is the cofactor matrix
+    over the determinant, so exact zeros of a block-structured M stay exact. Runs until
+    ε ≤ 2⁻¹⁶, or ε ≤ 1/2 has stopped shrinking (the balls' width). Raises ``NotInGroup`` for
+    a singular M and ``Undetermined`` where a ball is too wide to go on (more bits help)."""
+    n = m.nrows()
+    if det_sign(m) == 0:
+        raise NotInGroup("rotation block is singular (det = 0)")
+    q = m
+    last = None
+    for _ in range(NEWTON_STEPS):
+        cof = cofactors(q)
+        d = dot(flat(q)[:n], flat(cof)[:n])  # expansion along the first row
+        if not (d > 0 or d < 0):
+            raise Undetermined("det of a Newton iterate not decided at this precision")
+        gamma = _newton_scale(q, cof, d)
+        if gamma is None:
+            q = (q + cof * (1 / d)) * _HALF
+        else:
+            q = (q * gamma + cof * (1 / (gamma * d))) * _HALF
+        e = q.transpose() * q - _identity(n)
+        pattern = tuple(zero_pattern(e))
+        if not any(pattern):
+            return q, e, pattern, arb(0)
+        eps = _gram_bound(e)
+        if eps <= _NEWTON_TARGET:
+            return q, e, pattern, eps
+        if eps <= _HALF and last is not None and not eps * 2 < last:
+            return q, e, pattern, eps  # the balls' width, not the iteration, bounds ε now
+        last = eps
+    if last is not None and last <= _HALF:
+        return q, e, pattern, last
+    raise Undetermined("Newton steps did not reach ‖QᵀQ − I‖ ≤ 1/2 at this precision")
+
+
+_SCALE_BITS = 26
+_SCALE_OFF = 2.0**-6
+
+
+def _newton_scale(q: arb_mat, cof: arb_mat, d: arb) -> arb | None:
+    """γ = (‖Q⁻¹‖_F/‖Q‖_F)^(1/2) = (‖cof Q‖_F/(|det Q| ‖Q‖_F))^(1/2), from the midpoints,
+    as an exact dyadic of ``_SCALE_BITS`` bits; None (no scaling) where it is within
+    ``_SCALE_OFF`` of 1. Any γ > 0 is valid: it only steers the convergence."""
+    mids = [x.mid() for x in flat(q)]
+    cmids = [x.mid() for x in flat(cof)]
+    nq2, nc2 = dot(mids, mids), dot(cmids, cmids)
+    dm = d.mid()
+    if not (nq2 > 0 and nc2 > 0 and not dm.is_zero()):
+        raise Undetermined("Newton scale not decided at this precision")
+    g = (nc2 / (nq2 * dm * dm)).sqrt().sqrt().mid()
+    if abs(float(g - 1)) < _SCALE_OFF:
+        return None
+    man, exp = g.man_exp()
+    man, exp = int(man), int(exp)
+    shift = max(0, man.bit_length() - _SCALE_BITS)
+    return arb(man >> shift) * _TWO ** (exp + shift)
+
+
+_TWO = arb(2)
+
+
+def cofactors(m: arb_mat) -> arb_mat:
+    """The cofactor matrix C (C_ij = (−1)^(i+j) times the minor), so m⁻ᵀ = C / det m and
+    det m = Σ_j m_0j C_0j; a product with an exact zero stays an exact zero. Closed forms for
+    n ≤ 3 (for 3×3 row i of C is row i+1 × row i+2), det · m⁻ᵀ otherwise."""
+    n = m.nrows()
+    if n == 1:
+        return arb_mat(1, 1, [1])
+    if n == 2:
+        return arb_mat(2, 2, [m[1, 1], -m[1, 0], -m[0, 1], m[0, 0]])
+    if n == 3:
+        a = flat(m)
+        out = []
+        for i in range(3):
+            r1, r2 = 3 * ((i + 1) % 3), 3 * ((i + 2) % 3)
+            for j in range(3):
+                j1, j2 = (j + 1) % 3, (j + 2) % 3
+                out.append(a[r1 + j1] * a[r2 + j2] - a[r1 + j2] * a[r2 + j1])
+        return arb_mat(3, 3, out)
+    return m.inv().transpose() * m.det()
+
+
+def det_sign(m: arb_mat) -> int:
+    """The sign of det m: of the exact determinant when every entry is exact (cofactor
+    expansion at enough bits for sums of products of three float64 values), else of its
+    ball (``Undetermined`` where that straddles 0)."""
+    n = m.nrows()
+    entries = flat(m)
+    if n <= 3 and all(x.is_exact() for x in entries):
+        saved = ctx.prec
+        ctx.prec = max(saved, 2 * EXACT_BITS)
+        try:
+            d = dot(entries[:n], flat(cofactors(m))[:n])
+        finally:
+            ctx.prec = saved
+        return sign(d)
+    return sign(m.det())
 
 
 _REACH: dict[tuple[int, ...], arb_mat] = {}

@@ -97,7 +97,12 @@ def parts(flat: Sequence[arb], cx: Context):
     if _scaled(cx):
         d = m.det()
         if not d > 0:
-            raise la.NotInGroup("sR block has det ≤ 0")
+            sign = la.det_sign(m)  # exact: a far block's tiny det may straddle 0 here
+            if sign == 0:
+                raise la.NotInGroup("sR block is singular (det = 0)")
+            if sign < 0:
+                raise la.NotInGroup("sR block has det ≤ 0")
+            raise la.Undetermined("det of the sR block not decided at this precision")
         return m, t, d.root(3), None
     if not x[3, 3] > 0:
         raise la.NotInGroup(f"bottom-right entry s⁻¹ = {float(x[3, 3])} is not positive")

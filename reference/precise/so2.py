@@ -32,7 +32,7 @@ ALGEBRA = algebra.Algebra(1, hat, vee)
 def angle_of(m: arb_mat, dtype: str) -> tuple[arb, bool]:
     """Principal angle of the polar factor of a 2×2 block (det > 0) and the branch-cut flag."""
     q = la.polar_factor(m)
-    if not m.det() > 0:
+    if not m.det() > 0 and la.det_sign(m) <= 0:  # the exact sign where the ball is unsure
         raise la.NotInGroup("rotation block has det ≤ 0 (a reflection, not a rotation)")
     if q[0, 0] < 0:
         la.sign(q[1, 0])  # the two sides of ±π are different answers: wait until decided

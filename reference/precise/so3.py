@@ -38,7 +38,7 @@ def project(m: arb_mat, scale: arb | None = None) -> arb_mat:
     """The rotation Log is taken of: the orthogonal polar factor (of m/scale), which must
     have det +1."""
     q = la.polar_factor(m, scale)
-    if not m.det() > 0:
+    if not m.det() > 0 and la.det_sign(m) <= 0:  # the exact sign where the ball is unsure
         raise la.NotInGroup("rotation block has det ≤ 0 (a reflection, not a rotation)")
     return q
 

@@ -12,10 +12,13 @@ class Status(IntEnum):
     """Per-point status of a reference value (Herbie-style: nothing unproven is used silently)."""
 
     CERTIFIED = 0
-    """Every output component provably rounds to one value of the target dtype, or its relative
-    radius is below the bound."""
+    """Every output component provably rounds to one value of the target dtype (``rounded`` is
+    its correct rounding) and its ball's relative radius is at most the bound (``hi + lo`` is
+    within it of the exact value), or it is known to be 0 within 2⁻¹¹⁰⁰."""
     UNCERTIFIED = 1
-    """The precision cap was reached first: the value is reported but must not be used."""
+    """The precision cap was reached first (the rounding still undecided, or the ball still too
+    wide): the value is reported but must not be used, and is never labelled correctly
+    rounded."""
     UNDEFINED = 2
     """The operation is not defined at this input (e.g. J_l⁻¹ at θ = 2π, non-finite input)."""
 

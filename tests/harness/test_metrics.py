@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from reference.conventions import Convention
-from verify.metrics import EPS, Failure, Flag, condition_numbers, measure, summarize
+from verify.metrics import EPS, Failure, Flag, measure, summarize
 
 mp = mpmath.mp.clone() if hasattr(mpmath.mp, "clone") else mpmath.mp
 
@@ -143,52 +143,6 @@ def test_uncertified_reference_points_are_counted_and_unused(so3_exact):
     e = measure("SO3", "exp", hi, hi, lo, dtype="float64", certified=certified)
     s = summarize(e, ["x"] * len(hi))[0]
     assert s.uncertified == 1 and s.failures == 0 and s.count == len(hi)
-
-
-def test_condition_number_of_log_grows_near_pi_and_not_near_zero():
-    def log_dd(m):
-        rows = []
-        with mpmath.workdps(40):
-            for row in m:
-                r = mpmath.matrix(3, 3)
-                for i in range(9):
-                    r[i // 3, i % 3] = mpmath.mpf(float(row[i]))
-                lg = mpmath.logm(r)
-                rows.append([lg[2, 1].real, lg[0, 2].real, lg[1, 0].real])
-        his, los = zip(*(_dd(r) for r in rows))
-        return np.array(his), np.array(los), np.ones(len(rows), bool)
-
-    # κ is componentwise in the input: about a coordinate axis the angle near π comes from
-    # entries known to their own relative precision (θ = atan2(R₁₀, R₀₀) stays well
-    # conditioned), about a generic axis it comes from the order-one entries of uuᵀ − I
-    u = np.array([1.0, 2.0, 3.0]) / np.sqrt(14.0)
-    near = np.pi - 1e-6
-    hi, lo = _so3_exp_exact(np.array([[0.0, 0.0, 0.5], [0.0, 0.0, near], near * u]))
-    r = hi  # the rotation matrices as floats: the inputs whose conditioning is measured
-    h0, l0, _ = log_dd(r)
-    kappa = condition_numbers(lambda moved: [log_dd(m[0]) for m in moved], [r], h0 + l0)
-    assert kappa[0] < 10
-    assert kappa[1] < 10
-    assert kappa[2] > 1e4
-
-
-def test_condition_number_is_componentwise_in_the_input():
-    """SE(3) Exp with ‖ρ‖ ≫ ‖φ‖: the rotation block is still well conditioned, because each
-    input component is rounded relative to itself (a normwise κ would be ~‖ρ‖/‖φ‖)."""
-    from reference.precise import evaluate
-
-    tau = np.array([[1e-3, 2e-3, -1e-3, 1e4, -2e4, 3e4]])
-
-    def exp_dd(moved):
-        out = []
-        for m in moved:
-            t = evaluate("SE3", "exp", [m[0]])
-            out.append((t.hi, t.lo, np.ones(len(t.hi), bool)))
-        return out
-
-    t0 = evaluate("SE3", "exp", [tau])
-    kappa = condition_numbers(exp_dd, [tau], t0.hi + t0.lo)
-    assert kappa[0] < 10
 
 
 def test_normwise_error_of_a_subnormal_result_is_relative_to_the_smallest_normal():

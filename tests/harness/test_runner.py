@@ -128,11 +128,8 @@ def test_condition_envelope_tells_forced_error_from_added_error(cache, tmp_path)
 
 def test_exemplary_passes_the_quick_gate_everywhere(cache, tmp_path):
     """Every SO(3) and SE(3) operation, float64 and float32, every regime: the exemplary
-    implementation adds at most 4 eps beyond what conditioning forces. J⁻¹ of SE(3) has a
-    double pole at θ = 2π, where a two-ulp central difference underestimates κ; those two
-    cells get 16."""
+    implementation adds at most 4 eps beyond what conditioning forces."""
     cfg = tmp_path / "lieverify.toml"
-    cfg.write_text('metric = "excess"\ndefault = 4\n[bounds]\n'
-                   '"SE3.jl_inv.*.near_2pi" = 16\n"SE3.jr_inv.*.near_2pi" = 16\n')
+    cfg.write_text('metric = "excess"\ndefault = 4\n')
     assert main(["gate", "exemplary", "--budget", "quick", "--cache-dir", str(cache),
                  "--config", str(cfg)]) == 0

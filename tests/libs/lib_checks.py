@@ -20,7 +20,7 @@ import numpy as np
 import pytest
 
 from reference.conventions import NOTE
-from reference.precise import evaluate
+from reference.precise import condition_numbers, evaluate
 from reference.precise.types import Status
 from verify import metrics, runner
 from verify.targets.libs.conformance import check_conventions
@@ -37,16 +37,10 @@ def normwise_eps(got, truth):
     return float(np.linalg.norm(got - exact) / np.linalg.norm(exact) / EPS)
 
 
-def condition_number(group, op, x, truth, convention=NOTE):
-    """The reference's condition number of ``group.op`` at the one point ``x``."""
-    def values_at(moved):
-        out = []
-        for m in moved:
-            t = evaluate(group, op, m, convention)
-            out.append((t.hi, t.lo, np.ones(len(t), bool)))
-        return out
-
-    return float(metrics.condition_numbers(values_at, [x], truth.hi + truth.lo)[0])
+def condition_number(group, op, x, truth=None, convention=NOTE):
+    """The reference's condition number of ``group.op`` at the one point ``x`` (the derivative
+    at high precision, ``reference.precise.condition_numbers``; ``truth`` is not needed)."""
+    return float(condition_numbers(group, op, [x], convention)[0])
 
 
 def error_eps(lib, group: str, op: str, inputs: list[np.ndarray], got: np.ndarray) -> float:

@@ -82,9 +82,27 @@ def points(n: int, dim: int) -> np.ndarray:
     return RNG.normal(size=(n, dim)) * 3
 
 
-def check(truth, expected_rows, *, slack=None, signs=None):
-    """|hi + lo − expected| ≤ radius (+ the reference's own error) for every component."""
-    assert (truth.status == Status.CERTIFIED).all(), truth.status
+def at_a_tie(x, dtype: str) -> bool:
+    """Is x (an mpmath value) halfway between two floats of ``dtype``, to 1e-25 of the spacing?"""
+    c = float(x) if dtype == "float64" else float(np.float32(float(x)))
+    ftype = np.float64 if dtype == "float64" else np.float32
+    for other in (np.nextafter(ftype(c), ftype(-np.inf)), np.nextafter(ftype(c), ftype(np.inf))):
+        mid = (mp.mpf(c) + mp.mpf(float(other))) / 2
+        if abs(x - mid) <= abs(mp.mpf(c) - mp.mpf(float(other))) * mp.mpf(10) ** -25:
+            return True
+    return False
+
+
+def check(truth, expected_rows, *, slack=None, signs=None, dtype="float64"):
+    """|hi + lo − expected| ≤ radius (+ the reference's own error) for every component; every
+    point certified, except one whose exact value lies on a rounding boundary that the balls
+    of the definitions' path (expm, inverses) cannot decide: that one must be UNCERTIFIED,
+    never labelled correctly rounded."""
+    for i, expected in enumerate(expected_rows):
+        if truth.status[i] != Status.CERTIFIED:
+            assert truth.status[i] == Status.UNCERTIFIED
+            with mp.workdps(120):
+                assert any(at_a_tie(x, dtype) for x in expected), (i, truth.hi[i])
     slack = mp.mpf(10) ** -40 if slack is None else slack
     for i, expected in enumerate(expected_rows):
         options = [expected] if signs is None or not signs[i] else [expected,

@@ -50,10 +50,10 @@ def _check_rows(truth, exact_rows, dtype: str) -> None:
 @settings(max_examples=20, deadline=None)
 @given(phis=st.lists(ROTVEC, min_size=1, max_size=4), dtype=st.sampled_from(["float64", "float32"]))
 def test_so3_exp_rounds_correctly(phis, dtype):
-    """With rel_bound = 0 only the rounding criterion certifies: ``rounded`` must be the
-    correctly rounded exact value."""
+    """A certified point is correctly rounded (Ziv: the rounding is decided, not only the ball
+    tight): ``rounded`` must be the correctly rounded exact value."""
     phi = np.array(phis)
-    t = evaluate("SO3", "exp", [phi], dtype=dtype, rel_bound=0.0)
+    t = evaluate("SO3", "exp", [phi], dtype=dtype)
     assert t.rounded.dtype == np.dtype(dtype)
     with mp.workdps(100):
         exact = [ref.exp("SO3", NOTE, row) for row in phi]
@@ -67,7 +67,7 @@ def test_tangent_ops_round_correctly(group, op, dtype):
     rng = np.random.default_rng(7)
     dof = ops.group(group).dof
     tau = rng.normal(size=(6, dof)) * np.array([1e-9, 1e-3, 0.5, 1, 2, 3])[:, None]
-    t = evaluate(group, op, [tau], dtype=dtype, rel_bound=0.0)
+    t = evaluate(group, op, [tau], dtype=dtype)
     with mp.workdps(100):
         if op == "exp":
             exact = [ref.exp(group, NOTE, row) for row in tau]
@@ -86,7 +86,7 @@ def test_log_rounds_correctly_near_pi():
     theta = np.array([math.pi - 2.0**-20, math.nextafter(math.pi, 0), 3.0])
     axis = np.array([0.48, -0.6, 0.64])
     x = evaluate("SO3", "exp", [theta[:, None] * axis]).rounded
-    t = evaluate("SO3", "log", [x], rel_bound=0.0)
+    t = evaluate("SO3", "log", [x])
     with mp.workdps(100):
         exact = []
         for row, hi, lo in zip(x, t.hi, t.lo):
@@ -109,15 +109,15 @@ def test_a_precision_cap_too_low_is_uncertified_and_counted():
 
 
 def test_precision_rises_until_certified():
-    """Under rel_bound = 0 a value within 2⁻¹⁴⁰ of a float64 rounding boundary needs more
-    than the first 128 bits: the w-component of a quaternion product,
+    """A value within 2⁻¹⁴⁰ of a float64 rounding boundary needs more than the first 128
+    bits: the w-component of a quaternion product,
     1·1 − (−2⁻²⁷)(2⁻²⁶) − (−2⁻¹⁰⁰)(2⁻¹⁰⁰) = 1 + 2⁻⁵³ + 2⁻²⁰⁰, just above a midpoint."""
     a = np.array([[1.0, -(2.0**-27), -(2.0**-100), 0.0]])
     b = np.array([[1.0, 2.0**-26, 2.0**-100, 0.0]])
-    t = evaluate("S3", "compose", [a, b], rel_bound=0.0)
+    t = evaluate("S3", "compose", [a, b])
     assert t.status[0] == Status.CERTIFIED and t.prec[0] == 256
     assert t.rounded[0, 0] == 1.0 + 2.0**-52
-    capped = evaluate("S3", "compose", [a, b], rel_bound=0.0, max_prec=128)
+    capped = evaluate("S3", "compose", [a, b], max_prec=128)
     assert capped.status[0] == Status.UNCERTIFIED
 
 
@@ -126,10 +126,10 @@ def test_the_ball_decides_what_the_double_double_cannot():
     with its rounding margin touches the midpoint; comparing the ball itself certifies it."""
     a = np.array([[1.0, 2.0**-26 + 2.0**-78, 0.0, 0.0]])
     b = np.array([[1.0, -(2.0**-27), 0.0, 0.0]])
-    t = evaluate("S3", "compose", [a, b], rel_bound=0.0)
+    t = evaluate("S3", "compose", [a, b])
     assert t.status[0] == Status.CERTIFIED and t.prec[0] == 128
     assert t.rounded[0, 0] == 1.0 + 2.0**-52
-    tie = evaluate("S3", "compose", [np.array([[1.0, 2.0**-26, 0.0, 0.0]]), b], rel_bound=0.0)
+    tie = evaluate("S3", "compose", [np.array([[1.0, 2.0**-26, 0.0, 0.0]]), b])
     # exactly 1 + 2⁻⁵³: a tie, rounded to even
     assert tie.status[0] == Status.CERTIFIED and tie.rounded[0, 0] == 1.0
 
@@ -173,14 +173,15 @@ def test_round_to_float32_avoids_double_rounding():
     assert list(got) == [np.float32(1 + 2.0**-23), np.float32(1.0), np.float32(1.0)]
 
 
-def test_a_ball_across_a_rounding_boundary_is_not_certified():
+def test_a_ball_across_a_rounding_boundary_is_not_decided():
     hi = np.array([1.0, 1.0])
     lo = np.array([2.0**-53 - 2.0**-70, 2.0**-60])
     radius = np.array([2.0**-69, 2.0**-69])
     rounded = ball.round_to(hi, lo, "float64")
-    ok = ball.certified(hi, lo, radius, rounded, rel_bound=0.0)
-    assert list(ok) == [False, True]
-    assert list(ball.certified(hi, lo, radius, rounded, rel_bound=2.0**-60)) == [True, True]
+    assert list(ball.decided(hi, lo, radius, rounded)) == [False, True]
+    # a relatively tight ball is no substitute for a decided rounding (Ziv): both are needed
+    assert list(ball.tight(hi, radius, 2.0**-60)) == [True, True]
+    assert list(ball.tight(hi, radius, 2.0**-80)) == [False, False]
 
 
 @pytest.mark.parametrize(("args", "match"), [
@@ -212,11 +213,13 @@ def test_mismatched_point_counts():
 
 def test_log_of_a_non_rotation_names_the_point():
     x = np.array([np.eye(3).ravel(), np.diag([1.0, 1.0, -1.0]).ravel(),
-                  (2 * np.eye(3)).ravel()])
+                  np.array([[1.0, 1.0, 0.0], [1.0, 1.0, 0.0], [0.0, 0.0, 1.0]]).ravel()])
     with pytest.raises(ValueError, match=r"point 1: .*det"):
         evaluate("SO3", "log", [x[:2]])
-    with pytest.raises(ValueError, match=r"point 1: .*MᵀM − I"):
+    with pytest.raises(ValueError, match=r"point 1: .*singular"):
         evaluate("SO3", "log", [x[[0, 2]]])
+    # far from the group but non-singular: projected (tests/precise/test_projection.py)
+    assert evaluate("SO3", "log", [(2 * np.eye(3)).reshape(1, 9)]).status[0] == Status.CERTIFIED
 
 
 def test_bad_options():

@@ -164,7 +164,7 @@ def test_a_header_for_another_operation_is_rejected(tmp_path, capsys):
 
 
 def test_an_element_the_reference_rejects_names_its_line(tmp_path, capsys):
-    far = json.dumps({"input": [[2.0, 0, 0, 0, 2.0, 0, 0, 0, 2.0]]})  # 2I: not a rotation
+    far = json.dumps({"input": [[1.0, 1.0, 0, 1.0, 1.0, 0, 0, 0, 1.0]]})  # singular
     ok = json.dumps({"input": [[1.0, 0, 0, 0, 1.0, 0, 0, 0, 1.0]]})
     err = _bad(tmp_path, capsys, ok + "\n" + far + "\n", group="SO3", op="log")
     assert "in.jsonl:2: the reference rejects this input" in err

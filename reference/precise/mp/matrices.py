@@ -2,7 +2,8 @@
 
 ``expm`` sums the exponential series after scaling by a power of two and squares back
 (scaling and squaring, with the series itself rather than a Padé approximant); ``polar`` is the
-Newton iteration X ← (X + X⁻ᵀ)/2 for the orthogonal polar factor; ``inverse`` is Gauss–Jordan
+Newton iteration X ← (X + X⁻ᵀ)/2 for the orthogonal polar factor (scaled far from the group);
+``det_exact`` is the exact determinant of a small matrix; ``inverse`` is Gauss–Jordan
 elimination with partial pivoting. All run at the caller's mpmath precision (raised inside
 where the algorithm itself loses bits), so the caller controls accuracy with ``workdps``.
 """
@@ -235,6 +236,39 @@ def det(a: Matrix) -> mpmath.mpf:
         return +d
 
 
+def det_exact(a: Matrix) -> mpmath.mpf:
+    """The exact determinant of a 1×1, 2×2 or 3×3 matrix (cofactor expansion with exact
+    products and sums, whatever the working precision): exactly 0 only for a singular one."""
+    n = len(a)
+
+    def mul(*xs):
+        out = mpmath.mpf(1)
+        for x in xs:
+            out = mpmath.fmul(out, x, exact=True)
+        return out
+
+    def total(*xs):
+        out = mpmath.mpf(0)
+        for x in xs:
+            out = mpmath.fadd(out, x, exact=True)
+        return out
+
+    if n == 1:
+        return a[0][0]
+    if n == 2:
+        return total(mul(a[0][0], a[1][1]), -mul(a[0][1], a[1][0]))
+    if n == 3:
+        return total(*(mul(a[0][j], total(mul(a[1][(j + 1) % 3], a[2][(j + 2) % 3]),
+                                          -mul(a[1][(j + 2) % 3], a[2][(j + 1) % 3])))
+                       for j in range(3)))
+    raise ValueError(f"det_exact takes at most 3×3, got {n}×{n}")
+
+
+POLAR_SCALE_OFF = mpmath.mpf(2) ** -6
+"""``polar`` scales its Newton steps only while the Frobenius scale is off 1 by more than this
+(so an input near the orthogonal group takes the unscaled iteration)."""
+
+
 def polar(a: Matrix) -> Matrix:
     """The orthogonal factor Q of the polar decomposition A = Q H (H symmetric positive).
 
@@ -246,12 +280,27 @@ def polar(a: Matrix) -> Matrix:
     small entries, say) carries the iteration's rounding noise, which a relative test alone
     would never see settle. The callers' precision loops (``_estimate``) raise the precision
     until the digits they hand out are settled.
+
+    Far from the group (3·R, 10⁻³⁰⁰·R, a condition number of 10¹⁵) the step is the scaled one
+    X ← (γX + (γX)⁻ᵀ)/2 with Higham's γ = (‖X⁻¹‖_F/‖X‖_F)^(1/2), which has the same limit (for
+    X = U D Vᵀ it maps D to (γD + (γD)⁻¹)/2) and takes a few steps where the unscaled one
+    would take about log₂ of the scale; once γ is within ``POLAR_SCALE_OFF`` of 1 the steps
+    are unscaled again.
     """
     x = a
     with mpmath.extraprec(20):
         tol = mpmath.ldexp(mpmath.mpf(1), -mpmath.mp.prec + 8)
+        scaling = True
         for _ in range(200):
-            nxt = scale(mpmath.mpf(1) / 2, add(x, transpose(inverse(x))))
+            inv_t = transpose(inverse(x))
+            if scaling:
+                gamma = mpmath.sqrt(mpmath.sqrt(_frob2(inv_t) / _frob2(x)))
+                scaling = abs(gamma - 1) > POLAR_SCALE_OFF
+            if scaling:
+                nxt = scale(mpmath.mpf(1) / 2, add(scale(gamma, x), scale(1 / gamma, inv_t)))
+                x = nxt
+                continue
+            nxt = scale(mpmath.mpf(1) / 2, add(x, inv_t))
             done = all(
                 abs(u - v) <= tol * max(abs(v), 1)
                 for ru, rv in zip(x, nxt)
@@ -261,3 +310,7 @@ def polar(a: Matrix) -> Matrix:
             if done:
                 return [[+v for v in row] for row in x]
     raise NotConvergedError("polar iteration did not converge")
+
+
+def _frob2(a: Matrix) -> mpmath.mpf:
+    return mpmath.fsum(x * x for row in a for x in row)

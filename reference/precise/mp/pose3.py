@@ -20,7 +20,7 @@ from reference.conventions import Convention
 from reference.precise.mp import quaternion as quat
 from reference.precise.mp.errors import NotInGroupError
 from reference.precise.mp.layout import quaternion_from_wxyz, quaternion_to_wxyz
-from reference.precise.mp.matrices import Matrix, det, from_rows, row_major
+from reference.precise.mp.matrices import Matrix, det_exact, from_rows, row_major
 
 FORM_SE3 = "se3"
 
@@ -55,7 +55,9 @@ class Pose:
             if not self.m[3][3] > 0:
                 raise NotInGroupError(f"Sim(3) entry s⁻¹ = {mpmath.nstr(self.m[3][3], 5)} ≤ 0")
             return 1 / self.m[3][3]
-        d = det(self.top_left)
+        d = det_exact(self.top_left)
+        if d == 0:
+            raise NotInGroupError("Sim(3) block sR is singular (det = 0)")
         if not d > 0:
             raise NotInGroupError(f"Sim(3) block sR has det {mpmath.nstr(d, 5)} ≤ 0")
         return mpmath.cbrt(d)

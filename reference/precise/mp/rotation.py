@@ -12,7 +12,7 @@ from collections.abc import Sequence
 import mpmath
 
 from reference.precise.mp.errors import NotInGroupError
-from reference.precise.mp.matrices import Matrix, det, polar
+from reference.precise.mp.matrices import Matrix, det_exact, polar
 
 
 def skew(v: Sequence) -> Matrix:
@@ -28,10 +28,14 @@ def unskew(m: Matrix) -> list[mpmath.mpf]:
 
 
 def project(r: Matrix) -> Matrix:
-    """The orthogonal polar factor of r, required to be a rotation (det r > 0)."""
-    d = det(r)
+    """The orthogonal polar factor of any non-singular r, required to be a rotation
+    (det r > 0, decided on the exact determinant)."""
+    d = det_exact(r)
+    if d == 0:
+        raise NotInGroupError("rotation block is singular (det = 0)")
     if not d > 0:
-        raise NotInGroupError(f"rotation block has det {mpmath.nstr(d, 5)} ≤ 0")
+        raise NotInGroupError(f"rotation block has det {mpmath.nstr(d, 5)} ≤ 0 "
+                              "(a reflection, not a rotation)")
     return polar(r)
 
 
