@@ -303,19 +303,35 @@ branch but whose Exp is another element (say +π·eₓ for a rotation by π − 
 def exp_reproduces(group: str, convention: Convention, element: np.ndarray,
                    exp_hi: np.ndarray, exp_lo: np.ndarray, dtype: str,
                    certified: np.ndarray | None = None) -> np.ndarray:
-    """(k,) bool: is Exp(y) = ``exp_hi + exp_lo`` within ``VALID_LOG_EPS`` of ``element``?"""
+    """(k,) bool: is Exp(y) = ``exp_hi + exp_lo`` within ``VALID_LOG_EPS`` of ``element``, as a
+    whole and in its rotation part alone (so a large translation does not hide a wrong
+    rotation), normwise; either sign of a quaternion?"""
     x = np.asarray(element, np.float64)
     e = np.asarray(exp_hi, np.float64) + np.asarray(exp_lo, np.float64)
-    diff = _norm(e - x)
     q = _quaternion_slice(group, "element", convention)
+    candidates = [e]
     if q is not None:  # q and −q are one rotation
         other = e.copy()
         other[:, q] = -other[:, q]
-        diff = np.minimum(diff, _norm(other - x))
+        candidates.append(other)
+    n = x.shape[0]
+    best = np.full(n, np.inf)
     with np.errstate(invalid="ignore", divide="ignore"):
-        rel = diff / np.where(_norm(x) > 0, _norm(x), 1.0) / EPS[dtype]
-    ok = rel <= VALID_LOG_EPS
+        for c in candidates:
+            worst = _relative(c - x, x)
+            rot = rotation_part(group, "element", convention, c)
+            if rot is not None and group not in ("SO2", "SO3", "S3"):
+                _, rc = rot
+                _, rx = rotation_part(group, "element", convention, x)
+                worst = np.maximum(worst, _relative((rc - rx).reshape(n, -1), rx.reshape(n, -1)))
+            best = np.minimum(best, worst)
+    ok = best / EPS[dtype] <= VALID_LOG_EPS
     return ok if certified is None else ok & np.asarray(certified, bool)
+
+
+def _relative(d: np.ndarray, x: np.ndarray) -> np.ndarray:
+    scale = _norm(x)
+    return _norm(d) / np.where(scale > 0, scale, 1.0)
 
 
 def _branches(group, convention, got, hi, lo, d, flags, branch_cut, is_a_log=None):
@@ -324,8 +340,9 @@ def _branches(group, convention, got, hi, lo, d, flags, branch_cut, is_a_log=Non
     A rotation vector φ and φ + 2πk·u (u = φ/θ) give the same rotation. At the cut (θ within
     rounding of π) the output may take either: for SO(2), SO(3) and S³ the error is measured
     against the branch it took; for the groups with a translation part the other branch's ρ
-    differs too, so such a point is flagged and kept out of the statistics. Away from the cut
-    an output nearer another branch is flagged non-principal only if it is a valid Log:
+    differs too, so such a point is flagged and kept out of the statistics if it is a valid
+    Log of that branch. Away from the cut an output nearer another branch is flagged
+    non-principal only if it is a valid Log:
     ``is_a_log`` (Exp of it reproduces the input, ``VALID_LOG_EPS``); without one, any output
     within 1e-6 of another branch is taken as one. Otherwise it is a wrong answer, its error
     measured against the principal value.
@@ -345,9 +362,10 @@ def _branches(group, convention, got, hi, lo, d, flags, branch_cut, is_a_log=Non
         flags[at_cut] |= Flag.BRANCH_CUT
         if rotation_only:
             d[at_cut] = d_alt[at_cut]
+            candidate = closer & ~cut
         else:
-            flags[at_cut] |= Flag.OTHER_BRANCH
-        candidate = closer & ~cut & (_norm(d_alt) < 1e-6 * np.maximum(theta, 1.0))
+            candidate = closer  # the other branch's ρ must come with it, at the cut too
+        candidate &= _norm(d_alt) < 1e-6 * np.maximum(theta, 1.0)
         idx = np.flatnonzero(candidate)
         if idx.size and is_a_log is not None:
             idx = idx[np.asarray(is_a_log(idx, got[idx]), bool)]

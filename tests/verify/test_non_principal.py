@@ -97,3 +97,19 @@ def test_reproduce_classifies_with_the_same_rule():
     other = phi - 2 * math.pi * phi / np.linalg.norm(phi)
     cls, _ = classify_output(finding(None), list(other), None)
     assert cls == "non-principal"
+
+
+def test_a_large_translation_does_not_hide_a_wrong_rotation():
+    """SE(3) with ‖t‖ ~ 150 (a finding of the committed report): φ = +fl(π)·eₓ for a rotation by
+    π − 2.7e-15 about −eₓ, with ρ = V(φ)⁻¹t consistent with it. Normwise over the whole 4×4 the
+    wrong rotation is 0.2 eps; its rotation block alone is off by ~10 eps: not a Log."""
+    tau = np.array([[-(math.pi - 2.7e-15), 0.0, 0.0, 7.1, 84.0, -129.0]])
+    x = evaluate("SE3", "exp", [tau]).rounded
+    t = evaluate("SE3", "log", [x])
+    phi = np.array([math.pi, 0.0, 0.0])
+    v = evaluate("SE3", "V_inv", [np.concatenate([phi, [0.0, 0.0, 0.0]])[None, :]])
+    rho = (v.hi + v.lo).reshape(3, 3) @ x[0].reshape(4, 4)[:3, 3]
+    got = np.concatenate([phi, rho])[None, :]
+    e = metrics.measure("SE3", "log", got, t.hi, t.lo, dtype="float64",
+                        branch_cut=t.branch_cut, is_a_log=is_a_log("SE3", x))
+    assert not e.flags[0] & Flag.OTHER_BRANCH
