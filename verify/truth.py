@@ -45,9 +45,10 @@ from verify import atomic
 from verify.sampling import inputs as sampling
 from verify.sampling.sampleset import Case, SampleSet
 
-REFERENCE_FORMAT = 2
+REFERENCE_FORMAT = 3
 """Bump when the meaning or layout of cached reference values changes (2: certified means the
-rounding is decided *and* hi + lo is within rel_bound, Ziv's strategy)."""
+rounding is decided *and* hi + lo is within rel_bound, Ziv's strategy; 3: R(q) as P(q)/‖q‖²,
+exact where the rotation is about a coordinate axis)."""
 
 SERIAL_LIMIT = 32
 """Jobs of at most this many points run in this process: a pool costs more than it saves."""

@@ -137,8 +137,16 @@ def qnormalize(q: Sequence[arb]) -> list[arb]:
 
 def rotation_of_quaternion(q: Sequence[arb]) -> arb_mat:
     """R(q): column j is u ⊗ (0, e_j) ⊗ ū for the unit quaternion u = q/‖q‖ (the definition,
-    expanded once by sympy from these same ``qmul``/``qconj`` and compiled)."""
-    return arb_mat(3, 3, _rotation_program()(*qnormalize(q)))
+    expanded once by sympy from these same ``qmul``/``qconj`` and compiled).
+
+    Evaluated as P(q)/‖q‖², P the same homogeneous quadratic at q itself (P(q) = ‖q‖² R(u)):
+    no square root, so where the exact R(u) is rational with a dyadic entry (1 and 0 along the
+    axis of a rotation about a coordinate axis) the ball is exact, and an exact tie downstream
+    (t₁ + R t₂ of a compose) is decided instead of left open."""
+    nn = dot(q, q)
+    if nn.is_zero():
+        raise NotInGroup("quaternion is zero")
+    return arb_mat(3, 3, [p / nn for p in _rotation_program()(*q)])
 
 
 @cache

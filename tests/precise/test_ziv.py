@@ -173,3 +173,27 @@ def test_float32_subnormal_tangents_round_correctly(phi, op):
         assert [float(v) for v in t.rounded[0]] == want
     else:
         assert t.status[0] == Status.UNCERTIFIED
+
+
+def test_an_exact_tie_behind_a_quaternion_rotation_is_decided():
+    """SE(3) compose in the [q, t] form with q₁ a rotation about x: the x row of R(q₁) is
+    exactly (1, 0, 0), so t_x = t₁ₓ + t₂ₓ exactly — here a float64 tie. R(q) = P(q)/‖q‖² keeps
+    that row exact (q/‖q‖ with a square root did not, and the tie stayed open at 4096 bits);
+    the rounding is the float sum's, ties to even."""
+    from reference.conventions import Convention
+
+    conv = Convention("rho_phi", "wxyz", "R_t_sinv", "quaternion")
+    a = ["0x1.f2ebb0799b311p-1", "0x1.cbf36a497b8cep-3", "0x0.0p+0", "0x0.0p+0",
+         "-0x1.8df324f5141fap-11", "-0x1.0c21aa677a1e5p-1", "-0x1.f794b7cab1ca8p-4"]
+    b = ["0x1.ff550229a8ed0p-1", "-0x1.e3c0340a25c09p-8", "-0x1.77ce73498b49fp-8",
+         "0x1.9b3d5021ef945p-5", "-0x1.45f3180b59d14p-9", "-0x1.b1db5d31ba787p-12",
+         "0x1.e03708492ca63p-10"]
+    x = [np.array([[float.fromhex(h) for h in r]]) for r in (a, b)]
+    with mp.workprec(200):
+        exact = mp.mpf(x[0][0, 4]) + mp.mpf(x[1][0, 4])
+        rounded = mp.mpf(float(x[0][0, 4] + x[1][0, 4]))
+        ulp = mp.mpf(float(np.spacing(abs(x[0][0, 4] + x[1][0, 4]))))
+        assert abs(exact - rounded) == ulp / 2  # a true tie: halfway between two floats
+    t = evaluate("SE3", "compose", x, conv)
+    assert t.status[0] == Status.CERTIFIED
+    assert t.rounded[0, 4] == x[0][0, 4] + x[1][0, 4]
