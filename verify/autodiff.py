@@ -280,17 +280,19 @@ def derivatives_local(target, request: dict[str, Any]) -> dict[str, Any]:
 
 
 def _child_env() -> dict[str, str]:
-    env = dict(os.environ)
-    paths = [str(ROOT)] + [p for p in env.get("PYTHONPATH", "").split(os.pathsep) if p]
-    env["PYTHONPATH"] = os.pathsep.join(dict.fromkeys(paths))
-    return env
+    """The child's environment: lieverify's own packages and nothing else of this environment
+    on its path (``verify.worker.client.worker_path``), so that another interpreter imports
+    its own numpy and libraries."""
+    from verify.worker.client import child_env
+
+    return child_env()
 
 
 def _remote(python: str, spec: str, mode: str, request: dict | None, timeout: float) -> dict:
     argv = [python, "-m", "verify.autodiff", spec, mode]
     try:
         proc = subprocess.run(argv, input=json.dumps(request or {}), capture_output=True,
-                              text=True, timeout=timeout, env=_child_env(), cwd=str(ROOT))
+                              text=True, timeout=timeout, env=_child_env())
     except subprocess.TimeoutExpired:
         raise AutodiffError(f"target {spec!r}: {' '.join(argv)} ran past {timeout:g} s") from None
     except OSError as exc:
@@ -330,7 +332,7 @@ class _Side:
 
     def __init__(self, spec: str, python: str | None, timeout: float) -> None:
         where, colon, attr = spec.strip().rpartition(":")
-        if colon and (where.endswith(".py") or "/" in where):  # the child runs in ROOT
+        if colon and (where.endswith(".py") or "/" in where):  # absolute, whatever the cwd
             spec = f"{os.path.abspath(os.path.expanduser(where))}:{attr}"
         self.spec, self.timeout = spec, timeout
         self.python = interpreter(spec, python)

@@ -1,20 +1,25 @@
 """The harness side of the worker protocol: start a worker, call it, survive its failures.
 
 ``WorkerClient(spec)`` starts ``python -m verify.worker spec`` (``python=`` picks another
-interpreter; the repository is put on its PYTHONPATH, so lieverify need not be installed
-there), or runs any argv speaking PROTOCOL.md. ``call`` returns a ``CallResult``: the output
+interpreter; lieverify need not be installed there: the worker's PYTHONPATH gets a private
+directory holding lieverify's own two packages and nothing else, ``worker_path()``, so the
+other interpreter imports its own numpy and libraries, never this environment's), or runs any
+argv speaking PROTOCOL.md. ``call`` returns a ``CallResult``: the output
 array, or a failure kind and a message. After a crash, a timeout or a malformed message the
 worker is killed and the next call starts a fresh one. POSIX only (select on pipes).
 """
 
 from __future__ import annotations
 
+import atexit
 import collections
 import os
 import select
+import shutil
 import signal
 import subprocess
 import sys
+import tempfile
 import threading
 import time
 import weakref
@@ -38,6 +43,13 @@ from verify.worker.protocol import (
 )
 
 REPO_ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+"""The directory holding the ``verify`` and ``reference`` packages: the checkout, or the
+site-packages of the environment lieverify is installed in (never put on a worker's path)."""
+
+WORKER_PACKAGES = ("reference", "verify")
+"""What a worker (or an autodiff child) imports from lieverify: the contract (``reference.ops``,
+``reference.conventions``), the worker, the targets and adapters. Their worker-side modules need
+only the standard library and numpy."""
 
 FAILURE_KINDS = (
     "unsupported",  # the target does not offer the op or dtype (no round trip)
@@ -246,7 +258,7 @@ class WorkerClient:
                 raise ValueError("empty worker argv")
         self.timeout = float(timeout)
         self.start_timeout = float(start_timeout)
-        self._env = _child_env(env)
+        self._env = child_env(env)
         self._cwd = cwd
         self._process: _Process | None = None
         self._next_id = 0
@@ -493,8 +505,39 @@ def _absolute(spec: str) -> str:
     return spec
 
 
-def _child_env(env: dict[str, str] | None) -> dict[str, str]:
+_WORKER_PATH: str | None = None
+
+
+def worker_path() -> str:
+    """A private directory (one per process, removed at exit) holding only lieverify's own
+    packages, as links to them (``WORKER_PACKAGES``; copies where links cannot be made).
+
+    It goes first on a worker's PYTHONPATH instead of ``REPO_ROOT``: from a wheel ``REPO_ROOT``
+    is this environment's whole site-packages, and a worker under another interpreter would
+    import this environment's numpy (and every other library) instead of its own.
+    """
+    global _WORKER_PATH
+    if _WORKER_PATH is not None and all(
+            os.path.exists(os.path.join(_WORKER_PATH, name, "__init__.py"))
+            for name in WORKER_PACKAGES):
+        return _WORKER_PATH
+    path = tempfile.mkdtemp(prefix="lieverify-worker-path-")
+    atexit.register(shutil.rmtree, path, True)
+    for name in WORKER_PACKAGES:
+        source = os.path.join(REPO_ROOT, name)
+        try:
+            os.symlink(source, os.path.join(path, name), target_is_directory=True)
+        except OSError:
+            shutil.copytree(source, os.path.join(path, name),
+                            ignore=shutil.ignore_patterns("__pycache__"))
+    _WORKER_PATH = path
+    return path
+
+
+def child_env(env: dict[str, str] | None = None) -> dict[str, str]:
+    """``env`` (default this process's) with ``worker_path()`` first on PYTHONPATH."""
     child = dict(os.environ if env is None else env)
-    paths = [REPO_ROOT] + [p for p in child.get("PYTHONPATH", "").split(os.pathsep) if p]
+    paths = [worker_path()] + [p for p in child.get("PYTHONPATH", "").split(os.pathsep) if p]
     child["PYTHONPATH"] = os.pathsep.join(dict.fromkeys(paths))
     return child
+
