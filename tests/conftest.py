@@ -1,5 +1,8 @@
 import os
+import subprocess
+import sys
 
+import pytest
 from hypothesis import HealthCheck, settings
 
 settings.register_profile(
@@ -40,3 +43,38 @@ def pytest_terminal_summary(terminalreporter):
         outcomes = [reproduce.Outcome(h) for h in hows]
         terminalreporter.write_line(
             f"committed findings at {dispatch.level_of()}: {reproduce.summary(outcomes)}")
+
+
+OLD_NUMPY = "1.26.4"
+
+
+@pytest.fixture(scope="session")
+def old_numpy_python(tmp_path_factory) -> str:
+    """The python of a fresh venv holding numpy 1.26.4 and nothing else (another numpy than
+    this environment's: a target run under it must import this one). One per test run, shared
+    by the xdist workers through a lock. Skips when pip cannot install it (no registry, no
+    wheel for this Python)."""
+    import fcntl
+
+    shared = tmp_path_factory.getbasetemp().parent / "lieverify-numpy126"
+    shared.mkdir(exist_ok=True)
+    venv = shared / "venv"
+    python = str(venv / "bin" / "python")
+    with open(shared / ".lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if (shared / "failed").exists():
+            pytest.skip((shared / "failed").read_text())
+        if not (shared / "ready").exists():
+            subprocess.run([sys.executable, "-m", "venv", "--clear", str(venv)], check=True,
+                           capture_output=True)
+            done = subprocess.run([python, "-m", "pip", "install", "--quiet",
+                                   "--disable-pip-version-check", f"numpy=={OLD_NUMPY}"],
+                                  capture_output=True, text=True, timeout=600)
+            if done.returncode != 0:
+                reason = (f"pip could not install numpy=={OLD_NUMPY} into a fresh venv (no "
+                          f"registry or no wheel for this Python): "
+                          f"{done.stderr.strip()[-300:]}")
+                (shared / "failed").write_text(reason)
+                pytest.skip(reason)
+            (shared / "ready").write_text("")
+    return python

@@ -320,8 +320,11 @@ def interpreter(spec: str, python: str | None = None) -> str:
             return sys.executable
         found = adapter.python()
         if found is None:
-            raise AutodiffError(f"target {spec!r} runs in .venvs/{adapter.env_name or adapter.env}"
-                                f", which does not exist: run `make setup` (or `make torch`)")
+            from verify.targets.libs import VENVS
+
+            venv = VENVS / (adapter.env_name or adapter.env)
+            raise AutodiffError(f"target {spec!r} runs in {venv}, which does not exist: "
+                                f"{adapter.install_hint()}")
         return found
     return resolve_target(spec).python or sys.executable
 

@@ -50,3 +50,16 @@ def test_markdown_marks_cells():
                              (d.Cell("y|z"), d.Cell("9", "forced"))))
     text = markdown.render([t])
     assert "| x | **5.1** ‼ |" in text and "y\\|z" in text and "**9** κ" in text
+
+
+def test_every_local_link_resolves_in_the_folder_written_to(small_report):
+    # no speed page (speed=False) and no claims (with_claims=False): linked to neither
+    out, _ = small_report
+    for name in ("report.md", "report.html"):
+        text = (out / name).read_text()
+        links = re.findall(r"\]\(([^)\s]+)\)", text) + re.findall(r'href="([^"]+)"', text)
+        for link in links:
+            path = link.split("#", 1)[0]
+            if path and "://" not in path and not path.startswith("data:"):
+                assert (out / path).exists(), f"{name}: {link} does not resolve in {out}"
+    assert "speed was not measured in this run" in (out / "report.md").read_text()

@@ -1,8 +1,9 @@
 """``--python OTHER``: the worker imports the other interpreter's numpy, not this environment's.
 
-A venv with numpy 1.26 (made once per session, from the package registry or pip's cache) runs
-a built-in target and a probe target through the WorkerClient and through ``lieverify check
---python``; the worker must report numpy 1.26 and find nothing of this environment on its path.
+A venv with numpy 1.26 (``old_numpy_python`` in tests/conftest.py: made once per session, from
+the package registry or pip's cache) runs a built-in target and a probe target through the
+WorkerClient and through ``lieverify check --python``; the worker must report numpy 1.26 and
+find nothing of this environment on its path. From a wheel: tests/wheel/test_wheel.py.
 """
 
 from __future__ import annotations
@@ -15,12 +16,11 @@ import textwrap
 from pathlib import Path
 
 import numpy as np
-import pytest
 
 from verify.worker import WorkerClient
 from verify.worker.client import REPO_ROOT, WORKER_PACKAGES, child_env, worker_path
 
-OLD_NUMPY = "1.26.4"
+OLD_NUMPY = "1.26.4"  # the old_numpy_python fixture's (tests/conftest.py)
 PHI = np.array([[0.1, -0.2, 0.3], [0.0, 0.0, 0.0]])
 
 PROBE = textwrap.dedent('''
@@ -38,21 +38,6 @@ PROBE = textwrap.dedent('''
         "hypothesis": importlib.util.find_spec("hypothesis") is not None}))
     target.add("SO3", "exp", lambda phi: phi * 0.0 + 1.0)
 ''')
-
-
-@pytest.fixture(scope="session")
-def old_numpy_python(tmp_path_factory) -> str:
-    """The python of a fresh venv holding numpy 1.26.4 and nothing else."""
-    venv = tmp_path_factory.mktemp("numpy126") / "venv"
-    subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True, capture_output=True)
-    python = str(venv / "bin" / "python")
-    done = subprocess.run([python, "-m", "pip", "install", "--quiet",
-                           "--disable-pip-version-check", f"numpy=={OLD_NUMPY}"],
-                          capture_output=True, text=True, timeout=600)
-    if done.returncode != 0:
-        pytest.skip(f"pip could not install numpy=={OLD_NUMPY} into a fresh venv (no registry "
-                    f"or no wheel for this Python): {done.stderr.strip()[-300:]}")
-    return python
 
 
 def test_the_worker_path_holds_only_lieverifys_own_packages():

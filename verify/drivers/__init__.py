@@ -15,13 +15,14 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from verify.errors import UserError
+from verify.hints import driver_hint
 
 HERE = Path(__file__).resolve().parent
 BUILD = HERE / "build"
 
 
 class DriverNotBuilt(UserError):
-    """The driver's executable is missing: ``make drivers`` builds it."""
+    """The driver's executable is missing: ``make drivers`` builds it (in a checkout)."""
 
 
 @dataclass(frozen=True)
@@ -45,7 +46,7 @@ class Driver:
     def argv(self) -> list[str]:
         if not self.built():
             raise DriverNotBuilt(f"driver target {self.name!r}: {self.path} is not built; "
-                                 f"run `make drivers`")
+                                 f"{driver_hint()}")
         return [str(self.path), *self.args]
 
 

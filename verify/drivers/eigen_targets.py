@@ -15,6 +15,7 @@ import json
 import math
 
 from verify.drivers import BUILD, Driver
+from verify.hints import driver_hint
 
 SOURCE = "verify/drivers/eigen/driver.cpp"
 STD = "-std=c++17"
@@ -35,7 +36,7 @@ def _build(name: str, flags: str) -> dict:
     try:
         built = json.loads(path.read_text(encoding="utf-8"))
     except FileNotFoundError:
-        return {**declared, "compiler": "not built (run `make drivers`)"}
+        return {**declared, "compiler": f"not built ({driver_hint()})"}
     except (OSError, ValueError) as exc:
         return {**declared, "compiler": f"unreadable build record {path}: {exc}"}
     if not isinstance(built, dict):

@@ -27,6 +27,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from verify.drivers import BUILD, Driver
+from verify.hints import driver_hint
 
 PACKAGE = "verify/drivers/rust"
 CARGO = "cargo build --release --locked"
@@ -53,7 +54,7 @@ def _build(name: str) -> dict:
     try:
         built = json.loads(path.read_text(encoding="utf-8"))
     except FileNotFoundError:
-        return {**declared, "rustc": "not built (run `make drivers`)"}
+        return {**declared, "rustc": f"not built ({driver_hint()})"}
     except (OSError, ValueError) as exc:
         return {**declared, "rustc": f"unreadable build record {path}: {exc}"}
     if not isinstance(built, dict):

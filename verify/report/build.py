@@ -152,9 +152,21 @@ def make_report(names, *, suite: str = "default", out: str | os.PathLike = "repo
         if sp_png is not None:
             images["plots/speed_accuracy.png"] = sp_png
     seconds["plots"] = time.monotonic() - t
-    claims_link = Path(os.path.relpath(record.ROOT / "reports" / claims_mod.LINK,
-                                       Path(links_from or out).resolve())).as_posix()
-    blocks = content.report_blocks(rec, plot_files, claims_link)
+    claims_link = claims_mod.LINK
+    committed = record.ROOT / "reports" / claims_mod.LINK
+    base = Path(links_from or out).resolve()
+    if links_from is not None or (committed.is_file()
+                                  and base.is_relative_to(committed.parent.resolve())):
+        # inside a checkout's reports/ (or told where the page will live): link the committed
+        # claims report
+        claims_link = Path(os.path.relpath(committed, base)).as_posix()
+    elif verdicts is not None:
+        # anywhere else (a user's folder, outside any checkout): the claims report goes next
+        # to the page, so that the link resolves in the folder it was written to
+        files.append(atomic.write_text(out / claims_mod.LINK, claims_mod.markdown(verdicts)))
+    # link the speed page only where there is one: written now, or already beside the page
+    speed_link = "speed.md" if sp is not None or (base / "speed.md").is_file() else None
+    blocks = content.report_blocks(rec, plot_files, claims_link, speed_link)
     speed_blocks = (content.speed_blocks(sp, "plots/speed_accuracy.png"
                                          if "plots/speed_accuracy.png" in images else None)
                     if sp is not None else [])

@@ -64,6 +64,21 @@ def _display(path: Path) -> str:
         return str(path)
 
 
+def markdown(data: dict, path=None) -> str:
+    """The Markdown claims report (as ``lieverify claims --report`` writes it) from the verdicts
+    ``verdicts`` returned for the claims file ``path`` (default the seed note's)."""
+    from reference.symbolic.claims import SEED_PATH, load_claims
+    from reference.symbolic.claims.check import Verdict
+    from reference.symbolic.claims.report import render_markdown
+
+    claims = load_claims(Path(path or SEED_PATH))
+    by_id = {c.id: c for c in claims}
+    results = [Verdict(c["id"], c["verdict"], c.get("details") or "", c.get("method") or "",
+                       claim=by_id.get(c["id"])) for c in data["claims"]]
+    title = f"Claims: {claims.title}" if claims.title else "Claims"
+    return render_markdown(results, title=title, source=claims.source) + "\n"
+
+
 def failing(data: dict) -> list[dict]:
     return [c for c in data["claims"] if c["verdict"] not in ("holds", "holds numerically")]
 

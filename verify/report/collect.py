@@ -131,7 +131,7 @@ def measure_target(spec: TargetSpec, *, budget: str, seed: int, groups=None, ops
     start = time.monotonic()
     try:
         if spec.driver is not None:
-            spec.driver.argv()  # DriverNotBuilt names `make drivers`
+            spec.driver.argv()  # DriverNotBuilt says how to build it
         run_ = runner.run(spec.name, budget=budget, groups=groups, ops=ops, dtypes=dtypes,
                           seed=seed, n=n, cache_dir=cache_dir, executor=executor,
                           timeout=timeout, progress=progress)

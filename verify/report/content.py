@@ -67,7 +67,7 @@ def _inputs(inp) -> str:
 
 # --- sections ---------------------------------------------------------------------------------
 
-def intro(record: dict) -> list:
+def intro(record: dict, speed_link: str | None = "speed.md") -> list:
     s = record["settings"]
     gen = record["generator"]
     ref = s["reference"]
@@ -84,7 +84,9 @@ def intro(record: dict) -> list:
                f"{THRESHOLD_EPS:g}·max(κ, 1) eps at every point); ✗ NaN/inf outputs, a crash, "
                f"or valid but non-principal Log outputs (`branch×k`). The JSON record "
                f"(`report.json`) holds every number, the worst input of every cell, the "
-               f"versions and the machine; speed is in [speed.md](speed.md)."),
+               f"versions and the machine; "
+               + (f"speed is in [{speed_link.rsplit('/', 1)[-1]}]({speed_link})."
+                  if speed_link else "speed was not measured in this run.")),
         *_dispatch_para(record),
         *([d.Para("Restricted run: " + ", ".join(f"{k} = {v}" for k, v in
                                                   s["restrictions"].items() if v))]
@@ -389,8 +391,11 @@ def plots_section(plot_files: dict[str, str]) -> list:
     return out
 
 
-def report_blocks(record: dict, plot_files: dict[str, str], claims_link: str) -> list:
-    return [*intro(record), *targets_section(record), *summary_section(record),
+def report_blocks(record: dict, plot_files: dict[str, str], claims_link: str,
+                  speed_link: str | None = "speed.md") -> list:
+    """The page's blocks; ``claims_link``/``speed_link``: where the claims report and the speed
+    page are, relative to the page (``speed_link`` None: no speed page beside it)."""
+    return [*intro(record, speed_link), *targets_section(record), *summary_section(record),
             *findings_section(record), *claims_section(record, claims_link),
             *accuracy_section(record), *skipped_section(record), *plots_section(plot_files)]
 

@@ -109,7 +109,13 @@ def lieverify_version() -> str:
 
 
 def git_commit(root: Path = ROOT) -> dict:
-    """``{"commit": sha, "dirty": bool}``, or ``{"commit": "unknown"}`` outside git."""
+    """``{"commit": sha, "dirty": bool}``, or ``{"commit": "unknown"}`` outside git or outside
+    a checkout of lieverify (installed in a venv that sits in some other repository, the commit
+    would be that repository's)."""
+    from verify.hints import in_checkout
+
+    if not in_checkout(Path(root)):
+        return {"commit": "unknown"}
     try:
         sha = subprocess.run(["git", "rev-parse", "HEAD"], cwd=root, capture_output=True,
                              text=True, timeout=10)

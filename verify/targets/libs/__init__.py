@@ -25,8 +25,17 @@ import sys
 from dataclasses import dataclass
 from pathlib import Path
 
+from verify.hints import default_venvs, in_checkout, install_hint
+
 ROOT = Path(__file__).resolve().parents[3]
-VENVS = Path(os.environ.get("LIEVERIFY_VENVS", ROOT / ".venvs"))
+
+VENVS = Path(os.environ.get("LIEVERIFY_VENVS") or default_venvs())
+"""Where the libraries that need their own environment (``own``, ``torch``) have their venvs:
+``$LIEVERIFY_VENVS``, else ``.venvs/`` of a checkout, else ``~/.local/share/lieverify/venvs``
+(``verify.hints.default_venvs``)."""
+
+__all__ = ["VENVS", "Adapter", "LibraryNotInstalled", "adapters", "in_checkout", "in_env",
+           "install_hint", "python_for", "version"]
 
 
 @dataclass(frozen=True)
@@ -49,6 +58,14 @@ class Adapter:
     def python(self) -> str | None:
         """The interpreter this adapter runs in; None for this one (env ``main``)."""
         return python_for(self.env_name or self.env) if self.env != "main" else None
+
+    def install_hint(self) -> str:
+        """How to install the library (``verify.hints.install_hint`` on the module's
+        ``REQUIREMENT`` and ``FILES``), worded for a checkout or an installed lieverify."""
+        module = importlib.import_module(self.module)
+        pins = getattr(module, "REQUIREMENT", self.distribution)
+        files = getattr(module, "FILES", f"envs/{self.env}/")
+        return install_hint(pins, self.env, self.env_name, files)
 
 
 class LibraryNotInstalled(RuntimeError):

@@ -86,9 +86,10 @@ import importlib.metadata
 import json
 import os
 
-from verify.targets.libs import VENVS, Adapter, LibraryNotInstalled, in_env
+from verify.targets.libs import VENVS, Adapter, LibraryNotInstalled, in_env, install_hint
 
-REQUIREMENT = "geomstats==2.8.0 with numpy==2.3.5"
+REQUIREMENT = ["geomstats==2.8.0", "numpy==2.3.5", "scipy==1.17.1"]
+FILES = "envs/own/geomstats.txt"
 
 ADAPTERS = [Adapter(
     "geomstats", __name__, "target", "geomstats", env="own", env_name="geomstats",
@@ -151,8 +152,8 @@ def _namespace() -> dict:
         exec(compile(IMPORTS, "<geomstats imports>", "exec"), namespace)  # fixed text above
     except ImportError as exc:
         raise LibraryNotInstalled(
-            f"geomstats is not importable ({exc}); install {REQUIREMENT} "
-            f"(envs/own/geomstats.txt, .venvs/geomstats) with `make setup`") from None
+            f"geomstats is not importable ({exc}); "
+            f"{install_hint(REQUIREMENT, 'own', 'geomstats', FILES)}") from None
     return namespace
 
 
@@ -175,8 +176,8 @@ def target():
         python = adapter.python()
         if python is None:
             raise LibraryNotInstalled(
-                f"geomstats runs in its own environment .venvs/geomstats ({REQUIREMENT}, "
-                f"envs/own/geomstats.txt), which is missing: run `make setup`")
+                f"geomstats runs in its own environment {VENVS / 'geomstats'}, which is missing: "
+                f"{install_hint(REQUIREMENT, 'own', 'geomstats', FILES)}")
         t = Target("geomstats", _venv_version(), convention=convention, dtypes=("float64",),
                    description=adapter.description, python=python)
         for group, op in EXPRESSIONS:

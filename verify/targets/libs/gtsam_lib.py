@@ -81,7 +81,7 @@ from __future__ import annotations
 
 import json
 
-from verify.targets.libs import Adapter, LibraryNotInstalled, version
+from verify.targets.libs import Adapter, LibraryNotInstalled, install_hint, version
 
 REQUIREMENT = "gtsam==4.3.0"
 HOMEPAGE = "https://gtsam.org"
@@ -164,8 +164,8 @@ def _namespace() -> dict:
         import numpy as np
     except ImportError as exc:
         raise LibraryNotInstalled(
-            f"gtsam is not importable ({exc}); install {REQUIREMENT} (envs/main/gtsam.txt) "
-            f"with `make setup`") from None
+            f"gtsam is not importable ({exc}); "
+            f"{install_hint(REQUIREMENT, files='envs/main/gtsam.txt')}") from None
     return {"np": np, "gtsam": gtsam}
 
 

@@ -50,13 +50,13 @@ import numpy as np
 
 from reference.conventions import Convention
 from verify.targets.base import Target
-from verify.targets.libs import Adapter, LibraryNotInstalled, version
+from verify.targets.libs import Adapter, LibraryNotInstalled, install_hint, version
 
 ADAPTERS = [Adapter("jaxlie", __name__, "target", "jaxlie", env="main",
                     description="jaxlie: Lie groups for JAX (SO2, SE2, SO3, SE3), CPU",
                     homepage="https://github.com/brentyi/jaxlie")]
 
-REQUIREMENT = "jaxlie==1.5.0 (envs/main/jaxlie.txt)"
+REQUIREMENT = ["jaxlie==1.5.0", "jax==0.10.2", "jaxlib==0.10.2"]
 
 CONVENTION = Convention(tangent_order="rho_phi", quaternion_order="wxyz",
                         rotation_form="quaternion")
@@ -73,8 +73,9 @@ def _import():
         import jax.numpy as jnp
         import jaxlie
     except ImportError as exc:
-        raise LibraryNotInstalled(f"jaxlie is not installed ({exc}); it needs {REQUIREMENT}: "
-                                  f"run `make setup`") from None
+        raise LibraryNotInstalled(f"jaxlie is not installed ({exc}); "
+                                  f"{install_hint(REQUIREMENT, files='envs/main/jaxlie.txt')}"
+                                  ) from None
     return jax, jnp, jaxlie
 
 

@@ -45,10 +45,12 @@ through the same expressions: d Exp(τ)/dτ in the element layout, and d/dδ Log
 
 from __future__ import annotations
 
-from verify.targets.libs import Adapter, LibraryNotInstalled, version
+from verify.targets.libs import VENVS, Adapter, LibraryNotInstalled, install_hint, version
 from verify.targets.libs.pypose_lib import torch_snippet, torch_target
 
-REQUIREMENT = "kornia==0.9.0 and torch==2.5.1 (envs/torch/kornia.txt, envs/torch/torch.txt)"
+REQUIREMENT = ["kornia==0.9.0", "torch==2.5.1"]
+FILES = "envs/torch/kornia.txt, envs/torch/torch.txt"
+HINT = install_hint(REQUIREMENT, "torch", "torch", FILES)
 
 ADAPTERS = [
     Adapter("kornia", __name__, "target", "kornia", env="torch", env_name="torch",
@@ -146,8 +148,8 @@ def _namespace() -> dict:
         from kornia.geometry.quaternion import Quaternion
     except ImportError as exc:
         raise LibraryNotInstalled(
-            f"kornia is not importable here ({exc}); it runs in .venvs/torch: install "
-            f"{REQUIREMENT} with `make torch`") from None
+            f"kornia is not importable here ({exc}); it runs in {VENVS / 'torch'}: "
+            f"{HINT}") from None
     return {"np": np, "torch": torch, "K": K, "C": C, "Quaternion": Quaternion}
 
 
@@ -156,12 +158,12 @@ def _version(ns) -> str:
 
 
 def target():
-    return torch_target(ADAPTERS[0], REQUIREMENT, _convention(), _namespace, EXPRESSIONS,
+    return torch_target(ADAPTERS[0], HINT, _convention(), _namespace, EXPRESSIONS,
                         DERIVATIVES, lib_version=_version)
 
 
 def conversions_target():
-    return torch_target(ADAPTERS[1], REQUIREMENT, _convention(), _namespace, CONVERSIONS,
+    return torch_target(ADAPTERS[1], HINT, _convention(), _namespace, CONVERSIONS,
                         CONVERSION_DERIVATIVES, lib_version=_version)
 
 

@@ -49,7 +49,7 @@ from __future__ import annotations
 
 import json
 
-from verify.targets.libs import Adapter, LibraryNotInstalled, version
+from verify.targets.libs import Adapter, LibraryNotInstalled, install_hint, version
 
 REQUIREMENT = "lielab==0.5.2"
 
@@ -107,8 +107,8 @@ def _namespace() -> dict:
         import numpy as np
     except ImportError as exc:
         raise LibraryNotInstalled(
-            f"lielab is not importable ({exc}); install {REQUIREMENT} "
-            f"(envs/main/lielab.txt) with `make setup`") from None
+            f"lielab is not importable ({exc}); "
+            f"{install_hint(REQUIREMENT, files='envs/main/lielab.txt')}") from None
     return {"np": np, "D": lielab.domain, "F": lielab.functions}
 
 

@@ -69,7 +69,7 @@ from __future__ import annotations
 
 import json
 
-from verify.targets.libs import Adapter, LibraryNotInstalled, version
+from verify.targets.libs import Adapter, LibraryNotInstalled, install_hint, version
 
 REQUIREMENT = "numpy-quaternion==2024.0.13"
 
@@ -107,8 +107,8 @@ def _namespace() -> dict:
         import quaternion
     except ImportError as exc:
         raise LibraryNotInstalled(
-            f"numpy-quaternion is not importable ({exc}); install {REQUIREMENT} "
-            f"(envs/main/numpy-quaternion.txt) with `make setup`") from None
+            f"numpy-quaternion is not importable ({exc}); "
+            f"{install_hint(REQUIREMENT, files='envs/main/numpy-quaternion.txt')}") from None
     return {"np": np, "quaternion": quaternion}
 
 

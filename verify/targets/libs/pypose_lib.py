@@ -48,9 +48,11 @@ from __future__ import annotations
 
 import json
 
-from verify.targets.libs import VENVS, Adapter, LibraryNotInstalled, in_env, version
+from verify.targets.libs import VENVS, Adapter, LibraryNotInstalled, in_env, install_hint, version
 
-REQUIREMENT = "pypose==0.9.5 and torch==2.5.1 (envs/torch/pypose.txt, envs/torch/torch.txt)"
+REQUIREMENT = ["pypose==0.9.5", "torch==2.5.1"]
+FILES = "envs/torch/pypose.txt, envs/torch/torch.txt"
+HINT = install_hint(REQUIREMENT, "torch", "torch", FILES)
 
 ADAPTERS = [Adapter(
     "pypose", __name__, "target", "pypose", env="torch", env_name="torch",
@@ -170,7 +172,7 @@ def _derivative_function(expression: str, namespace: dict, op: str, dof: int, la
     return run
 
 
-def torch_target(adapter: Adapter, requirement: str, convention, namespace_fn,
+def torch_target(adapter: Adapter, hint: str, convention, namespace_fn,
                  expressions: dict, derivatives: dict, *, lib_version,
                  dtypes=("float64", "float32"), venv_lib_version: str | None = None):
     """The Target of a PyTorch adapter: outside .venvs/torch one naming that interpreter (the
@@ -178,7 +180,8 @@ def torch_target(adapter: Adapter, requirement: str, convention, namespace_fn,
 
     ``expressions``: (group, op) -> source on input tensors x0, x1 giving the (n, m) output;
     ``derivatives``: (group, op) -> source on (x0, d) whose autograd Jacobian is the derivative
-    (exp: of x0; log: of d, the δ of Log(X · Exp(δ)) at δ = 0). ``venv_lib_version``: the
+    (exp: of x0; log: of d, the δ of Log(X · Exp(δ)) at δ = 0). ``hint``: how to install the
+    library (``install_hint``). ``venv_lib_version``: the
     version outside .venvs/torch where the library has no distribution metadata there."""
     from reference import ops as catalogue
     from verify.targets.base import Target
@@ -187,8 +190,8 @@ def torch_target(adapter: Adapter, requirement: str, convention, namespace_fn,
         python = adapter.python()
         if python is None:
             raise LibraryNotInstalled(
-                f"{adapter.name} runs in the opt-in environment .venvs/torch, which does not "
-                f"exist; create it ({requirement}) with `make torch`")
+                f"{adapter.name} runs in the opt-in environment {VENVS / 'torch'}, which does "
+                f"not exist: {hint}")
         return Target(adapter.name, venv_lib_version or venv_version(adapter.distribution),
                       convention=convention,
                       dtypes=dtypes, description=adapter.description, python=python)
@@ -235,13 +238,13 @@ def _namespace() -> dict:
         import torch
     except ImportError as exc:
         raise LibraryNotInstalled(
-            f"pypose is not importable here ({exc}); it runs in .venvs/torch: install "
-            f"{REQUIREMENT} with `make torch`") from None
+            f"pypose is not importable here ({exc}); it runs in {VENVS / 'torch'}: "
+            f"{HINT}") from None
     return {"np": np, "torch": torch, "pp": pp}
 
 
 def target():
-    return torch_target(ADAPTERS[0], REQUIREMENT, _convention(), _namespace, EXPRESSIONS,
+    return torch_target(ADAPTERS[0], HINT, _convention(), _namespace, EXPRESSIONS,
                         DERIVATIVES, lib_version=lambda ns: version("pypose")
                         or ns["pp"].__version__)
 

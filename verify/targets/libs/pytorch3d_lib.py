@@ -117,7 +117,7 @@ def target():
             raise LibraryNotInstalled(
                 f"pytorch3d is not importable in .venvs/torch; it needs {REQUIREMENT}")
         found = probe.stdout.strip().splitlines()[-1]
-    return torch_target(adapter, REQUIREMENT, _convention(), _namespace, EXPRESSIONS,
+    return torch_target(adapter, f"it needs {REQUIREMENT}", _convention(), _namespace, EXPRESSIONS,
                         DERIVATIVES, lib_version=lambda ns: ns["pytorch3d"].__version__,
                         venv_lib_version=found)
 

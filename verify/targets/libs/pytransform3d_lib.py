@@ -62,7 +62,7 @@ from __future__ import annotations
 
 import json
 
-from verify.targets.libs import Adapter, LibraryNotInstalled, version
+from verify.targets.libs import Adapter, LibraryNotInstalled, install_hint, version
 
 REQUIREMENT = "pytransform3d==3.18.0"
 
@@ -113,8 +113,8 @@ def _namespace() -> dict:
         import pytransform3d.transformations as pt
     except ImportError as exc:
         raise LibraryNotInstalled(
-            f"pytransform3d is not importable ({exc}); install {REQUIREMENT} "
-            f"(envs/main/pytransform3d.txt) with `make setup`") from None
+            f"pytransform3d is not importable ({exc}); "
+            f"{install_hint(REQUIREMENT, files='envs/main/pytransform3d.txt')}") from None
     return {"np": np, "pr": pr, "pt": pt}
 
 

@@ -71,7 +71,7 @@ from __future__ import annotations
 
 import json
 
-from verify.targets.libs import Adapter, LibraryNotInstalled, version
+from verify.targets.libs import Adapter, LibraryNotInstalled, install_hint, version
 
 REQUIREMENT = "quaternionic==1.0.18"
 
@@ -109,8 +109,8 @@ def _namespace() -> dict:
         import quaternionic
     except ImportError as exc:
         raise LibraryNotInstalled(
-            f"quaternionic is not importable ({exc}); install {REQUIREMENT} "
-            f"(envs/main/quaternionic.txt) with `make setup`") from None
+            f"quaternionic is not importable ({exc}); "
+            f"{install_hint(REQUIREMENT, files='envs/main/quaternionic.txt')}") from None
     return {"np": np, "quaternionic": quaternionic}
 
 

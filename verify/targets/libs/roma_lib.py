@@ -34,10 +34,12 @@ rotvec_to_unitquat(δ)))``).
 
 from __future__ import annotations
 
-from verify.targets.libs import Adapter, LibraryNotInstalled, version
+from verify.targets.libs import VENVS, Adapter, LibraryNotInstalled, install_hint, version
 from verify.targets.libs.pypose_lib import torch_snippet, torch_target
 
-REQUIREMENT = "roma==1.8.0 and torch==2.5.1 (envs/torch/roma.txt, envs/torch/torch.txt)"
+REQUIREMENT = ["roma==1.8.0", "torch==2.5.1"]
+FILES = "envs/torch/roma.txt, envs/torch/torch.txt"
+HINT = install_hint(REQUIREMENT, "torch", "torch", FILES)
 
 ADAPTERS = [Adapter(
     "roma", __name__, "target", "roma", env="torch", env_name="torch",
@@ -94,13 +96,13 @@ def _namespace() -> dict:
         import torch
     except ImportError as exc:
         raise LibraryNotInstalled(
-            f"roma is not importable here ({exc}); it runs in .venvs/torch: install "
-            f"{REQUIREMENT} with `make torch`") from None
+            f"roma is not importable here ({exc}); it runs in {VENVS / 'torch'}: "
+            f"{HINT}") from None
     return {"np": np, "torch": torch, "roma": roma}
 
 
 def target():
-    return torch_target(ADAPTERS[0], REQUIREMENT, _convention(), _namespace, EXPRESSIONS,
+    return torch_target(ADAPTERS[0], HINT, _convention(), _namespace, EXPRESSIONS,
                         DERIVATIVES, lib_version=lambda ns: version("roma") or "unknown")
 
 

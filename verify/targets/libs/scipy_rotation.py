@@ -61,7 +61,7 @@ from __future__ import annotations
 
 import json
 
-from verify.targets.libs import Adapter, LibraryNotInstalled, version
+from verify.targets.libs import Adapter, LibraryNotInstalled, install_hint, version
 
 REQUIREMENT = "scipy==1.17.1"
 
@@ -108,8 +108,8 @@ def _namespace() -> dict:
         from scipy.spatial.transform import RigidTransform, Rotation
     except ImportError as exc:
         raise LibraryNotInstalled(
-            f"scipy is not importable ({exc}); install {REQUIREMENT} (envs/main/scipy.txt) "
-            f"with `make setup`") from None
+            f"scipy is not importable ({exc}); "
+            f"{install_hint(REQUIREMENT, files='envs/main/scipy.txt')}") from None
     return {"np": np, "Rotation": Rotation, "RigidTransform": RigidTransform}
 
 

@@ -50,9 +50,10 @@ from __future__ import annotations
 
 import json
 
-from verify.targets.libs import VENVS, Adapter, LibraryNotInstalled, in_env, version
+from verify.targets.libs import VENVS, Adapter, LibraryNotInstalled, in_env, install_hint, version
 
-REQUIREMENT = "sophuspy==1.2.0 with numpy==1.26.4"
+REQUIREMENT = ["sophuspy==1.2.0", "numpy==1.26.4"]
+FILES = "envs/own/sophuspy.txt"
 
 ADAPTERS = [Adapter(
     "sophuspy", __name__, "target", "sophuspy", env="own", env_name="sophuspy",
@@ -113,8 +114,8 @@ def _namespace() -> dict:
         import sophuspy as sp
     except ImportError as exc:
         raise LibraryNotInstalled(
-            f"sophuspy is not importable in .venvs/sophuspy ({exc}); install {REQUIREMENT} "
-            f"(envs/own/sophuspy.txt) with `make setup`") from None
+            f"sophuspy is not importable in {VENVS / 'sophuspy'} ({exc}); "
+            f"{install_hint(REQUIREMENT, 'own', 'sophuspy', FILES)}") from None
     return {"np": np, "sp": sp}
 
 
@@ -136,8 +137,8 @@ def target():
         python = adapter.python()
         if python is None:
             raise LibraryNotInstalled(
-                f"sophuspy runs in its own environment .venvs/sophuspy, which does not exist; "
-                f"create it ({REQUIREMENT}, envs/own/sophuspy.txt) with `make setup`")
+                f"sophuspy runs in its own environment {VENVS / 'sophuspy'}, which does not "
+                f"exist: {install_hint(REQUIREMENT, 'own', 'sophuspy', FILES)}")
         # The worker protocol runs this same factory under that interpreter (in_env there).
         return Target("sophuspy", _venv_version(), convention=convention, dtypes=("float64",),
                       description=adapter.description, python=python)

@@ -75,7 +75,7 @@ from __future__ import annotations
 
 import json
 
-from verify.targets.libs import Adapter, LibraryNotInstalled, version
+from verify.targets.libs import Adapter, LibraryNotInstalled, install_hint, version
 
 REQUIREMENT = "spatialmath-python==1.1.19"
 
@@ -157,8 +157,8 @@ def _namespace() -> dict:
         from spatialmath import SE2, SE3, SO2, SO3, UnitQuaternion
     except ImportError as exc:
         raise LibraryNotInstalled(
-            f"spatialmath is not importable ({exc}); install {REQUIREMENT} "
-            f"(envs/main/spatialmath.txt) with `make setup`") from None
+            f"spatialmath is not importable ({exc}); "
+            f"{install_hint(REQUIREMENT, files='envs/main/spatialmath.txt')}") from None
     return {"np": np, "smb": smb, "SO2": SO2, "SE2": SE2, "SO3": SO3, "SE3": SE3,
             "UnitQuaternion": UnitQuaternion}
 

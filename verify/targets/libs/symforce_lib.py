@@ -76,7 +76,7 @@ from __future__ import annotations
 
 import json
 
-from verify.targets.libs import Adapter, LibraryNotInstalled, version
+from verify.targets.libs import Adapter, LibraryNotInstalled, install_hint, version
 
 REQUIREMENT = "symforce-sym==0.12.0"
 HOMEPAGE = "https://symforce.org"
@@ -146,8 +146,8 @@ def _namespace() -> dict:
         import sym
     except ImportError as exc:
         raise LibraryNotInstalled(
-            f"sym (SymForce's runtime package) is not importable ({exc}); install "
-            f"{REQUIREMENT} (envs/main/symforce.txt) with `make setup`") from None
+            f"sym (SymForce's runtime package) is not importable ({exc}); "
+            f"{install_hint(REQUIREMENT, files='envs/main/symforce.txt')}") from None
     return {"np": np, "sym": sym}
 
 

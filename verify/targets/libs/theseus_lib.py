@@ -36,11 +36,12 @@ compose and Exp inside).
 
 from __future__ import annotations
 
-from verify.targets.libs import Adapter, LibraryNotInstalled, version
+from verify.targets.libs import VENVS, Adapter, LibraryNotInstalled, install_hint, version
 from verify.targets.libs.pypose_lib import torch_snippet, torch_target
 
-REQUIREMENT = ("theseus-ai==0.2.3 and torch==2.5.1 (envs/torch/theseus.txt, "
-               "envs/torch/torch.txt)")
+REQUIREMENT = ["theseus-ai==0.2.3", "torch==2.5.1"]
+FILES = "envs/torch/theseus.txt, envs/torch/torch.txt"
+HINT = install_hint(REQUIREMENT, "torch", "torch", FILES)
 
 ADAPTERS = [Adapter(
     "theseus", __name__, "target", "theseus-ai", env="torch", env_name="torch",
@@ -108,13 +109,13 @@ def _namespace() -> dict:
             import theseus as th
     except ImportError as exc:
         raise LibraryNotInstalled(
-            f"theseus is not importable here ({exc}); it runs in .venvs/torch: install "
-            f"{REQUIREMENT} with `make torch`") from None
+            f"theseus is not importable here ({exc}); it runs in {VENVS / 'torch'}: "
+            f"{HINT}") from None
     return {"np": np, "torch": torch, "th": th}
 
 
 def target():
-    return torch_target(ADAPTERS[0], REQUIREMENT, _convention(), _namespace, EXPRESSIONS,
+    return torch_target(ADAPTERS[0], HINT, _convention(), _namespace, EXPRESSIONS,
                         DERIVATIVES, lib_version=lambda ns: version("theseus-ai") or "unknown")
 
 

@@ -50,7 +50,7 @@ from __future__ import annotations
 
 import json
 
-from verify.targets.libs import Adapter, LibraryNotInstalled, version
+from verify.targets.libs import Adapter, LibraryNotInstalled, install_hint, version
 
 REQUIREMENT = "transforms3d==0.4.2"
 
@@ -90,8 +90,8 @@ def _namespace() -> dict:
         from transforms3d import axangles, quaternions
     except ImportError as exc:
         raise LibraryNotInstalled(
-            f"transforms3d is not importable ({exc}); install {REQUIREMENT} "
-            f"(envs/main/transforms3d.txt) with `make setup`") from None
+            f"transforms3d is not importable ({exc}); "
+            f"{install_hint(REQUIREMENT, files='envs/main/transforms3d.txt')}") from None
     return {"np": np, "math": math, "axangles": axangles, "quaternions": quaternions}
 
 
