@@ -23,6 +23,7 @@ COMMANDS = {
     "gate": "gate",
     "autodiff": "autodiff",
     "report": "report",
+    "ops": "ops",
 }
 
 
@@ -44,7 +45,10 @@ def build_parser() -> argparse.ArgumentParser:
             if exc.name != f"verify.commands.{COMMANDS[name]}":
                 raise
             continue
-        p = sub.add_parser(name, help=module.help, description=module.help)
+        extra = ({"epilog": module.epilog,
+                  "formatter_class": argparse.RawDescriptionHelpFormatter}
+                 if getattr(module, "epilog", None) else {})
+        p = sub.add_parser(name, help=module.help, description=module.help, **extra)
         module.add_arguments(p)
         p.set_defaults(_run=module.run)
     return parser

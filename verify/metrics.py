@@ -1,5 +1,8 @@
 """Error metrics: float outputs against the unrounded reference, in eps of the target dtype.
 
+The definitions users read (the README's "Error metrics", ``lieverify ops --help``) are one
+text, ``verify.catalogue.METRICS``; this docstring adds how each is computed.
+
 Every metric is fractional (0.37 eps is a meaningful value), measured against the reference's
 double-double value ``hi + lo``, never against a rounded one:
 

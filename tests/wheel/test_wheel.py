@@ -146,7 +146,7 @@ def test_help_of_every_command(run):
     text = run("lieverify", "--help").stdout
     commands = re.findall(r"^    (\w+) ", text, re.M)
     assert {"check", "gate", "report", "vectors", "claims", "derive", "bch", "advise",
-            "autodiff"} <= set(commands), text
+            "autodiff", "ops"} <= set(commands), text
     # every command's --help, in one process (each a separate one would take ~2 s)
     code = ("import contextlib, io, sys\nfrom verify.cli import main\n"
             "for c in sys.argv[1:]:\n    out = io.StringIO()\n"
@@ -182,6 +182,14 @@ def test_claims_derive_bch_advise(run):
     assert "[X,[X,Y]]" in run("lieverify", "bch", "--degree", "3").stdout
     advice = json.loads(run("lieverify", "advise", "--json").stdout)
     assert advice
+
+
+def test_ops_and_its_shipped_schema(run):
+    data = json.loads(run("lieverify", "ops", "--json").stdout)
+    assert data["format"] == "lieverify-ops" and len(data["ops"]) > 60
+    schema = run("python", "-c", "from verify import catalogue; print(catalogue.SCHEMA)")
+    path = Path(schema.stdout.strip())
+    assert path.is_file() and json.loads(path.read_text())["title"] == "lieverify ops --json"
 
 
 def test_autodiff(run):
