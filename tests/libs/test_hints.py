@@ -41,6 +41,8 @@ def test_outside_a_checkout_the_hint_is_a_pip_line_and_never_a_make_target():
 def test_every_adapter_words_its_hint_for_the_situation(monkeypatch, checkout):
     monkeypatch.setattr(hints, "in_checkout", lambda root=hints.ROOT: checkout)
     for name, adapter in adapters().items():
+        if name == "pytorch3d":  # not on PyPI: its hint says how to build it
+            continue
         text = adapter.install_hint()
         assert ("make " in text) == checkout, (name, text)
         assert ("pip install" in text) == (not checkout), (name, text)

@@ -146,7 +146,7 @@ def test_help_of_every_command(run):
     text = run("lieverify", "--help").stdout
     commands = re.findall(r"^    (\w+) ", text, re.M)
     assert {"check", "gate", "report", "vectors", "claims", "derive", "bch", "advise",
-            "autodiff", "ops"} <= set(commands), text
+            "autodiff", "ops", "targets"} <= set(commands), text
     # every command's --help, in one process (each a separate one would take ~2 s)
     code = ("import contextlib, io, sys\nfrom verify.cli import main\n"
             "for c in sys.argv[1:]:\n    out = io.StringIO()\n"
@@ -224,8 +224,12 @@ def test_missing_library_hints_say_pip_install_never_make(run):
     done = run("lieverify", "check", "sophuspy", "--group", "SO3", "--op", "exp", expect=(2,))
     assert "-m pip install 'sophuspy==1.2.0' 'numpy==1.26.4'" in done.stderr, done.stderr
     done = run("lieverify", "check", "eigen-O2", expect=(2,))
-    for text in (done.stderr,):
-        assert not re.search(r"\bmake\b", text), text
+    assert not re.search(r"\bmake\b", done.stderr), done.stderr
+    listed = json.loads(run("lieverify", "targets", "--json").stdout)["targets"]
+    hints = {e["name"]: e.get("hint", "") for e in listed}
+    assert "pip install 'scipy==1.17.1'" in hints["scipy"]
+    for name, hint in hints.items():
+        assert not re.search(r"\bmake\b", hint), (name, hint)
 
 
 def test_python_other_imports_its_own_numpy_from_a_wheel(run, old_numpy_python):

@@ -34,8 +34,8 @@ VENVS = Path(os.environ.get("LIEVERIFY_VENVS") or default_venvs())
 ``$LIEVERIFY_VENVS``, else ``.venvs/`` of a checkout, else ``~/.local/share/lieverify/venvs``
 (``verify.hints.default_venvs``)."""
 
-__all__ = ["VENVS", "Adapter", "LibraryNotInstalled", "adapters", "in_checkout", "in_env",
-           "install_hint", "python_for", "version"]
+__all__ = ["VENVS", "Adapter", "LibraryNotInstalled", "adapter_version", "adapters",
+           "env_version", "in_checkout", "in_env", "install_hint", "python_for", "version"]
 
 
 @dataclass(frozen=True)
@@ -60,11 +60,15 @@ class Adapter:
         return python_for(self.env_name or self.env) if self.env != "main" else None
 
     def install_hint(self) -> str:
-        """How to install the library (``verify.hints.install_hint`` on the module's
-        ``REQUIREMENT`` and ``FILES``), worded for a checkout or an installed lieverify."""
+        """How to install the library: ``verify.hints.install_hint`` on the module's
+        ``REQUIREMENT`` (pip pins) and ``FILES`` (its envs/ files), worded for a checkout or an
+        installed lieverify; a module without ``FILES`` (pytorch3d: not on PyPI) says it in
+        its own ``HINT``."""
         module = importlib.import_module(self.module)
+        if not hasattr(module, "FILES") and isinstance(getattr(module, "HINT", None), str):
+            return module.HINT
         pins = getattr(module, "REQUIREMENT", self.distribution)
-        files = getattr(module, "FILES", f"envs/{self.env}/")
+        files = getattr(module, "FILES", "")
         return install_hint(pins, self.env, self.env_name, files)
 
 
@@ -91,6 +95,25 @@ def version(distribution: str) -> str | None:
         return importlib.metadata.version(distribution)
     except importlib.metadata.PackageNotFoundError:
         return None
+
+
+def env_version(distribution: str, env_name: str) -> str | None:
+    """``distribution``'s version as installed in the venv ``VENVS/env_name`` (read from its
+    metadata, nothing imported), or None when it is not there."""
+    paths = [str(p) for p in (VENVS / env_name).glob("lib/python*/site-packages")]
+    want = distribution.lower().replace("_", "-")
+    for dist in importlib.metadata.distributions(path=paths):
+        if (dist.metadata["Name"] or "").lower().replace("_", "-") == want:
+            return dist.version
+    return None
+
+
+def adapter_version(adapter: Adapter) -> str | None:
+    """The installed version of ``adapter``'s library where it runs (this environment for
+    ``main``, its own venv otherwise), or None when it is not installed there."""
+    if adapter.env == "main":
+        return version(adapter.distribution)
+    return env_version(adapter.distribution, adapter.env_name or adapter.env)
 
 
 def adapters() -> dict[str, Adapter]:

@@ -84,6 +84,7 @@ import json
 from verify.targets.libs import Adapter, LibraryNotInstalled, install_hint, version
 
 REQUIREMENT = "gtsam==4.3.0"
+FILES = "envs/main/gtsam.txt"
 HOMEPAGE = "https://gtsam.org"
 
 ADAPTERS = [
@@ -165,7 +166,7 @@ def _namespace() -> dict:
     except ImportError as exc:
         raise LibraryNotInstalled(
             f"gtsam is not importable ({exc}); "
-            f"{install_hint(REQUIREMENT, files='envs/main/gtsam.txt')}") from None
+            f"{install_hint(REQUIREMENT, files=FILES)}") from None
     return {"np": np, "gtsam": gtsam}
 
 

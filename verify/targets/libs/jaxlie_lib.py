@@ -57,6 +57,7 @@ ADAPTERS = [Adapter("jaxlie", __name__, "target", "jaxlie", env="main",
                     homepage="https://github.com/brentyi/jaxlie")]
 
 REQUIREMENT = ["jaxlie==1.5.0", "jax==0.10.2", "jaxlib==0.10.2"]
+FILES = "envs/main/jaxlie.txt"
 
 CONVENTION = Convention(tangent_order="rho_phi", quaternion_order="wxyz",
                         rotation_form="quaternion")
@@ -74,7 +75,7 @@ def _import():
         import jaxlie
     except ImportError as exc:
         raise LibraryNotInstalled(f"jaxlie is not installed ({exc}); "
-                                  f"{install_hint(REQUIREMENT, files='envs/main/jaxlie.txt')}"
+                                  f"{install_hint(REQUIREMENT, files=FILES)}"
                                   ) from None
     return jax, jnp, jaxlie
 

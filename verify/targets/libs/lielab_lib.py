@@ -52,6 +52,7 @@ import json
 from verify.targets.libs import Adapter, LibraryNotInstalled, install_hint, version
 
 REQUIREMENT = "lielab==0.5.2"
+FILES = "envs/main/lielab.txt"
 
 ADAPTERS = [Adapter(
     "lielab", __name__, "target", "lielab", env="main",
@@ -108,7 +109,7 @@ def _namespace() -> dict:
     except ImportError as exc:
         raise LibraryNotInstalled(
             f"lielab is not importable ({exc}); "
-            f"{install_hint(REQUIREMENT, files='envs/main/lielab.txt')}") from None
+            f"{install_hint(REQUIREMENT, files=FILES)}") from None
     return {"np": np, "D": lielab.domain, "F": lielab.functions}
 
 

@@ -72,6 +72,7 @@ import json
 from verify.targets.libs import Adapter, LibraryNotInstalled, install_hint, version
 
 REQUIREMENT = "numpy-quaternion==2024.0.13"
+FILES = "envs/main/numpy-quaternion.txt"
 
 ADAPTERS = [Adapter(
     "numpy-quaternion", __name__, "target", "numpy-quaternion", env="main",
@@ -108,7 +109,7 @@ def _namespace() -> dict:
     except ImportError as exc:
         raise LibraryNotInstalled(
             f"numpy-quaternion is not importable ({exc}); "
-            f"{install_hint(REQUIREMENT, files='envs/main/numpy-quaternion.txt')}") from None
+            f"{install_hint(REQUIREMENT, files=FILES)}") from None
     return {"np": np, "quaternion": quaternion}
 
 

@@ -43,6 +43,7 @@ from verify.targets.libs.pypose_lib import torch_snippet, torch_target
 
 REQUIREMENT = ("pytorch3d==0.7.4 in .venvs/torch (not on PyPI for Linux: build it from its "
                "sources; see envs/torch/pytorch3d.txt)")
+HINT = f"it needs {REQUIREMENT}"
 
 ADAPTERS = [Adapter(
     "pytorch3d", __name__, "target", "pytorch3d", env="torch", env_name="torch",
@@ -117,7 +118,7 @@ def target():
             raise LibraryNotInstalled(
                 f"pytorch3d is not importable in .venvs/torch; it needs {REQUIREMENT}")
         found = probe.stdout.strip().splitlines()[-1]
-    return torch_target(adapter, f"it needs {REQUIREMENT}", _convention(), _namespace, EXPRESSIONS,
+    return torch_target(adapter, HINT, _convention(), _namespace, EXPRESSIONS,
                         DERIVATIVES, lib_version=lambda ns: ns["pytorch3d"].__version__,
                         venv_lib_version=found)
 

@@ -65,6 +65,7 @@ import json
 from verify.targets.libs import Adapter, LibraryNotInstalled, install_hint, version
 
 REQUIREMENT = "pytransform3d==3.18.0"
+FILES = "envs/main/pytransform3d.txt"
 
 ADAPTERS = [Adapter(
     "pytransform3d", __name__, "target", "pytransform3d", env="main",
@@ -114,7 +115,7 @@ def _namespace() -> dict:
     except ImportError as exc:
         raise LibraryNotInstalled(
             f"pytransform3d is not importable ({exc}); "
-            f"{install_hint(REQUIREMENT, files='envs/main/pytransform3d.txt')}") from None
+            f"{install_hint(REQUIREMENT, files=FILES)}") from None
     return {"np": np, "pr": pr, "pt": pt}
 
 

@@ -74,6 +74,7 @@ import json
 from verify.targets.libs import Adapter, LibraryNotInstalled, install_hint, version
 
 REQUIREMENT = "quaternionic==1.0.18"
+FILES = "envs/main/quaternionic.txt"
 
 ADAPTERS = [Adapter(
     "quaternionic", __name__, "target", "quaternionic", env="main",
@@ -110,7 +111,7 @@ def _namespace() -> dict:
     except ImportError as exc:
         raise LibraryNotInstalled(
             f"quaternionic is not importable ({exc}); "
-            f"{install_hint(REQUIREMENT, files='envs/main/quaternionic.txt')}") from None
+            f"{install_hint(REQUIREMENT, files=FILES)}") from None
     return {"np": np, "quaternionic": quaternionic}
 
 

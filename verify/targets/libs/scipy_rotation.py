@@ -64,6 +64,7 @@ import json
 from verify.targets.libs import Adapter, LibraryNotInstalled, install_hint, version
 
 REQUIREMENT = "scipy==1.17.1"
+FILES = "envs/main/scipy.txt"
 
 ADAPTERS = [Adapter(
     "scipy", __name__, "target", "scipy", env="main",
@@ -109,7 +110,7 @@ def _namespace() -> dict:
     except ImportError as exc:
         raise LibraryNotInstalled(
             f"scipy is not importable ({exc}); "
-            f"{install_hint(REQUIREMENT, files='envs/main/scipy.txt')}") from None
+            f"{install_hint(REQUIREMENT, files=FILES)}") from None
     return {"np": np, "Rotation": Rotation, "RigidTransform": RigidTransform}
 
 

@@ -78,6 +78,7 @@ import json
 from verify.targets.libs import Adapter, LibraryNotInstalled, install_hint, version
 
 REQUIREMENT = "spatialmath-python==1.1.19"
+FILES = "envs/main/spatialmath.txt"
 
 ADAPTERS = [Adapter(
     "spatialmath", __name__, "target", "spatialmath-python", env="main",
@@ -158,7 +159,7 @@ def _namespace() -> dict:
     except ImportError as exc:
         raise LibraryNotInstalled(
             f"spatialmath is not importable ({exc}); "
-            f"{install_hint(REQUIREMENT, files='envs/main/spatialmath.txt')}") from None
+            f"{install_hint(REQUIREMENT, files=FILES)}") from None
     return {"np": np, "smb": smb, "SO2": SO2, "SE2": SE2, "SO3": SO3, "SE3": SE3,
             "UnitQuaternion": UnitQuaternion}
 

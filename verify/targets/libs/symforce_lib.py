@@ -79,6 +79,7 @@ import json
 from verify.targets.libs import Adapter, LibraryNotInstalled, install_hint, version
 
 REQUIREMENT = "symforce-sym==0.12.0"
+FILES = "envs/main/symforce.txt"
 HOMEPAGE = "https://symforce.org"
 
 ADAPTERS = [
@@ -147,7 +148,7 @@ def _namespace() -> dict:
     except ImportError as exc:
         raise LibraryNotInstalled(
             f"sym (SymForce's runtime package) is not importable ({exc}); "
-            f"{install_hint(REQUIREMENT, files='envs/main/symforce.txt')}") from None
+            f"{install_hint(REQUIREMENT, files=FILES)}") from None
     return {"np": np, "sym": sym}
 
 

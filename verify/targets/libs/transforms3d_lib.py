@@ -53,6 +53,7 @@ import json
 from verify.targets.libs import Adapter, LibraryNotInstalled, install_hint, version
 
 REQUIREMENT = "transforms3d==0.4.2"
+FILES = "envs/main/transforms3d.txt"
 
 ADAPTERS = [Adapter(
     "transforms3d", __name__, "target", "transforms3d", env="main",
@@ -91,7 +92,7 @@ def _namespace() -> dict:
     except ImportError as exc:
         raise LibraryNotInstalled(
             f"transforms3d is not importable ({exc}); "
-            f"{install_hint(REQUIREMENT, files='envs/main/transforms3d.txt')}") from None
+            f"{install_hint(REQUIREMENT, files=FILES)}") from None
     return {"np": np, "math": math, "axangles": axangles, "quaternions": quaternions}
 
 
