@@ -4,7 +4,9 @@
 reproducible from the code, the pins and the seed), ``report.json`` (the record,
 ``verify.report.record``), ``report.html`` (one self-contained page: everything in report.md
 plus the speed tables and every figure inline), ``speed.md`` (machine-dependent) and
-``plots/*.png``. With ``json_only`` it writes the record alone, to ``json_path``.
+``plots/*.png``; outside a checkout's ``reports/``, also ``seed-claims.md`` (the claims report
+the page links to), so that every link resolves in ``out``. With ``json_only`` it writes the
+record alone, to ``json_path``.
 """
 
 from __future__ import annotations
