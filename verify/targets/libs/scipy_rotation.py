@@ -61,9 +61,10 @@ from __future__ import annotations
 
 import json
 
-from verify.targets.libs import Adapter, LibraryNotInstalled, version
+from verify.targets.libs import Adapter, LibraryNotInstalled, install_hint, version
 
 REQUIREMENT = "scipy==1.17.1"
+FILES = "envs/main/scipy.txt"
 
 ADAPTERS = [Adapter(
     "scipy", __name__, "target", "scipy", env="main",
@@ -108,8 +109,8 @@ def _namespace() -> dict:
         from scipy.spatial.transform import RigidTransform, Rotation
     except ImportError as exc:
         raise LibraryNotInstalled(
-            f"scipy is not importable ({exc}); install {REQUIREMENT} (envs/main/scipy.txt) "
-            f"with `make setup`") from None
+            f"scipy is not importable ({exc}); "
+            f"{install_hint(REQUIREMENT, files=FILES)}") from None
     return {"np": np, "Rotation": Rotation, "RigidTransform": RigidTransform}
 
 

@@ -76,9 +76,10 @@ from __future__ import annotations
 
 import json
 
-from verify.targets.libs import Adapter, LibraryNotInstalled, version
+from verify.targets.libs import Adapter, LibraryNotInstalled, install_hint, version
 
 REQUIREMENT = "symforce-sym==0.12.0"
+FILES = "envs/main/symforce.txt"
 HOMEPAGE = "https://symforce.org"
 
 ADAPTERS = [
@@ -146,8 +147,8 @@ def _namespace() -> dict:
         import sym
     except ImportError as exc:
         raise LibraryNotInstalled(
-            f"sym (SymForce's runtime package) is not importable ({exc}); install "
-            f"{REQUIREMENT} (envs/main/symforce.txt) with `make setup`") from None
+            f"sym (SymForce's runtime package) is not importable ({exc}); "
+            f"{install_hint(REQUIREMENT, files=FILES)}") from None
     return {"np": np, "sym": sym}
 
 

@@ -50,9 +50,10 @@ from __future__ import annotations
 
 import json
 
-from verify.targets.libs import Adapter, LibraryNotInstalled, version
+from verify.targets.libs import Adapter, LibraryNotInstalled, install_hint, version
 
 REQUIREMENT = "transforms3d==0.4.2"
+FILES = "envs/main/transforms3d.txt"
 
 ADAPTERS = [Adapter(
     "transforms3d", __name__, "target", "transforms3d", env="main",
@@ -90,8 +91,8 @@ def _namespace() -> dict:
         from transforms3d import axangles, quaternions
     except ImportError as exc:
         raise LibraryNotInstalled(
-            f"transforms3d is not importable ({exc}); install {REQUIREMENT} "
-            f"(envs/main/transforms3d.txt) with `make setup`") from None
+            f"transforms3d is not importable ({exc}); "
+            f"{install_hint(REQUIREMENT, files=FILES)}") from None
     return {"np": np, "math": math, "axangles": axangles, "quaternions": quaternions}
 
 
