@@ -534,7 +534,9 @@ def main(argv: list[str] | None = None) -> int:
     except (UserError, AutodiffError) as exc:
         print(f"verify.autodiff: error: {exc}", file=sys.stderr)
         return 2
-    print(json.dumps(result.to_dict(), indent=1) if args.json else table(result))
+    from verify import jsonout
+
+    print(jsonout.dumps(result.to_dict(), indent=1) if args.json else table(result))
     return 1 if result.failed else 0
 
 

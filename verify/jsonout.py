@@ -11,6 +11,7 @@ why (a status, a failure reason, a count: see the document's schema in ``verify/
 ``dumps(obj, **kw)``   ``json.dumps(clean(obj), allow_nan=False, **kw)``
 ``loads_strict(text)`` ``json.loads`` that refuses ``NaN``, ``Infinity`` and ``-Infinity``
 ``write(path, obj)``   ``dumps`` to a file, atomically (``verify.atomic``), newline-terminated
+``schema(name)``       the JSON Schema ``verify/schemas/NAME.schema.json`` shipped in the package
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ import numpy as np
 from verify import atomic
 
 NONFINITE_TOKENS = ("NaN", "Infinity", "-Infinity")
+SCHEMAS = Path(__file__).resolve().parent / "schemas"
 
 
 def clean(obj):
@@ -65,4 +67,9 @@ def write(path: str | os.PathLike, obj, **kw) -> Path:
     return atomic.write_text(path, dumps(obj, **kw) + "\n")
 
 
-__all__ = ["NONFINITE_TOKENS", "clean", "dumps", "loads_strict", "write"]
+def schema(name: str) -> dict:
+    """The shipped JSON Schema ``NAME.schema.json`` (``report``, ``vectors``, …)."""
+    return loads_strict((SCHEMAS / f"{name}.schema.json").read_text(encoding="utf-8"))
+
+
+__all__ = ["NONFINITE_TOKENS", "SCHEMAS", "clean", "dumps", "loads_strict", "schema", "write"]

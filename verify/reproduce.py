@@ -63,7 +63,9 @@ def within(new: float, old: float, factor: float = FACTOR) -> bool:
     return old / factor <= new <= old * factor
 
 
-def _number(x) -> float:
+def number(x) -> float:
+    """A number field of a record as a float: null as NaN; also the strings "nan", "inf" and
+    "-inf" that records written before strict JSON (``verify.jsonout``) hold there."""
     if x is None:
         return math.nan
     return float(x)
@@ -84,7 +86,7 @@ def classify_output(finding: dict, output, convention: dict | None) -> tuple[str
     if got.shape != hi.shape:
         return f"output of {got.shape[1]} values, not {hi.shape[1]}", math.nan
     conv = Convention.from_dict(convention) if convention else Convention()
-    kappa = np.array([_number(r.get("condition"))])
+    kappa = np.array([number(r.get("condition"))])
     e = metrics.measure(finding["group"], finding["op"], got, hi, lo, dtype=finding["dtype"],
                         convention=conv, condition=kappa, branch_cut=np.array([False]),
                         is_a_log=_is_a_log(finding, conv))
@@ -135,7 +137,7 @@ def judge_output(finding: dict, *, ok: bool, output=None, failure: str = "",
         return Outcome("not reproduced", "output differs from the record under the same "
                                          "dispatch and version")
     new_cls, err = classify_output(finding, output, convention)
-    old = _number(r.get("error_eps"))
+    old = number(r.get("error_eps"))
     if cls == "wrong answer":
         if new_cls not in ("wrong answer", "within the bound"):
             return Outcome("not reproduced", f"recorded as a wrong answer ({old:.3g} eps), now "
@@ -161,20 +163,20 @@ def judge_remade(committed: dict, remade: dict | None, *, exact: bool,
         why = "no such finding in the remade report" if remade is None else \
             "the remade finding differs under the same dispatch and version"
         return Outcome("not reproduced", why)
-    old = _number(committed.get("max_eps"))
+    old = number(committed.get("max_eps"))
     if committed["class"] not in POINTWISE:
         return (Outcome("within the factor", "the same failure, another message")
                 if remade is not None else
                 Outcome("not reproduced", f"recorded as {committed['class']}, the remade case "
                                           f"did not fail"))
     if remade is not None:
-        new = _number(remade.get("max_eps"))
+        new = number(remade.get("max_eps"))
         if committed["class"] != "wrong answer" or within(new, old):
             return Outcome("within the factor", f"max {new:.3g} eps, recorded {old:.3g} eps")
         return Outcome("not reproduced", f"max {new:.3g} eps, recorded {old:.3g} eps: beyond "
                                          f"×{FACTOR:g}")
     if committed["class"] == "wrong answer" and cell is not None:
-        new = _number((cell.get("normwise") or {}).get("max"))
+        new = number((cell.get("normwise") or {}).get("max"))
         if within(new, old):
             return Outcome("within the factor", f"max {new:.3g} eps, recorded {old:.3g} eps, "
                                                 f"within the bound here")

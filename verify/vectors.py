@@ -22,7 +22,7 @@ import numpy as np
 from reference import ops
 from reference.conventions import Convention
 from reference.precise.types import Status
-from verify import atomic
+from verify import atomic, jsonout
 from verify.errors import UserError
 from verify.sampling import inputs as sampling
 from verify.sampling.sampleset import Case, SampleSet
@@ -175,9 +175,9 @@ def rows(truth: TruthSet) -> Iterator[Row]:
 
 
 def write_jsonl(truth: TruthSet, f) -> None:
-    f.write(json.dumps(header(truth), ensure_ascii=False) + "\n")
+    f.write(jsonout.dumps(header(truth), ensure_ascii=False) + "\n")
     for r in rows(truth):
-        f.write(json.dumps({
+        f.write(jsonout.dumps({
             "i": r.index, "input": r.inputs, "output": r.output, "output_decimal": r.decimal,
             "radius": r.radius, "status": r.status, "branch_cut": r.branch_cut,
             "regime": r.regime,
@@ -197,7 +197,7 @@ def csv_columns(truth: TruthSet) -> list[str]:
 
 
 def write_csv(truth: TruthSet, f) -> None:
-    f.write(f"# {json.dumps(header(truth), ensure_ascii=False)}\n")
+    f.write(f"# {jsonout.dumps(header(truth), ensure_ascii=False)}\n")
     w = csv.writer(f, lineterminator="\n")
     w.writerow(csv_columns(truth))
     for r in rows(truth):
@@ -209,7 +209,7 @@ def write_csv(truth: TruthSet, f) -> None:
 
 def npz_arrays(truth: TruthSet) -> dict[str, np.ndarray]:
     s = truth.samples
-    arrays = {"header": np.frombuffer(json.dumps(header(truth)).encode(), dtype=np.uint8)}
+    arrays = {"header": np.frombuffer(jsonout.dumps(header(truth)).encode(), dtype=np.uint8)}
     for k, a in enumerate(s.inputs):
         arrays[f"input{k}"] = a
     undefined = truth.status == Status.UNDEFINED
@@ -331,7 +331,8 @@ def read_inputs(path: str | Path, case: Case) -> tuple[list[np.ndarray], list[st
 def read_jsonl(path: str | Path) -> tuple[dict, list[dict]]:
     """A vectors JSON Lines file as (header, point objects)."""
     lines = Path(path).read_text(encoding="utf-8").splitlines()
-    return json.loads(lines[0]), [json.loads(x) for x in lines[1:] if x.strip()]
+    return (jsonout.loads_strict(lines[0]),
+            [jsonout.loads_strict(x) for x in lines[1:] if x.strip()])
 
 
 def case_of(group: str, op: str, dtype: str = "float64", convention: str | Convention = ""

@@ -61,9 +61,23 @@ def test_reproducible_part_drops_machine_and_speed():
     assert record.reproducible(rec) == {"schema_version": 1, "accuracy": []}
 
 
-def test_clean_writes_non_finite_numbers_as_strings():
-    assert record.clean({"a": float("nan"), "b": [float("inf"), -float("inf"), 1.5]}) == \
-        {"a": "nan", "b": ["inf", "-inf", 1.5]}
+def test_clean_writes_non_finite_numbers_as_null():
+    assert record.clean({"a": float("nan"), "b": [float("inf"), -float("inf"), 1.5], 3: (1,)}) \
+        == {"a": None, "b": [None, None, 1.5], "3": [1]}
+
+
+def test_load_reads_legacy_non_finite_strings_and_tokens_as_null(tmp_path):
+    p = tmp_path / "r.json"
+    p.write_text('{"schema_version": 1, "accuracy": [{"regimes": [{"geodesic_max": "nan", '
+                 '"normwise": {"max": NaN, "p99": Infinity, "rms": 1.0}}]}], "findings": '
+                 '[{"class": "inf", "max_eps": "inf", "reproducer": {"failure": "nan", '
+                 '"got": ["nan", "-inf"], "error_eps": "-inf"}}]}')
+    data = record.load(p)
+    reg = data["accuracy"][0]["regimes"][0]
+    assert reg == {"geodesic_max": None, "normwise": {"max": None, "p99": None, "rms": 1.0}}
+    f = data["findings"][0]
+    assert f == {"class": "inf", "max_eps": None,
+                 "reproducer": {"failure": "nan", "got": ["nan", "-inf"], "error_eps": None}}
 
 
 def test_load_checks_the_schema_version(tmp_path):

@@ -2,10 +2,8 @@
 
 from __future__ import annotations
 
-import json
-
 from reference import ops
-from verify import atomic
+from verify import jsonout
 from verify.autodiff import OPS, AutodiffError, check, table
 from verify.errors import UserError
 
@@ -38,5 +36,5 @@ def run(args) -> int:
         raise UserError(str(exc)) from None
     print(table(result))
     if args.json_out:
-        atomic.write_text(args.json_out, json.dumps(result.to_dict(), indent=1) + "\n")
+        jsonout.write(args.json_out, result.to_dict(), indent=1)  # strict: non-finite as null
     return 1 if result.failed else 0

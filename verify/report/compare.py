@@ -61,8 +61,7 @@ def _why(a: dict, b: dict) -> str:
 
 
 def _close(a, b) -> bool:
-    a = math.nan if a is None else float(a)
-    b = math.nan if b is None else float(b)
+    a, b = reproduce.number(a), reproduce.number(b)
     if math.isnan(a) or math.isnan(b):
         return math.isnan(a) and math.isnan(b)
     return reproduce.within(b, a) or abs(a - b) <= SLACK
@@ -156,7 +155,7 @@ def compare(committed: dict, fresh: dict) -> Comparison:
         cell = regime_cell(cc, f)
         old = (cell or {}).get("normwise", {}).get("max")
         if (not exact.get(f["target"], True) and f["class"] == "wrong answer" and old is not None
-                and reproduce.within(float(f.get("max_eps", math.nan)), float(old))):
+                and reproduce.within(reproduce.number(f.get("max_eps")), float(old))):
             continue  # past the bound here, within the factor of the committed cell
         out.problems.append(f"finding {f['target']} {f['case']} {f['regime']} ({f['class']}): "
                             f"only in the remade report")

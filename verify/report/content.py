@@ -194,7 +194,7 @@ def _finding_blocks(i: int, f: dict) -> list:
         rel = r.get("relative_error")
         against = " against the principal value" if f["class"] == "non-principal" else ""
         items.append(f"error at the reproducer{against}: {num(r.get('error_eps'))} eps (relative "
-                     f"{num(rel) if isinstance(rel, float) else rel}), "
+                     f"{num(rel)}), "
                      f"{num(r.get('componentwise_ulps'))} ulps componentwise"
                      + (f"; κ = {num(r['condition'])}" if "condition" in r else ""))
         if f.get("max_eps") is not None:

@@ -19,6 +19,20 @@ Top-level keys (``SCHEMA_VERSION`` 1):
                     cores, CPU features numpy dispatches on, Python, numpy
 ``speed``           optional, machine-dependent: ``verify.report.timing``
 
+Strict JSON (``verify.jsonout``; schema ``verify/schemas/report.schema.json``): a number that is
+not finite is written as ``null``, never as ``NaN``/``Infinity``, and the entry's own fields say
+why. A statistic of a regime (``normwise`` max / p99 / RMS, ``componentwise_max``,
+``geodesic_max``, ``defect_max``, ``excess_max``) is null when no point of the regime has a value
+of that metric: its points failed (``failures``, ``failure_reasons``: NaN, inf, crash), are
+``uncertified`` or ``non_principal``, or the metric does not apply (``geodesic`` and ``defect``
+exist only for outputs with a rotation part). ``worst.error_eps`` is null when the worst point
+failed (the regime's ``failure_reasons``). In a finding, ``max_eps`` and ``excess_max`` (the
+regime's) are null as in its cell; the reproducer's ``error_eps``, ``relative_error``,
+``componentwise_ulps`` and ``excess_eps`` are null when the output is not finite, and its
+``failure`` says which (``nan``, ``inf``). Output hex floats (``got``) stay strings, ``nan``,
+``inf`` and ``-inf`` included. Records written before this rule hold the strings ``"nan"``,
+``"inf"`` and ``"-inf"`` in those number fields; ``load`` reads them as null (``LEGACY_NUMBERS``).
+
 Everything but ``provenance`` and ``speed`` is a function of the code, the pins and the seed
 (``reproducible``): it is what a rerun on another machine with the same pins reproduces.
 """
@@ -37,7 +51,7 @@ from pathlib import Path
 import numpy as np
 
 import reference
-from verify import atomic
+from verify import atomic, jsonout
 from verify.budgets import BUDGETS
 from verify.metrics import Flag
 from verify.report.findings import THRESHOLD_EPS
@@ -49,22 +63,34 @@ MACHINE_DEPENDENT = ("provenance", "speed")
 HARNESS_LIBRARIES = ("numpy", "python-flint", "mpmath", "sympy", "matplotlib", "rich")
 
 
+LEGACY_NUMBERS = frozenset((
+    "max", "p99", "rms", "componentwise_max", "geodesic_max", "defect_max", "excess_max",
+    "error_eps", "relative_error", "componentwise_ulps", "excess_eps", "max_eps", "condition"))
+"""Number fields that records written before strict JSON held as the strings "nan", "inf" or
+"-inf"; ``load`` reads those as null."""
+
+
 def clean(value):
-    """JSON-safe: non-finite floats as the strings "nan", "inf", "-inf"; numpy scalars as
-    Python numbers; tuples as lists."""
+    """JSON-safe (``verify.jsonout.clean``): non-finite floats as None; numpy scalars as Python
+    numbers; tuples as lists; dict keys as strings."""
     if isinstance(value, dict):
         return {str(k): clean(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
         return [clean(v) for v in value]
-    if isinstance(value, (np.floating, float)):
-        x = float(value)
-        if math.isfinite(x):
-            return x
-        return "nan" if math.isnan(x) else ("inf" if x > 0 else "-inf")
-    if isinstance(value, (np.integer,)):
-        return int(value)
-    if isinstance(value, np.bool_):
-        return bool(value)
+    return jsonout.clean(value)
+
+
+def upgrade(value, key: str | None = None):
+    """A record read from disk with the legacy non-finite strings of ``LEGACY_NUMBERS`` fields
+    (and any bare NaN/Infinity) as None; everything else unchanged."""
+    if isinstance(value, dict):
+        return {k: upgrade(v, k) for k, v in value.items()}
+    if isinstance(value, list):
+        return [upgrade(v, key) for v in value]
+    if isinstance(value, str) and key in LEGACY_NUMBERS and value in ("nan", "inf", "-inf"):
+        return None
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
     return value
 
 
@@ -75,7 +101,7 @@ def dumps(record: dict) -> str:
 
 
 def _compact(value) -> str:
-    return json.dumps(value, ensure_ascii=False, separators=(",", ":"))
+    return jsonout.dumps(value, ensure_ascii=False, separators=(",", ":"))
 
 
 def _dump(value, depth: int) -> str:
@@ -83,7 +109,7 @@ def _dump(value, depth: int) -> str:
     if isinstance(value, dict) and depth < 2:
         if not value:
             return "{}"
-        items = [f"{pad}{json.dumps(k)}: {_dump(v, depth + 1)}" for k, v in value.items()]
+        items = [f"{pad}{jsonout.dumps(k)}: {_dump(v, depth + 1)}" for k, v in value.items()]
         return "{\n" + ",\n".join(items) + "\n" + " " * depth + "}"
     if isinstance(value, list) and value and all(isinstance(v, dict) for v in value):
         return "[\n" + ",\n".join(pad + _compact(v) for v in value) + "\n" + " " * depth + "]"
@@ -301,12 +327,14 @@ def differences(a, b, where: str = "record") -> list[str]:
 
 
 def load(path) -> dict:
-    """A record from disk, checked for its schema version."""
+    """A record from disk, checked for its schema version; non-finite numbers as None, whether
+    written as null, as the legacy strings (``upgrade``) or as bare NaN/Infinity tokens."""
     from verify.errors import UserError
 
     p = Path(path)
     try:
-        data = json.loads(p.read_text(encoding="utf-8"))
+        data = upgrade(json.loads(p.read_text(encoding="utf-8"),
+                                  parse_constant=lambda token: None))
     except FileNotFoundError:
         raise UserError(f"{p}: no such report record") from None
     except json.JSONDecodeError as exc:
