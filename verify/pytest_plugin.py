@@ -9,15 +9,17 @@ Two ways in:
       def test_lie_accuracy(lieverify_gate):
           lieverify_gate("mylib_target.py:target", groups=["SO3"])   # fails with the messages
 
-The options are the same definitions as ``lieverify gate``'s (``verify.options``). Nothing heavy
-is imported unless the plugin is used.
+The options are the same definitions as ``lieverify gate``'s (``verify.verdict.options``) and
+the verdict is the gate's (``verify.verdict.decide``); bad usage (an unknown or not offered
+group, op or dtype, a bound pattern matching nothing, nothing measured) is a pytest usage error.
+Nothing heavy is imported unless the plugin is used.
 """
 
 from __future__ import annotations
 
 import pytest
 
-from verify.options import add_run_options, run_kwargs
+from verify.verdict.options import add_run_options, run_kwargs
 
 PREFIX = "lieverify-"
 
@@ -36,7 +38,7 @@ def pytest_addoption(parser) -> None:
 
 def _values(config) -> dict:
     names = ("budget", "group", "op", "dtype", "seed", "n", "python", "timeout", "cache_dir",
-             "condition", "config")
+             "condition", "metric", "config")
     return {k: config.getoption(f"lieverify_{k}") for k in names}
 
 
@@ -62,14 +64,18 @@ class GateItem(pytest.Item):
         return self.path, None, f"lieverify {self.name}"
 
 
-def _judge(target: str, values: dict):
-    from verify import bounds, gate, runner
+def _judge(target: str, values: dict, **options):
+    from verify import runner, verdict
+    from verify.errors import UserError
 
-    b = bounds.load(values.get("config"))
-    run_ = runner.run(target, progress=False, **run_kwargs(values))
-    baseline = gate.load_baseline(b.baseline) if b.baseline else None
-    return gate.judge(run_.results, b, baseline, dispatch=run_.worker.get("dispatch"),
-                      version=run_.target.version)
+    try:
+        kw = run_kwargs(values, prefix=f"--{PREFIX}") | options
+        b = verdict.load(values.get("config")).with_metric(values.get("metric"))
+        run_ = runner.run(target, progress=False, **kw)
+        baseline = verdict.load_baseline(b.baseline) if b.baseline else None
+        return verdict.decide(run_, b, baseline)
+    except UserError as exc:
+        raise pytest.UsageError(f"lieverify {target}: {exc}") from None
 
 
 def pytest_collection_modifyitems(session, config, items) -> None:
@@ -82,7 +88,8 @@ def pytest_collection_modifyitems(session, config, items) -> None:
         for check in verdict.checks:
             if check.kind == "skipped":
                 continue
-            name = f"{target}::{check.case}[{check.regime}]::{check.kind}"
+            name = (f"{target}::{check.case}[{check.regime}]::{check.kind}"
+                    + (f"[{check.metric}]" if check.metric else ""))
             items.append(GateItem.from_parent(session, name=name, check=check))
 
 
@@ -93,14 +100,7 @@ def lieverify_gate(request):
 
     def gate_(target: str, **options):
         values = {**defaults, **{k: options.pop(k) for k in list(options) if k in defaults}}
-        kw = run_kwargs(values) | options
-        from verify import bounds, gate, runner
-
-        b = bounds.load(values.get("config"))
-        run_ = runner.run(target, progress=False, **kw)
-        verdict = gate.judge(run_.results, b,
-                             gate.load_baseline(b.baseline) if b.baseline else None,
-                             dispatch=run_.worker.get("dispatch"), version=run_.target.version)
+        verdict = _judge(target, values, **options)
         if not verdict.passed:
             pytest.fail("\n".join(c.message for c in verdict.failures), pytrace=False)
         return verdict

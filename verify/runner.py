@@ -17,11 +17,14 @@ import numpy as np
 
 from reference import ops as catalogue
 from verify import metrics
-from verify.budgets import BUDGETS, Budget  # noqa: F401  (re-exported)
-from verify.gate import CaseResult
+from verify.errors import UserError
 from verify.sampling import inputs as sampling
 from verify.sampling.sampleset import Case, SampleSet
 from verify.truth import TruthSet, condition_numbers, sample_sets, truth_sets
+from verify.verdict import defect
+from verify.verdict.budgets import BUDGETS, Budget  # noqa: F401
+from verify.verdict.budgets import budget as budget_named
+from verify.verdict.gate import CaseResult
 from verify.worker.client import WorkerClient
 
 
@@ -129,7 +132,9 @@ def _measure(cr: CaseRun, *, kappa: np.ndarray | None = None, cache_dir=None,
                 r["forced_by_conditioning"] = bool(nw <= 2 * max(k, 1.0))
         repro[s.regime] = r
     cr.result = CaseResult(case.group, case.op, case.dtype, tuple(summaries),
-                           reproducers=repro)
+                           reproducers=repro,
+                           evidence=defect.evidence(cr.errors, cr.samples.regimes,
+                                                    cr.samples.inputs))
 
 
 CONDITION_FROM = 2.0
@@ -184,20 +189,46 @@ def plan(info, *, groups: Sequence[str] | None = None, ops: Sequence[str] | None
     return cases, skipped
 
 
+def check_offered(info, groups: Sequence[str] | None, ops: Sequence[str] | None,
+                  dtypes: Sequence[str] | None) -> None:
+    """A UserError for an explicitly requested group, op or dtype the target does not offer
+    (a run restricted to it would measure nothing and pass on nothing)."""
+    offered = [(g, o) for (g, o) in catalogue.OPS if (g, o) in info.ops]
+    have_groups = list(dict.fromkeys(g for g, _ in offered))
+    for g in groups or ():
+        if g not in have_groups:
+            raise UserError(f"--group {g}: target {info.name} does not offer {g} (it offers "
+                            f"{', '.join(have_groups) or 'nothing'})")
+    for o in ops or ():
+        if not any(op == o and (not groups or g in groups) for g, op in offered):
+            where = f" in {', '.join(groups)}" if groups else ""
+            have = sorted({op for g, op in offered if not groups or g in groups})
+            raise UserError(f"--op {o}: target {info.name} does not offer {o}{where} (it "
+                            f"offers {', '.join(have) or 'nothing'})")
+    for dt in dtypes or ():
+        if dt not in info.dtypes:
+            raise UserError(f"--dtype {dt}: target {info.name} does not support {dt} (it "
+                            f"supports {', '.join(info.dtypes)})")
+
+
 def run(target: str, *, budget: str = "quick", groups: Sequence[str] | None = None,
         ops: Sequence[str] | None = None, dtypes: Sequence[str] | None = None, seed: int = 0,
         n: int | None = None, cache_dir=None, executor=None, python: str | None = None,
         timeout: float = 60.0, progress: bool | None = None,
-        full_condition: bool = False) -> Run:
-    """Run ``target`` over the budget's cases. ``full_condition`` computes κ at every point
-    (so the ``excess`` metric, error / κ, can be bounded); otherwise only at each regime's
-    worst point, for its reproducer."""
-    b = BUDGETS[budget]
+        full_condition: bool = False, strict: bool = False) -> Run:
+    """Run ``target`` over every case it offers (or those of ``groups``/``ops``/``dtypes``) at
+    the budget's sample count and refinement. ``full_condition`` computes κ at every point;
+    otherwise at every point whose normwise error exceeds ``CONDITION_FROM`` and at each
+    regime's worst point. ``strict`` (the gate, check and the plugin): a requested group, op or
+    dtype the target does not offer is a UserError (``check_offered``)."""
+    b = budget_named(budget)
     client = (WorkerClient(target, python=python, timeout=timeout) if python
               else WorkerClient.for_target(target, timeout=timeout))
     try:
         info = client.info
-        cases, skipped = plan(info, groups=groups or b.groups, ops=ops, dtypes=dtypes)
+        if strict:
+            check_offered(info, groups, ops, dtypes)
+        cases, skipped = plan(info, groups=groups, ops=ops, dtypes=dtypes)
         requests = [(c, n or max(1, round(b.scale * sampling.default_count(c.group, c.op))))
                     for c in cases]
         kw = dict(cache_dir=cache_dir, executor=executor, progress=progress)

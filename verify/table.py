@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 import math
+import shutil
 
-from verify.bounds import Bounds
-from verify.gate import CaseResult
+from verify.verdict.bounds import Bounds
+from verify.verdict.gate import CaseResult
 
 
 def _f(x: float) -> str:
@@ -24,7 +25,9 @@ COLUMNS = ("case", "regime", "n", "max", "p99", "RMS", "ulps", "geodesic", "defe
 
 def rows(results: list[CaseResult], bounds: Bounds,
          show_skipped: bool = False) -> list[tuple[list[str], bool]]:
-    """(cells, over_bound) per case × regime; the error columns are normwise in eps."""
+    """(cells, over_bound) per case × regime; the error columns are normwise in eps; a row is
+    over when the gate's bounded metric passes its bound or a point failed. No value is cut:
+    the terminal table folds long cells."""
     out = []
     for r in results:
         if r.skipped and not show_skipped:
@@ -34,16 +37,22 @@ def rows(results: list[CaseResult], bounds: Bounds,
                         False))
             continue
         if r.error:
-            out.append(([r.name, "*", "", "", "", "", "", "", "", "case", "", r.error[:80]], True))
+            out.append(([r.name, "*", "", "", "", "", "", "", "", "case", "",
+                         r.error.splitlines()[0] if r.error else ""], True))
             continue
         for s in r.summaries:
             nw = s.stats["normwise"]
-            bound = bounds.bound(r.group, r.op, r.dtype, s.regime).get("normwise", math.inf)
-            over = (not math.isnan(nw.max) and nw.max > bound) or s.failures > 0
-            repro = r.reproducers.get(s.regime, {})
-            worst = " ".join(",".join(x) for x in repro.get("input", []))
-            if len(worst) > 64:
-                worst = worst[:63] + "…"
+            over = s.failures > 0
+            worst = ""
+            for metric, bound in bounds.bound(r.group, r.op, r.dtype, s.regime).items():
+                st = s.stats.get(metric)
+                if st is not None and not math.isnan(st.max) and st.max > bound:
+                    over = True
+                    arg = r.evidence.get(s.regime, {}).get(metric, {}).get("input")
+                    worst = worst or " ".join(",".join(x) for x in arg or [])
+            if over and not worst:
+                repro = r.reproducers.get(s.regime, {})
+                worst = " ".join(",".join(x) for x in repro.get("input", []))
             out.append(([
                 r.name, s.regime, str(s.count), _f(nw.max), _f(nw.p99), _f(nw.rms),
                 _f(s.stats["componentwise"].max), _f(s.stats["geodesic"].max),
@@ -90,7 +99,7 @@ def print_table(results: list[CaseResult], bounds: Bounds, title: str = "",
                                                                   "defect") else "left")
     for cells, over in rows(results, bounds, show_skipped):
         t.add_row(*cells, style="bold red" if over else None)
-    console = Console(width=200)
+    console = Console(width=shutil.get_terminal_size().columns)
     console.print(t)
     if not show_skipped and skipped_line(results):
         console.print(skipped_line(results), style="dim")

@@ -21,7 +21,7 @@ def test_generated_items_pass_and_fail_per_regime(pytester, cache):
     assert ok.ret == 0 and outcomes["passed"] >= 5 and "failed" not in outcomes
     bad = pytester.runpytest_subprocess("--lieverify", "mylib_target.py:acos", *common)
     assert bad.ret == 1
-    bad.stdout.fnmatch_lines(["*SO3.log.float64 [[]tiny[]]: normwise max*> bound*"])
+    bad.stdout.fnmatch_lines(["*SO3.log.float64.tiny: excess max*> bound*argmax input 0x*"])
 
 
 def test_fixture_fails_with_the_gate_messages(pytester, cache):
@@ -36,4 +36,4 @@ def test_fixture_fails_with_the_gate_messages(pytester, cache):
     ))
     res = pytester.runpytest_subprocess("-p", "no:cacheprovider")
     res.assert_outcomes(passed=1, failed=1)
-    res.stdout.fnmatch_lines(["*SO3.log.float64 [[]small[]]*"])
+    res.stdout.fnmatch_lines(["*SO3.log.float64.small*"])

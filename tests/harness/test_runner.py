@@ -87,7 +87,7 @@ def test_gate_cli_exit_codes_and_reports(cache, tmp_path, capsys):
     assert main(["gate", "bad-log-acos", *args, "--junit", str(junit),
                  "--verdict-json", str(verdict)]) == 1
     out = capsys.readouterr().out
-    assert "FAIL SO3.log.float64 [tiny]" in out
+    assert "FAIL SO3.log.float64.tiny: excess max" in out
     assert "<failure" in junit.read_text()
     assert json.loads(verdict.read_text())["passed"] is False
     assert main(["gate", "careful", *args]) == 0
@@ -111,9 +111,13 @@ def test_baseline_update_then_regression(cache, tmp_path):
 
 def test_condition_envelope_tells_forced_error_from_added_error(cache, tmp_path):
     """V⁻¹ is singular at θ = 2π: `careful` loses 1e15 eps there, and κ says all of it is
-    forced; bounding the excess (error / κ) passes it while the bad Taylor switch still fails."""
+    forced; bounding the excess (error / κ, the default) passes it while the bad Taylor switch
+    still fails; strict normwise bounds (``--metric normwise``) fail it."""
     args = ["--group", "SE3", "--op", "V_inv", "--dtype", "float64", "--cache-dir", str(cache)]
-    assert main(["gate", "careful", *args]) == 1  # normwise: near_2pi is past any bound
+    # normwise: near_2pi is past any bound
+    assert main(["gate", "careful", *args, "--metric", "normwise"]) == 1
+    assert main(["gate", "careful", *args]) == 0
+    assert main(["gate", "bad-taylor-late", *args]) == 1
     cfg = tmp_path / "lieverify.toml"
     cfg.write_text('metric = "excess"\ndefault = 4\n')
     # κ is computed where the error exceeds 2 eps, so bounding the excess needs no --condition
@@ -126,10 +130,8 @@ def test_condition_envelope_tells_forced_error_from_added_error(cache, tmp_path)
     assert rep["forced_by_conditioning"]
 
 
-def test_exemplary_passes_the_quick_gate_everywhere(cache, tmp_path):
-    """Every SO(3) and SE(3) operation, float64 and float32, every regime: the exemplary
-    implementation adds at most 4 eps beyond what conditioning forces."""
-    cfg = tmp_path / "lieverify.toml"
-    cfg.write_text('metric = "excess"\ndefault = 4\n')
-    assert main(["gate", "exemplary", "--budget", "quick", "--cache-dir", str(cache),
-                 "--config", str(cfg)]) == 0
+def test_exemplary_passes_the_quick_gate_everywhere(cache, tmp_path, monkeypatch):
+    """Every operation of every group, float64 and float32, every regime, with no config: the
+    exemplary implementation adds at most 4 eps beyond what conditioning forces."""
+    monkeypatch.chdir(tmp_path)  # no lieverify.toml or pyproject.toml to find
+    assert main(["gate", "exemplary", "--budget", "quick", "--cache-dir", str(cache)]) == 0

@@ -2,21 +2,35 @@
 
 from __future__ import annotations
 
-import json
+import math
 
-from verify import atomic, bounds, runner
+from verify import jsonout, runner, verdict
 from verify.errors import UserError
-from verify.options import add_run_options, run_kwargs
 from verify.table import print_table
+from verify.verdict.options import add_run_options, run_kwargs
 
 help = "measure a target's errors in eps against the reference, per regime, and print the table"
+
+CHECK_SCHEMA = 1
 
 
 def add_arguments(parser) -> None:
     parser.add_argument("target", help="built-in name, package.module:object or file.py:object")
     add_run_options(parser.add_argument)
     parser.add_argument("--json", dest="json_out", default=None, metavar="PATH",
-                        help="also write the results as JSON")
+                        help="also write the results as strict JSON (schema: verify/schemas/"
+                             "check.schema.json; for gate, gate.schema.json)")
+
+
+def _stat(st) -> dict:
+    """A metric's max/p99/RMS; null values with status "no finite values" when none are."""
+    d = dict(st.__dict__)
+    finite = all(math.isfinite(v) for v in d.values())
+    return {**d, "status": "ok" if finite else "no finite values"}
+
+
+def _evidence(ev: dict) -> dict:
+    return {k: {f: v for f, v in e.items() if f != "values"} for k, e in ev.items()}
 
 
 def results_json(run_: runner.Run) -> dict:
@@ -24,28 +38,35 @@ def results_json(run_: runner.Run) -> dict:
     cases = []
     for cr in run_.cases:
         r = cr.result
+        status = "skipped" if r.skipped else "failed" if r.error else "measured"
         cases.append({
-            "case": r.name, "group": r.group, "op": r.op, "dtype": r.dtype,
+            "case": r.name, "group": r.group, "op": r.op, "dtype": r.dtype, "status": status,
             "skipped": r.skipped, "error": r.error, "seconds": cr.seconds,
             "regimes": [
                 {"regime": s.regime, "count": s.count, "failures": s.failures,
                  "uncertified": s.uncertified, "non_principal": s.non_principal,
                  "sign_flips": s.sign_flips, "failure_reasons": s.failure_reasons,
-                 "stats": {m: st.__dict__ for m, st in s.stats.items()},
+                 "stats": {m: _stat(st) for m, st in s.stats.items()},
+                 "evidence": _evidence(r.evidence.get(s.regime, {})),
                  "worst": r.reproducers.get(s.regime)}
                 for s in r.summaries
             ],
         })
-    return {"target": info.to_dict() if hasattr(info, "to_dict") else str(info),
-            "worker": run_.worker, "cases": cases}
+    return jsonout.clean({
+        "schema": CHECK_SCHEMA,
+        "target": info.to_dict() if hasattr(info, "to_dict") else {"name": str(info)},
+        "worker": run_.worker, "cases": cases})
 
 
-def execute(args) -> tuple[runner.Run, bounds.Bounds]:
-    b = bounds.load(args.config)
+def execute(args) -> tuple[runner.Run, verdict.Bounds]:
+    kwargs = run_kwargs(vars(args))
+    b = verdict.load(args.config).with_metric(args.metric)
     try:
-        run_ = runner.run(args.target, **run_kwargs(vars(args)))
+        run_ = runner.run(args.target, **kwargs)
     except KeyError as exc:
         raise UserError(str(exc.args[0]) if exc.args else str(exc)) from None
+    b.check_patterns(verdict.offered_cells(run_.target))
+    verdict.require_measured(run_.results)
     return run_, b
 
 
@@ -53,6 +74,5 @@ def run(args) -> int:
     run_, b = execute(args)
     print_table(run_.results, b, title=f"{run_.target.name} {run_.target.version}")
     if args.json_out:
-        atomic.write_text(args.json_out, json.dumps(results_json(run_), indent=1,
-                                                    default=str) + "\n")
+        jsonout.write(args.json_out, results_json(run_), indent=1, default=str)
     return 0

@@ -1,10 +1,13 @@
-"""``lieverify gate TARGET``: exit 0 when within bounds (and baseline), 1 when not, 2 bad usage."""
+"""``lieverify gate TARGET``: exit 0 when within bounds (and baseline), 1 when not, 2 bad usage.
+
+The verdict is ``verify.verdict.decide``: the same definition of a defect as the report's
+findings and the pytest plugin. ``--update-baseline`` records every check's failures as known
+(written atomically) and exits 0; later runs fail only on regressions.
+"""
 
 from __future__ import annotations
 
-import json
-
-from verify import atomic, gate, speed
+from verify import atomic, jsonout, speed, verdict
 from verify.commands.check import add_arguments as add_check_arguments
 from verify.commands.check import execute, results_json
 from verify.errors import UserError
@@ -12,16 +15,21 @@ from verify.table import print_table
 
 help = "gate a target: exit 0 within bounds and baseline, 1 past them, 2 for bad usage"
 
+GATE_SCHEMA = 1
+
 
 def add_arguments(parser) -> None:
     add_check_arguments(parser)
     parser.add_argument("--baseline", default=None, metavar="PATH",
-                        help="baseline of observed errors (default: the config's 'baseline')")
+                        help="baseline of known failures and observed errors (default: the "
+                             "config's 'baseline')")
     parser.add_argument("--update-baseline", action="store_true",
-                        help="write the observed errors as the new baseline and pass")
+                        help="write this run's failures and errors as the new baseline "
+                             "(atomically) and exit 0; review the diff and commit it")
     parser.add_argument("--junit", default=None, metavar="PATH", help="write JUnit XML")
     parser.add_argument("--verdict-json", default=None, metavar="PATH",
-                        help="write the verdict (every check and its message) as JSON")
+                        help="write the verdict (every check and its message) as JSON "
+                             "(schema: verify/schemas/verdict.schema.json)")
     parser.add_argument("--bench", default=None, metavar="CURRENT.json",
                         help="pytest-benchmark JSON of this revision, compared with "
                              "--bench-baseline")
@@ -33,41 +41,66 @@ def add_arguments(parser) -> None:
                         help="significance level for the speed comparison")
 
 
+def _documents(run_, b, result, baseline_path) -> tuple[dict, dict]:
+    results = results_json(run_)
+    head = {"schema": GATE_SCHEMA, "target": run_.target.name, "version": run_.target.version,
+            "passed": result.passed, "n_checks": len(result.checks),
+            "n_failed": len(result.failures),
+            "n_known": sum(1 for c in result.checks if c.known)}
+    skipped = [{"case": c.case, "reason": c.message} for c in result.skipped]
+    gate_doc = {**head, "failures": [c.__dict__ for c in result.failures], "skipped": skipped,
+                "results": results}
+    verdict_doc = {**head, "checks": [c.__dict__ for c in result.checks], "skipped": skipped,
+                   "bounds": {"source": b.source, "metric": b.metric, "default": b.default},
+                   "baseline": str(baseline_path) if baseline_path else None,
+                   "results": results}
+    return jsonout.clean(gate_doc), jsonout.clean(verdict_doc)
+
+
 def run(args) -> int:
     if bool(args.bench) != bool(args.bench_baseline):
         raise UserError("--bench and --bench-baseline go together")
     run_, b = execute(args)
     baseline_path = args.baseline or b.baseline
+    if args.update_baseline and not baseline_path:
+        raise UserError("--update-baseline needs --baseline PATH or 'baseline' in the config")
+    dispatch, version = run_.worker.get("dispatch"), run_.target.version
     if args.update_baseline:
-        if not baseline_path:
-            raise UserError("--update-baseline needs --baseline PATH or 'baseline' in the config")
-        gate.save_baseline(baseline_path, gate.baseline_from(
-            run_.results, run_.target.name, dispatch=run_.worker.get("dispatch"),
-            version=run_.target.version))
-        print(f"baseline written to {baseline_path}")
-    baseline = gate.load_baseline(baseline_path) if baseline_path else None
-    verdict = gate.judge(run_.results, b, baseline, dispatch=run_.worker.get("dispatch"),
-                         version=run_.target.version)
-    speed_checks = []
+        verdict.save_baseline(baseline_path, verdict.baseline_from(
+            run_.results, run_.target.name, bounds=b, dispatch=dispatch, version=version))
+        print(f"baseline written to {baseline_path}: review the diff and commit it")
+    baseline = verdict.load_baseline(baseline_path) if baseline_path else None
+    result = verdict.decide(run_, b, baseline)
     if args.bench:
         speed_checks = speed.compare(speed.load(args.bench), speed.load(args.bench_baseline),
                                      max_ratio=args.max_ratio, alpha=args.alpha,
                                      current_name=args.bench, baseline_name=args.bench_baseline)
-        verdict = gate.GateResult(verdict.checks + tuple(
-            gate.Check(c.name, "speed", c.passed, c.message, "speed") for c in speed_checks))
+        result = verdict.GateResult(result.checks + tuple(
+            verdict.Check(c.name, "speed", c.passed, c.message, "speed")
+            for c in speed_checks), result.skipped)
     print_table(run_.results, b, title=f"{run_.target.name} {run_.target.version}")
-    for c in verdict.failures:
+    for c in result.failures:
         print(f"FAIL {c.message}")
-    n_fail = len(verdict.failures)
-    print(f"gate: {'PASS' if verdict.passed else 'FAIL'} — {len(verdict.checks)} checks, "
-          f"{n_fail} failed (bounds from {b.source})")
+    known = [c for c in result.checks if c.known]
+    for c in known:
+        print(f"KNOWN {c.message}")
+    if result.skipped:
+        print(f"{len(result.skipped)} cases skipped (not counted as checks): "
+              + ", ".join(f"{c.case} ({c.message.removeprefix('skipped: ')})"
+                          for c in result.skipped))
+    n_fail = len(result.failures)
+    print(f"gate: {'PASS' if result.passed else 'FAIL'} — {len(result.checks)} checks, "
+          f"{n_fail} failed" + (f", {len(known)} known from the baseline" if known else "")
+          + f" (metric {b.metric}, bounds from {b.source}"
+          + (f", baseline {baseline_path}" if baseline else "") + ")")
+    gate_doc, verdict_doc = _documents(run_, b, result, baseline_path if baseline else None)
     if args.junit:
         suite = f"lieverify {run_.target.name}"
-        atomic.write_text(args.junit, gate.junit_xml(verdict, suite=suite))
+        atomic.write_text(args.junit, verdict.junit_xml(result, suite=suite))
     if args.verdict_json:
-        atomic.write_text(args.verdict_json, json.dumps(
-            {**verdict.to_json(), "results": results_json(run_)}, indent=1, default=str) + "\n")
+        jsonout.write(args.verdict_json, verdict_doc, indent=1, default=str)
     if args.json_out:
-        atomic.write_text(args.json_out, json.dumps(results_json(run_), indent=1,
-                                                    default=str) + "\n")
-    return 0 if verdict.passed else 1
+        jsonout.write(args.json_out, gate_doc, indent=1, default=str)
+    if args.update_baseline:
+        return 0
+    return 0 if result.passed else 1

@@ -32,10 +32,9 @@ from pathlib import Path
 import numpy as np
 
 from verify import metrics, reproduce, runner
-from verify.bounds import Bounds
-from verify.metrics import Failure, Flag
+from verify.verdict import defect
 
-THRESHOLD_EPS = Bounds().default
+THRESHOLD_EPS = defect.DEFAULT_BOUND
 """eps: the gate's default bound (``[tool.lieverify] default``). A table cell is marked past it;
 a point whose excess over conditioning passes it makes a ``wrong answer`` finding."""
 
@@ -59,15 +58,10 @@ def _regime_index(cr: runner.CaseRun, regime: str) -> np.ndarray:
 
 
 def point_masks(cr: runner.CaseRun) -> dict[str, np.ndarray]:
-    """Boolean masks over a measured case's points, one per pointwise finding class."""
-    e = cr.errors
-    ok = e.failure == Failure.OK
-    other = (e.flags & Flag.OTHER_BRANCH) != 0
-    cut = (e.flags & Flag.BRANCH_CUT) != 0
-    with np.errstate(invalid="ignore"):
-        wrong = ok & ~other & (np.nan_to_num(e.excess, nan=0.0) > THRESHOLD_EPS)
-    return {"wrong answer": wrong, "non-principal": ok & other & ~cut,
-            "NaN": e.failure == Failure.NAN, "inf": e.failure == Failure.INF}
+    """Boolean masks over a measured case's points, one per pointwise finding class: the
+    verdict's definition of a defect (``verify.verdict.defect.point_masks``, default bounds)."""
+    masks = defect.point_masks(cr.errors)
+    return {cls: masks[cls] for cls in ("wrong answer", "non-principal", "NaN", "inf")}
 
 
 def _finite(x) -> float | None:

@@ -1,0 +1,42 @@
+"""Run budgets as named data: how many points and how much worst-case search — never which groups.
+
+Every budget measures every operation the target offers (``--group``/``--op`` narrow a run
+explicitly); a budget only scales the sample count of each case and sets the refinement rounds.
+Every regime keeps at least one point at any scale (``verify.sampling.regimes.allocate``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class Budget:
+    """How much a run looks at: how many points per case, how much refining."""
+
+    name: str
+    scale: float  # × the default sample count of each case
+    refine_rounds: int
+    description: str
+
+
+BUDGETS: dict[str, Budget] = {
+    b.name: b
+    for b in (
+        Budget("quick", 0.25, 0,
+               "every operation the target offers at ¼ of the default sample count, no "
+               "worst-case search"),
+        Budget("standard", 1.0, 1,
+               "every operation at the default sample count, one refinement round"),
+        Budget("full", 4.0, 3,
+               "every operation at 4× the default sample count, three refinement rounds"),
+    )
+}
+
+
+def budget(name: str) -> Budget:
+    """The named budget; a UserError with the known names and a did-you-mean otherwise."""
+    from verify.verdict.names import check_names
+
+    check_names("--budget", [name], BUDGETS)
+    return BUDGETS[name]
