@@ -19,10 +19,14 @@ ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "tests" / "report"))
 from report_targets import PICKY  # noqa: E402
 
-jsonschema = pytest.importorskip("jsonschema")
+
+def _jsonschema():
+    """jsonschema (the test extras); the strict-parser checks run without it."""
+    return pytest.importorskip("jsonschema")
 
 
 def _validator(name):
+    jsonschema = _jsonschema()
     schema = jsonout.schema(name)
     jsonschema.Draft202012Validator.check_schema(schema)
     return jsonschema.Draft202012Validator(schema)
@@ -31,13 +35,13 @@ def _validator(name):
 def _part(name, part):
     """A validator for one ``$defs`` entry of a schema (a vectors header or point)."""
     schema = jsonout.schema(name)
-    return jsonschema.Draft202012Validator({"$ref": f"#/$defs/{part}", "$defs": schema["$defs"]})
+    return _jsonschema().Draft202012Validator({"$ref": f"#/$defs/{part}", "$defs": schema["$defs"]})
 
 
 def _valid(validator, doc, where=""):
     errors = sorted(validator.iter_errors(doc), key=lambda e: list(e.absolute_path))
     if errors and any(e.validator == "oneOf" for e in errors):  # say which part failed
-        errors = [best for e in errors for best in [jsonschema.exceptions.best_match([e])]]
+        errors = [_jsonschema().exceptions.best_match([e]) for e in errors]
     assert not errors, "\n".join(f"{where}{e.json_path}: {e.message[:300]}" for e in errors[:10])
 
 
