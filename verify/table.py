@@ -79,8 +79,8 @@ def skipped_line(results: list[CaseResult]) -> str:
     skipped = [r.name for r in results if r.skipped]
     if not skipped:
         return ""
-    return f"{len(skipped)} cases skipped (not offered or dtype not supported): " + ", ".join(
-        skipped)
+    return (f"{len(skipped)} cases skipped (not offered or dtype not supported; not counted as "
+            f"checks): " + ", ".join(skipped))
 
 
 def print_table(results: list[CaseResult], bounds: Bounds, title: str = "",

@@ -35,8 +35,7 @@ def test_most_specific_pattern_wins(tmp_path):
     assert b.bound("SO3", "exp", "float32", "small") == {"excess": 8}
     assert b.bound("SO3", "log", "float64", "near_pi") == {"excess": 1e8}
     assert b.bound("SO3", "log", "float64", "small") == {"excess": 5}
-    assert b.bound("SE3", "exp", "float64", "tiny") == {"normwise": 4, "geodesic": 2,
-                                                       "excess": 3}
+    assert b.bound("SE3", "exp", "float64", "tiny") == {"normwise": 4, "geodesic": 2}
     p.write_text('default = 3\nmetric = "normwise"\n[bounds]\n"SO3.log.*.*" = 5\n')
     assert bounds_mod.load(p).bound("SO3", "log", "float64", "small") == {"normwise": 5}
 
@@ -258,9 +257,9 @@ def test_config_typos_are_errors_with_a_did_you_mean(tmp_path):
     p.write_text('[bounds]\n"SO3.exp.*.*" = { max = 8, metric = "normwise" }\n'
                  '"SE3.exp.*.*" = { normwise = 4, geodesic = 2 }\n')
     b = bounds_mod.load(p)
-    assert b.bound("SO3", "exp", "float64", "small") == {"normwise": 8, "excess": 4}
-    assert b.bound("SE3", "exp", "float64", "small") == {"normwise": 4, "geodesic": 2,
-                                                        "excess": 4.0}
+    assert b.bound("SO3", "exp", "float64", "small") == {"normwise": 8}
+    assert b.bound("SE3", "exp", "float64", "small") == {"normwise": 4, "geodesic": 2}
+    assert b.bound("SE3", "log", "float64", "small") == {"excess": 4}
     for text, match in [
         ('{ max = 8, metrc = "excess" }', "metrc.*did you mean 'metric'"),
         ('{ max = 8, metric = "exess" }', "'exess'.*did you mean 'excess'"),

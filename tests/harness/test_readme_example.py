@@ -22,6 +22,9 @@ def test_readme_target_passes_the_gate_with_the_readme_bounds(tmp_path, monkeypa
     args = ["--group", "SO3", "--op", "exp", "--cache-dir", str(cache)]
     assert main(["gate", "mylib_target.py:target", *args, "--junit", "gate.xml"]) == 0
     assert (tmp_path / "gate.xml").exists()
-    # with the defaults alone (no [tool.lieverify]) the near-π cell is past 4 eps
+    # with the defaults alone (no [tool.lieverify]) the near-π error is what κ forces: pass;
+    # with strict normwise bounds it is past 4 eps (at the standard budget's points)
     (tmp_path / "pyproject.toml").write_text("[project]\nname = 'mylib'\n")
-    assert main(["gate", "mylib_target.py:target", *args]) == 1
+    assert main(["gate", "mylib_target.py:target", *args, "--budget", "standard"]) == 0
+    assert main(["gate", "mylib_target.py:target", *args, "--budget", "standard",
+                 "--metric", "normwise"]) == 1

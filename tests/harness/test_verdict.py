@@ -91,7 +91,7 @@ def test_quick_measures_an_s3_only_target_and_skips_are_not_checks(cache, capsys
     # the cell, metric, bound, max, p99, n and the argmax input in full hex
     assert "excess max" in line and "> bound 4 eps" in line and "p99" in line and "n=" in line
     assert "argmax input 0x" in line and "…" not in line
-    assert "cases skipped (not counted as checks)" in text
+    assert "not counted as checks): S3.exp.float64" in text
 
 
 def test_bound_pattern_matching_nothing_exits_2(cache, capsys, s3_only, tmp_path):

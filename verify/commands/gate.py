@@ -84,10 +84,6 @@ def run(args) -> int:
     known = [c for c in result.checks if c.known]
     for c in known:
         print(f"KNOWN {c.message}")
-    if result.skipped:
-        print(f"{len(result.skipped)} cases skipped (not counted as checks): "
-              + ", ".join(f"{c.case} ({c.message.removeprefix('skipped: ')})"
-                          for c in result.skipped))
     n_fail = len(result.failures)
     print(f"gate: {'PASS' if result.passed else 'FAIL'} — {len(result.checks)} checks, "
           f"{n_fail} failed" + (f", {len(known)} known from the baseline" if known else "")

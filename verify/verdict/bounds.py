@@ -27,7 +27,9 @@ above: metric names as keys (``normwise``, ``componentwise``, ``defect``, ``geod
 unknown key or field is an error naming it, with a did-you-mean; so is a pattern that matches
 no case the target offers (``Bounds.check_patterns``).
 
-The most specific pattern wins (fewest wildcard fields; among equals, the one written last).
+The most specific pattern wins (fewest wildcard fields; among equals, the one written last),
+and its table is the whole of the cell's bounds: ``{ max = 8, metric = "excess" }`` in a
+``metric = "normwise"`` config bounds that cell's excess only.
 """
 
 from __future__ import annotations
@@ -70,7 +72,8 @@ class Bounds:
     extra: dict = field(default_factory=dict)
 
     def bound(self, group: str, op: str, dtype: str, regime: str) -> dict[str, float]:
-        """{metric: bound in eps} for one cell; always includes ``self.metric``."""
+        """{metric: bound in eps} for one cell: the most specific rule's table (the whole of
+        the cell's bounds), else ``{self.metric: self.default}``."""
         key = (group, op, dtype, regime)
         best: tuple[int, int] | None = None
         chosen: dict[str, float] = {}
@@ -81,7 +84,7 @@ class Bounds:
                 rank = (specificity, order)
                 if best is None or rank > best:
                     best, chosen = rank, values
-        return {self.metric: self.default} | chosen if self.metric not in chosen else chosen
+        return dict(chosen) if chosen else {self.metric: self.default}
 
     def with_metric(self, metric: str | None) -> Bounds:
         """These bounds with plain numbers bounding ``metric`` (``--metric``)."""
