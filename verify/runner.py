@@ -189,6 +189,24 @@ def plan(info, *, groups: Sequence[str] | None = None, ops: Sequence[str] | None
     return cases, skipped
 
 
+def subset(s: SampleSet, t: TruthSet, fraction: float) -> tuple[SampleSet, TruthSet]:
+    """Every ``1/fraction``-th point of each regime of ``s`` (at least one per regime), with
+    its reference values: a budget's smaller sample drawn from the standard one."""
+    step = max(1, round(1 / fraction))
+    regimes = np.asarray(s.regimes, dtype=object)
+    idx = np.sort(np.concatenate([np.flatnonzero(regimes == r)[::step]
+                                  for r in dict.fromkeys(regimes.tolist())]
+                                 or [np.zeros(0, int)]))
+    sub = SampleSet(s.case, tuple(a[idx] for a in s.inputs), np.asarray(s.regimes)[idx],
+                    {k: np.asarray(v)[idx] for k, v in s.labels.items()},
+                    None if s.theta is None else np.asarray(s.theta)[idx], s.seed,
+                    {**s.spec, "subset": f"every {step}th point of each regime"})
+    return sub, TruthSet(sub, t.value_hi[idx], t.value_lo[idx], t.rounded[idx], t.radius[idx],
+                         t.status[idx], t.prec[idx], t.branch_cut[idx],
+                         None if t.decimal is None else t.decimal[idx], t.reference_version,
+                         t.settings)
+
+
 def check_offered(info, groups: Sequence[str] | None, ops: Sequence[str] | None,
                   dtypes: Sequence[str] | None) -> None:
     """A UserError for an explicitly requested group, op or dtype the target does not offer
@@ -235,6 +253,9 @@ def run(target: str, *, budget: str = "quick", groups: Sequence[str] | None = No
         kw_cond = dict(cache_dir=cache_dir, executor=executor)
         sets = sample_sets(requests, seed, **kw)
         truths = truth_sets(sets, description="reference values", **kw)
+        if b.fraction < 1 and n is None:
+            pairs = [subset(s, t, b.fraction) for s, t in zip(sets, truths)]
+            sets, truths = [p[0] for p in pairs], [p[1] for p in pairs]
         out = Run(info, worker=dict(client.worker))
         for case, s, t in zip(cases, sets, truths):
             cr = CaseRun(case, CaseResult(case.group, case.op, case.dtype), s, t)

@@ -91,7 +91,8 @@ def test_quick_measures_an_s3_only_target_and_skips_are_not_checks(cache, capsys
     # the cell, metric, bound, max, p99, n and the argmax input in full hex
     assert "excess max" in line and "> bound 4 eps" in line and "p99" in line and "n=" in line
     assert "argmax input 0x" in line and "…" not in line
-    assert "not counted as checks): S3.exp.float64" in text
+    flat = " ".join(text.split())
+    assert "not counted as checks): SO2.exp.float64," in flat and "S3.exp.float64," in flat
 
 
 def test_bound_pattern_matching_nothing_exits_2(cache, capsys, s3_only, tmp_path):

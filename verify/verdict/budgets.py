@@ -1,8 +1,11 @@
 """Run budgets as named data: how many points and how much worst-case search — never which groups.
 
 Every budget measures every operation the target offers (``--group``/``--op`` narrow a run
-explicitly); a budget only scales the sample count of each case and sets the refinement rounds.
-Every regime keeps at least one point at any scale (``verify.sampling.regimes.allocate``).
+explicitly); a budget only scales the sample count of each case, picks the share of those
+points measured, and sets the refinement rounds. ``quick`` measures every 4th point of each
+regime of the standard sample set (at least one per regime): its points are a subset of
+``standard``'s, so it never fails where ``standard`` passes, and the two share one reference
+cache.
 """
 
 from __future__ import annotations
@@ -15,17 +18,18 @@ class Budget:
     """How much a run looks at: how many points per case, how much refining."""
 
     name: str
-    scale: float  # × the default sample count of each case
+    scale: float  # × the default sample count of each case (the points drawn)
     refine_rounds: int
     description: str
+    fraction: float = 1.0  # share of each regime's drawn points measured (≥ 1 per regime)
 
 
 BUDGETS: dict[str, Budget] = {
     b.name: b
     for b in (
-        Budget("quick", 0.25, 0,
-               "every operation the target offers at ¼ of the default sample count, no "
-               "worst-case search"),
+        Budget("quick", 1.0, 0,
+               "every operation the target offers at every 4th point of each regime of the "
+               "standard sample set, no worst-case search", fraction=0.25),
         Budget("standard", 1.0, 1,
                "every operation at the default sample count, one refinement round"),
         Budget("full", 4.0, 3,
