@@ -74,5 +74,9 @@ def run(args) -> int:
     run_, b = execute(args)
     print_table(run_.results, b, title=f"{run_.target.name} {run_.target.version}")
     if args.json_out:
-        jsonout.write(args.json_out, results_json(run_), indent=1, default=str)
+        try:
+            jsonout.write(args.json_out, results_json(run_), indent=1, default=str)
+        except OSError as exc:
+            raise UserError(f"--json {args.json_out}: cannot be written "
+                            f"({exc.strerror or exc})") from None
     return 0

@@ -57,6 +57,15 @@ def _documents(run_, b, result, baseline_path) -> tuple[dict, dict]:
     return jsonout.clean(gate_doc), jsonout.clean(verdict_doc)
 
 
+def _write(option: str, path, write) -> None:
+    """Write an output (atomically, by ``write``); an unwritable path is bad input naming the
+    option."""
+    try:
+        write()
+    except OSError as exc:
+        raise UserError(f"{option} {path}: cannot be written ({exc.strerror or exc})") from None
+
+
 def run(args) -> int:
     if bool(args.bench) != bool(args.bench_baseline):
         raise UserError("--bench and --bench-baseline go together")
@@ -66,8 +75,9 @@ def run(args) -> int:
         raise UserError("--update-baseline needs --baseline PATH or 'baseline' in the config")
     dispatch, version = run_.worker.get("dispatch"), run_.target.version
     if args.update_baseline:
-        verdict.save_baseline(baseline_path, verdict.baseline_from(
-            run_.results, run_.target.name, bounds=b, dispatch=dispatch, version=version))
+        data = verdict.baseline_from(run_.results, run_.target.name, bounds=b,
+                                     dispatch=dispatch, version=version)
+        _write("--baseline", baseline_path, lambda: verdict.save_baseline(baseline_path, data))
         print(f"baseline written to {baseline_path}: review the diff and commit it")
     baseline = verdict.load_baseline(baseline_path) if baseline_path else None
     result = verdict.decide(run_, b, baseline)
@@ -91,12 +101,14 @@ def run(args) -> int:
           + (f", baseline {baseline_path}" if baseline else "") + ")")
     gate_doc, verdict_doc = _documents(run_, b, result, baseline_path if baseline else None)
     if args.junit:
-        suite = f"lieverify {run_.target.name}"
-        atomic.write_text(args.junit, verdict.junit_xml(result, suite=suite))
+        xml = verdict.junit_xml(result, suite=f"lieverify {run_.target.name}")
+        _write("--junit", args.junit, lambda: atomic.write_text(args.junit, xml))
     if args.verdict_json:
-        jsonout.write(args.verdict_json, verdict_doc, indent=1, default=str)
+        _write("--verdict-json", args.verdict_json,
+               lambda: jsonout.write(args.verdict_json, verdict_doc, indent=1, default=str))
     if args.json_out:
-        jsonout.write(args.json_out, gate_doc, indent=1, default=str)
+        _write("--json", args.json_out,
+               lambda: jsonout.write(args.json_out, gate_doc, indent=1, default=str))
     if args.update_baseline:
         return 0
     return 0 if result.passed else 1
