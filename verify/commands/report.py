@@ -51,7 +51,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--no-claims", action="store_true",
                         help="leave out the seed note's claims section")
     parser.add_argument("--group", action="append", choices=list(ops.GROUPS), default=None,
-                        help="only these groups (repeatable; default: the budget's)")
+                        help="only these groups (repeatable; default: every group)")
     parser.add_argument("--op", action="append", default=None,
                         help="only these operations (repeatable)")
     parser.add_argument("--dtype", action="append", choices=["float64", "float32"],
