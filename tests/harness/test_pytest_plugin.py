@@ -37,3 +37,18 @@ def test_fixture_fails_with_the_gate_messages(pytester, cache):
     res = pytester.runpytest_subprocess("-p", "no:cacheprovider")
     res.assert_outcomes(passed=1, failed=1)
     res.stdout.fnmatch_lines(["*SO3.log.float64.small*"])
+
+
+def test_bad_usage_is_a_usage_error(pytester, cache):
+    """An op typo or a group the target does not offer never passes on nothing."""
+    _write_target(pytester)
+    res = pytester.runpytest_subprocess("--lieverify", "mylib_target.py:careful",
+                                        "--lieverify-op", "expp", "--lieverify-cache-dir",
+                                        str(cache), "-p", "no:cacheprovider")
+    assert res.ret == 4  # pytest's usage error
+    res.stderr.fnmatch_lines(["*--lieverify-op 'expp' is not known; did you mean 'exp'*"])
+    res = pytester.runpytest_subprocess("--lieverify", "mylib_target.py:careful",
+                                        "--lieverify-group", "SO2", "--lieverify-cache-dir",
+                                        str(cache), "-p", "no:cacheprovider")
+    assert res.ret == 4
+    res.stderr.fnmatch_lines(["*does not offer SO2*"])
