@@ -164,3 +164,26 @@ def test_gate_and_report_findings_fail_the_same_cells(cache, target):
         assert result.passed, [c.message for c in result.failures]
     else:
         assert not result.passed
+
+
+def test_nan_and_non_principal_lines_point_at_their_own_points(cache, capsys):
+    """Each failure kind's line gives its own first input: the NaN line a NaN point, the
+    non-principal line a non-principal point (not the regime's worst normwise point)."""
+    from verify.metrics import Failure, Flag
+
+    assert _gate("bad-no-zero-guard", "--group", "SO3", "--op", "exp", cache=cache) == 1
+    out = capsys.readouterr().out
+    (line,) = [ln for ln in out.splitlines() if ln.startswith("FAIL SO3.exp.float64.zero: NaN")]
+    assert "first input 0x0.0p+0,0x0.0p+0,0x0.0p+0" in line
+    run_ = runner.run("bad-quat-log-sign", groups=["S3"], ops=["log"], cache_dir=cache,
+                      progress=False)
+    (cr,) = [c for c in run_.cases if c.result.summaries]
+    result = verdict.decide(run_, verdict.Bounds())
+    npr = [c for c in result.failures if c.kind == "non-principal"]
+    assert npr
+    for c in npr:
+        ev = cr.result.evidence[c.regime]["non-principal"]
+        i = ev["index"]
+        assert cr.errors.flags[i] & Flag.OTHER_BRANCH and cr.errors.failure[i] == Failure.OK
+        assert f"{ev['count']} of" in c.message and "first input " + ",".join(
+            ev["input"][0]) in c.message
