@@ -280,17 +280,19 @@ def derivatives_local(target, request: dict[str, Any]) -> dict[str, Any]:
 
 
 def _child_env() -> dict[str, str]:
-    env = dict(os.environ)
-    paths = [str(ROOT)] + [p for p in env.get("PYTHONPATH", "").split(os.pathsep) if p]
-    env["PYTHONPATH"] = os.pathsep.join(dict.fromkeys(paths))
-    return env
+    """The child's environment: lieverify's own packages and nothing else of this environment
+    on its path (``verify.worker.client.worker_path``), so that another interpreter imports
+    its own numpy and libraries."""
+    from verify.worker.client import child_env
+
+    return child_env()
 
 
 def _remote(python: str, spec: str, mode: str, request: dict | None, timeout: float) -> dict:
     argv = [python, "-m", "verify.autodiff", spec, mode]
     try:
         proc = subprocess.run(argv, input=json.dumps(request or {}), capture_output=True,
-                              text=True, timeout=timeout, env=_child_env(), cwd=str(ROOT))
+                              text=True, timeout=timeout, env=_child_env())
     except subprocess.TimeoutExpired:
         raise AutodiffError(f"target {spec!r}: {' '.join(argv)} ran past {timeout:g} s") from None
     except OSError as exc:
@@ -318,8 +320,11 @@ def interpreter(spec: str, python: str | None = None) -> str:
             return sys.executable
         found = adapter.python()
         if found is None:
-            raise AutodiffError(f"target {spec!r} runs in .venvs/{adapter.env_name or adapter.env}"
-                                f", which does not exist: run `make setup` (or `make torch`)")
+            from verify.targets.libs import VENVS
+
+            venv = VENVS / (adapter.env_name or adapter.env)
+            raise AutodiffError(f"target {spec!r} runs in {venv}, which does not exist: "
+                                f"{adapter.install_hint()}")
         return found
     return resolve_target(spec).python or sys.executable
 
@@ -330,7 +335,7 @@ class _Side:
 
     def __init__(self, spec: str, python: str | None, timeout: float) -> None:
         where, colon, attr = spec.strip().rpartition(":")
-        if colon and (where.endswith(".py") or "/" in where):  # the child runs in ROOT
+        if colon and (where.endswith(".py") or "/" in where):  # absolute, whatever the cwd
             spec = f"{os.path.abspath(os.path.expanduser(where))}:{attr}"
         self.spec, self.timeout = spec, timeout
         self.python = interpreter(spec, python)
@@ -534,7 +539,9 @@ def main(argv: list[str] | None = None) -> int:
     except (UserError, AutodiffError) as exc:
         print(f"verify.autodiff: error: {exc}", file=sys.stderr)
         return 2
-    print(json.dumps(result.to_dict(), indent=1) if args.json else table(result))
+    from verify import jsonout
+
+    print(jsonout.dumps(result.to_dict(), indent=1) if args.json else table(result))
     return 1 if result.failed else 0
 
 

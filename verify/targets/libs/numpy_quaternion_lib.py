@@ -69,9 +69,10 @@ from __future__ import annotations
 
 import json
 
-from verify.targets.libs import Adapter, LibraryNotInstalled, version
+from verify.targets.libs import Adapter, LibraryNotInstalled, install_hint, version
 
 REQUIREMENT = "numpy-quaternion==2024.0.13"
+FILES = "envs/main/numpy-quaternion.txt"
 
 ADAPTERS = [Adapter(
     "numpy-quaternion", __name__, "target", "numpy-quaternion", env="main",
@@ -107,8 +108,8 @@ def _namespace() -> dict:
         import quaternion
     except ImportError as exc:
         raise LibraryNotInstalled(
-            f"numpy-quaternion is not importable ({exc}); install {REQUIREMENT} "
-            f"(envs/main/numpy-quaternion.txt) with `make setup`") from None
+            f"numpy-quaternion is not importable ({exc}); "
+            f"{install_hint(REQUIREMENT, files=FILES)}") from None
     return {"np": np, "quaternion": quaternion}
 
 

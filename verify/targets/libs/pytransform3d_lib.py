@@ -62,9 +62,10 @@ from __future__ import annotations
 
 import json
 
-from verify.targets.libs import Adapter, LibraryNotInstalled, version
+from verify.targets.libs import Adapter, LibraryNotInstalled, install_hint, version
 
 REQUIREMENT = "pytransform3d==3.18.0"
+FILES = "envs/main/pytransform3d.txt"
 
 ADAPTERS = [Adapter(
     "pytransform3d", __name__, "target", "pytransform3d", env="main",
@@ -113,8 +114,8 @@ def _namespace() -> dict:
         import pytransform3d.transformations as pt
     except ImportError as exc:
         raise LibraryNotInstalled(
-            f"pytransform3d is not importable ({exc}); install {REQUIREMENT} "
-            f"(envs/main/pytransform3d.txt) with `make setup`") from None
+            f"pytransform3d is not importable ({exc}); "
+            f"{install_hint(REQUIREMENT, files=FILES)}") from None
     return {"np": np, "pr": pr, "pt": pt}
 
 
