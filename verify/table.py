@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import shutil
+import sys
 
 from verify.verdict.bounds import Bounds
 from verify.verdict.gate import CaseResult
@@ -85,6 +86,15 @@ def skipped_line(results: list[CaseResult]) -> str:
 
 def print_table(results: list[CaseResult], bounds: Bounds, title: str = "",
                 show_skipped: bool = False) -> None:
+    """In a terminal, a rich table as wide as the terminal; piped (a CI log, a file), the plain
+    text table, whose lines are as long as their values need: nothing folded or cut."""
+    if not sys.stdout.isatty():
+        if title:
+            print(title)
+        print(render_text(results, bounds))
+        if not show_skipped and skipped_line(results):
+            print(skipped_line(results))
+        return
     try:
         from rich.console import Console
         from rich.table import Table

@@ -148,8 +148,8 @@ def test_gate_fails_the_broken_variant_near_pi_only_and_passes_eigen(built, cach
             "--config", str(cfg)]
     assert main(["gate", "eigen-broken", *args]) == 1
     out = capsys.readouterr().out
-    assert "FAIL SO3.log.float64 [near_pi]" in out
-    assert "FAIL SO3.log.float64 [small]" not in out
+    assert "FAIL SO3.log.float64.near_pi:" in out
+    assert "FAIL SO3.log.float64.small:" not in out
     assert main(["gate", "eigen-O2", *args]) == 0
 
 
