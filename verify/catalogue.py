@@ -62,11 +62,16 @@ correctly rounded), never against a rounded one, in eps of the case's dtype (2�
   ulps, each component's ulp floored at ulp(eps · max_j |exact_j|): small entries are judged
   relative to themselves, an exactly zero entry on that floor (not at the subnormal spacing).
 - κ: the mixed condition number of the operation at the input: the relative change of the
-  output (normwise) per relative change of one input component (componentwise), so κ·eps is
-  the error that rounding each input component to the dtype forces. The reference computes it
-  from the exact operation's derivative at the float input (Arb, steps of 2⁻⁸⁰, one-sided).
+  output (normwise) when every input component moves by its own relative amount
+  (componentwise), at first order, in the worst direction — max over signs s of
+  ‖Σ_j s_j x_j ∂f/∂x_j‖ / ‖f‖ — so κ·eps is the largest error that rounding each input
+  component to the dtype forces. The reference computes it from the exact operation's
+  derivative at the float input (Arb, steps of 2⁻⁸⁰, one-sided).
 - excess: normwise / max(κ, 1): the error the implementation adds beyond what the problem's
-  conditioning forces (where κ is not computed, excess = normwise, an upper bound).
+  conditioning forces (where κ is not computed, excess = normwise, an upper bound). Where
+  κ·eps ≥ 1 the input's rounding alone can change every digit of the output (an input an ulp
+  or so from a pole, as J⁻¹ and V⁻¹ at θ = 2π): excess is not defined there, and a finite
+  output is no wrong answer (NaN and inf still are).
 """
 """The one definition of the error metrics (``verify.metrics`` computes them)."""
 

@@ -30,13 +30,20 @@ valid branch φ + 2πk·u away from the cut is flagged ``OTHER_BRANCH``: valid b
 reported apart from wrong answers and kept out of the error statistics.
 
 Conditioning. ``condition`` (optional; NaN where not computed) is the mixed condition number κ
-of the operation at the input — relative change of the output, normwise, per relative change of
-one input component, componentwise — so κ·eps is the error that rounding each input component
+of the operation at the input — relative change of the output, normwise, when every input
+component moves by its own relative amount, componentwise, at first order and in the worst
+direction of those moves — so κ·eps is the largest error that rounding each input component
 to the dtype forces (floats are rounded component by component: a normwise κ would excuse, say,
 an SO(3) Log losing digits in the θ-sized entries of R near the identity, or an SE(3) Exp losing
 the rotation when ‖ρ‖ ≫ ‖φ‖); ``excess`` = normwise / max(κ, 1) tells error the implementation
 adds apart from error forced by conditioning (where κ is NaN, excess = normwise: an upper
-bound). κ is not computed here: it is the derivative of the exact operation at the float input,
+bound). Where κ·eps ≥ ``BEYOND_PRECISION`` = 1 the rounding of the input alone can change the
+output by 100 % or more at first order — an input within an ulp or so of a pole (J⁻¹ and V⁻¹
+at θ = 2π), where the first-order κ itself no longer bounds what a rounding forces — so no digit
+of the output is determined in the dtype: excess is NaN there and the point is flagged
+``BEYOND_PRECISION``; a finite output is no wrong answer, a NaN or inf still fails.
+
+κ is not computed here: it is the derivative of the exact operation at the float input,
 evaluated by the reference in Arb with a step of 2⁻⁸⁰ of each component, one-sided (the smaller
 side, so a branch cut does not count), at high precision (``reference.precise.condition``; the
 harness calls it through ``verify.truth.condition_numbers``, cached), so that a pole within an
@@ -44,6 +51,8 @@ ulp (J⁻¹ and V⁻¹ at θ = 2π) is measured rather than stepped across.
 """
 
 from __future__ import annotations
+
+import math
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -65,6 +74,11 @@ class Flag(IntFlag):
     SIGN_FLIP = 1
     BRANCH_CUT = 2
     OTHER_BRANCH = 4
+    BEYOND_PRECISION = 8  # κ·eps ≥ 1: the input's rounding alone can change every digit
+
+
+BEYOND_PRECISION = 1.0
+"""κ·eps at and past which a point's output is not determined by its input in the dtype."""
 
 
 class Failure:
@@ -280,6 +294,11 @@ def _measure(
     kappa = None if condition is None else np.asarray(condition, np.float64)
     # κ is NaN where it was not computed: there excess = normwise, an upper bound
     excess = normwise / np.fmax(kappa, 1.0) if kappa is not None else normwise.copy()
+    if kappa is not None:
+        with np.errstate(invalid="ignore"):
+            beyond = kappa * eps >= BEYOND_PRECISION
+        flags[beyond] |= Flag.BEYOND_PRECISION
+        excess[beyond] = np.nan
     return PointErrors(normwise, componentwise, defect, geodesic, excess, flags, failure, kappa)
 
 
@@ -399,10 +418,17 @@ class RegimeSummary:
 
 
 def _stat(values: np.ndarray) -> Stat:
-    v = values[np.isfinite(values)]
+    """max / p99 / RMS over the values that are not NaN. An infinite error (a finite output
+    whose error overflows, as a huge output where the exact one is subnormal) counts: the max
+    is then inf, and so are the RMS and, when it reaches them, the p99."""
+    v = values[~np.isnan(values)]
     if v.size == 0:
         return Stat(float("nan"), float("nan"), float("nan"))
     top = float(v.max())
+    if math.isinf(top):
+        big = np.finfo(np.float64).max
+        p99 = float(np.percentile(np.where(np.isinf(v), big, v), 99))
+        return Stat(top, math.inf if p99 >= big else p99, math.inf)
     rms = top * float(np.sqrt(np.mean((v / top) ** 2))) if top > 0 and np.isfinite(top) else top
     return Stat(top, float(np.percentile(v, 99)), rms)  # RMS scaled by the max: no overflow
 

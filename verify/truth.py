@@ -488,8 +488,9 @@ def standard_corpus(dtype: str = "float64", executor: Executor | None = None,
 
 # ---- condition numbers: κ from the reference's derivative, cached, in parallel ----------------
 
-CONDITION_FORMAT = 1
-"""Bump when the meaning or layout of cached condition numbers changes."""
+CONDITION_FORMAT = 2
+"""Bump when the meaning or layout of cached condition numbers changes (2: the worst over the
+signs of every component's move, not the max over single components)."""
 
 
 def _condition_chunk(group: str, op: str, inputs: list[np.ndarray],

@@ -164,3 +164,39 @@ def test_summary_statistics_per_regime(so3_exact):
     assert s["a"].stats["componentwise"].max > 2.4 > s["b"].stats["componentwise"].max
     assert s["a"].stats["componentwise"].rms <= s["a"].stats["componentwise"].max
     assert 0 <= s["a"].worst_index < 20
+
+
+def test_an_error_that_overflows_is_infinite_and_counted():
+    """A finite output far off a subnormal exact one: the error overflows to inf. It is a
+    wrong answer — the max is inf, not dropped as if no point were measured."""
+    from verify.verdict.defect import WRONG, point_masks
+
+    exact = np.array([[3 * 2.0**-1074, 0.0, 0.0], [1.0, 0.0, 0.0]])
+    got = np.array([[1e300, 0.0, 0.0], [1.0, 0.0, 0.0]])
+    e = measure("SO3", "log", got, exact, np.zeros_like(exact), dtype="float64")
+    assert np.isinf(e.normwise[0]) and e.failure[0] == Failure.OK
+    (s,) = summarize(e, ["r", "r"])
+    assert np.isinf(s.stats["normwise"].max) and np.isinf(s.stats["excess"].max)
+    assert point_masks(e)[WRONG].tolist() == [True, False]
+
+
+def test_beyond_precision_points_are_not_judged_for_accuracy_but_nan_still_fails(so3_exact):
+    """Where κ·eps ≥ 1 the input's rounding alone can change every digit: a finite output is
+    no wrong answer there (excess NaN, flagged); the same error at κ·eps < 1 is one; a NaN
+    output fails wherever it is."""
+    from verify.verdict.defect import WRONG, point_masks
+
+    _, hi, lo = so3_exact
+    hi, lo = hi[:4], lo[:4]
+    got = hi * 4  # 3 relative: 1.35e16 eps, six times κ eps at κ = 0.5/eps
+    got[3, 0] = np.nan
+    kappa = np.array([2.0 / EPS["float64"], 0.5 / EPS["float64"], np.nan, 2.0 / EPS["float64"]])
+    e = measure("SO3", "exp", got, hi, lo, dtype="float64", condition=kappa)
+    beyond = (e.flags & Flag.BEYOND_PRECISION) != 0
+    assert beyond.tolist() == [True, False, False, True]
+    assert np.isnan(e.excess[0]) and e.excess[1] > 4 and e.excess[2] == e.normwise[2]
+    masks = point_masks(e)
+    assert masks[WRONG].tolist() == [False, True, True, False]
+    assert masks["NaN"].tolist() == [False, False, False, True]
+    assert e.normwise[0] > 1e16  # the strict metric still sees it
+    assert point_masks(e, metric="normwise")[WRONG][0]

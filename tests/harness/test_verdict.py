@@ -142,7 +142,7 @@ def test_json_outputs_are_strict_and_validate(cache, s3_only, tmp_path):
     # a regime with no finite error says so instead of a bare NaN
     doc = jsonout.loads_strict(paths["check"].read_text())
     stats = [st for c in doc["cases"] for r in c["regimes"] for st in r["stats"].values()]
-    assert all((st["max"] is None) == (st["status"] == "no finite values") for st in stats)
+    assert all((st["max"] is None) == (st["status"] != "ok") for st in stats)
 
 
 SPECIMENS = ["careful", *sorted(n for n in BUILTIN_TARGETS if n.startswith("bad-"))]

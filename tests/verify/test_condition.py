@@ -4,20 +4,23 @@ harness path (``verify.truth.condition_numbers``, used by ``verify.runner.condit
 The near-2π cases check κ against an independent derivative computed here with mpmath alone
 (nothing from ``reference``): SE(3) J_l⁻¹ and J_r⁻¹ as the inverse of the defining series
 Σ (±ad ξ)ⁿ/(n+1)! at 150 digits, V⁻¹ from its closed form, differentiated by a central
-difference of relative step 1e-40 — with the same κ definition, max_j |x_j| ‖∂y/∂x_j‖ / ‖y‖.
+difference of relative step 1e-40 — with the same κ definition, the worst first-order change
+max over signs s of ‖Σ_j s_j x_j ∂y/∂x_j‖ / ‖y‖, searched here by ``itertools.product``.
 """
 
+import itertools
 import json
-import math
 from pathlib import Path
 
 import mpmath
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from reference.conventions import NOTE, Convention
 from reference.precise import condition_numbers, evaluate
-from reference.precise.condition import STEP_BITS
+from reference.precise.condition import EXACT_SIGNS, STEP_BITS, worst_signed_norm
 from verify import truth as tr
 from verify.sampling import Case, sample
 from verify.sampling.inputs import from_inputs
@@ -77,22 +80,36 @@ def _flat(m):
     return [m[i, j] for i in range(m.rows) for j in range(m.cols)]
 
 
+def _worst_over_signs(columns, norm):
+    """max over every sign vector s (itertools, no symmetry used) of ‖Σ s_j c_j‖ / norm."""
+    best = mpmath.mpf(0)
+    for signs in itertools.product((1, -1), repeat=len(columns)):
+        total = [sum(s * c[i] for s, c in zip(signs, columns)) for i in range(len(columns[0]))]
+        best = max(best, mpmath.sqrt(sum(v * v for v in total)))
+    return best / (norm if norm != 0 else 1)
+
+
+def _mp_columns(f, xs, rel):
+    """x_j ∂f/∂x_j for each nonzero x_j, central differences of relative step ``rel``."""
+    columns = []
+    for j, xj in enumerate(xs):
+        if xj == 0:
+            continue
+        h = abs(xj) * rel
+        up, down = list(xs), list(xs)
+        up[j], down[j] = xj + h, xj - h
+        columns.append([xj * (a - b) / (2 * h) for a, b in zip(f(up), f(down))])
+    return columns
+
+
 def mp_kappa(op: str, x: list[float]) -> float:
     f = MP_OPS[op]
     with mpmath.workdps(DPS):
         xs = [mpmath.mpf(v) for v in x]
         y = _flat(f(xs))
         ny = mpmath.sqrt(sum(v * v for v in y))
-        best = mpmath.mpf(0)
-        for j, xj in enumerate(xs):
-            if xj == 0:
-                continue
-            h = abs(xj) * mpmath.mpf(10) ** -40
-            up, down = list(xs), list(xs)
-            up[j], down[j] = xj + h, xj - h
-            d = mpmath.sqrt(sum((a - b) ** 2 for a, b in zip(_flat(f(up)), _flat(f(down)))))
-            best = max(best, abs(xj) * d / (2 * h) / (ny if ny != 0 else 1))
-        return float(best)
+        columns = _mp_columns(lambda v: _flat(f(v)), xs, mpmath.mpf(10) ** -40)
+        return float(_worst_over_signs(columns, ny))
 
 
 def test_the_independent_closed_form_and_series_agree():
@@ -134,21 +151,18 @@ def _reproducer(target: str, op: str):
 @pytest.mark.parametrize("target, op", NEAR_2PI)
 def test_kappa_at_the_near_2pi_reproducers_is_the_derivative(target, op):
     """J⁻¹ and V⁻¹ of SE(3) have a pole at θ = 2π, an ulp or so from these inputs: κ from the
-    derivative matches the independent one within 10 %. The record's κ (a two-ulp central
-    difference) was off by a factor of 3 to 70 — for V⁻¹ far below, so correct code looked
-    defective; where it stepped across the pole, above."""
+    derivative matches the independent one within 10 %, and so does the report's record. (A
+    two-ulp central difference was off by a factor of 3 to 70 here, and the max over single
+    components by up to 3: the pole is approached along φ, a move its components share.)"""
     worst, conv = _reproducer(target, op)
     x = [[float.fromhex(h) for h in row] for row in worst["input"]]
     kappa = float(condition_numbers("SE3", op, [np.array(r)[None, :] for r in x], conv)[0])
     truth = mp_kappa(op, x[0])
     assert truth > 1e15
     assert kappa == pytest.approx(truth, rel=0.1)
-    old = worst.get("condition")
-    if old is None or math.isclose(old, truth, rel_tol=0.1):
-        return  # a report made since the fix: its κ is this one
-    assert not 1 / 2.5 < old / truth < 2.5, (old, truth)
-    if op == "V_inv":
-        assert old < truth / 10
+    recorded = worst.get("condition")
+    if recorded is not None:  # the report's κ is this one
+        assert recorded == pytest.approx(truth, rel=0.1)
 
 
 # --- closed forms, zero components, the branch cut, failures ----------------------------------
@@ -167,13 +181,64 @@ def _so3_jl(phi):
 
 
 def test_so3_exp_kappa_matches_its_closed_form():
-    """∂R/∂φ_j = (J_l e_j)^ R, so κ = max_j |φ_j| √2 ‖J_l(φ) e_j‖ / √3."""
+    """∂R/∂φ_j = (J_l e_j)^ R, so κ = max over signs of ‖Σ_j s_j φ_j (J_l e_j)^ R‖ / √3."""
     phis = np.array([[0.3, -1.1, 0.7], [2.5, 1.0, -0.4], [1e-3, 2e-3, -5e-4]])
     kappa = condition_numbers("SO3", "exp", [phis])
     for phi, k in zip(phis, kappa):
-        cols = np.linalg.norm(_so3_jl(phi), axis=0)
-        assert k == pytest.approx(np.max(np.abs(phi) * np.sqrt(2) * cols / np.sqrt(3)),
-                                  rel=1e-9)
+        jl = _so3_jl(phi)
+        th = np.linalg.norm(phi)
+        p = np.array([[0, -phi[2], phi[1]], [phi[2], 0, -phi[0]], [-phi[1], phi[0], 0]])
+        r = np.eye(3) + np.sin(th) / th * p + (1 - np.cos(th)) / th**2 * p @ p
+        cols = [phi[j] * (_hat(jl[:, j]) @ r).ravel() for j in range(3)]
+        want = max(np.linalg.norm(sum(s * c for s, c in zip(signs, cols)))
+                   for signs in itertools.product((1, -1), repeat=3)) / np.sqrt(3)
+        assert k == pytest.approx(want, rel=1e-9)
+        assert k > max(np.linalg.norm(c) for c in cols) / np.sqrt(3)  # more than one at a time
+
+
+def _hat(v):
+    return np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
+
+
+def test_a_pole_along_a_shared_direction_counts_every_component():
+    """J_l⁻¹ of SO(3) near θ = 2π about (1, 1, 1)/√3: the pole is approached radially, a move
+    all three components share, so their effects add: κ is about three times what one
+    component alone forces (the max over j that the old κ took, which failed correct code
+    near 2π), and matches the independent derivative."""
+    u = np.ones(3) / np.sqrt(3.0)
+    phi = (2 * np.pi - 1e-9) * u
+    tau = np.concatenate([phi, [0.5, -0.25, 1.0]])[None, :]
+    kappa = float(condition_numbers("SE3", "jl_inv", [tau])[0])
+    assert kappa == pytest.approx(mp_kappa("jl_inv", tau[0].tolist()), rel=0.01)
+    with mpmath.workdps(DPS):
+        xs = [mpmath.mpf(v) for v in tau[0]]
+        y = _flat(_jl_inv(xs))
+        ny = mpmath.sqrt(sum(v * v for v in y))
+        one_at_a_time = max(mpmath.sqrt(sum(v * v for v in c)) for c in
+                            _mp_columns(lambda v: _flat(_jl_inv(v)), xs,
+                                        mpmath.mpf(10) ** -40)) / ny
+    assert 2.5 < kappa / float(one_at_a_time) < 3.01
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(1, 7).flatmap(lambda n: st.lists(
+    st.lists(st.floats(-1e3, 1e3), min_size=4, max_size=4), min_size=n, max_size=n)))
+def test_worst_signed_norm_is_the_worst_over_every_sign_vector(rows):
+    c = np.array(rows)
+    want = max(np.linalg.norm(np.array(signs) @ c)
+               for signs in itertools.product((1.0, -1.0), repeat=len(rows)))
+    assert worst_signed_norm(c) == pytest.approx(want, rel=1e-12, abs=1e-300)
+
+
+def test_past_the_exhaustive_search_kappa_is_an_upper_bound():
+    rng = np.random.default_rng(3)
+    c = rng.normal(size=(EXACT_SIGNS + 1, 3))
+    exact = max(np.linalg.norm(np.array(signs) @ c[:, :])
+                for signs in itertools.product((1.0, -1.0), repeat=c.shape[0]))
+    assert worst_signed_norm(c) >= exact * (1 - 1e-12)
+    assert worst_signed_norm(c[:EXACT_SIGNS]) == pytest.approx(
+        max(np.linalg.norm(np.array(signs) @ c[:EXACT_SIGNS])
+            for signs in itertools.product((1.0, -1.0), repeat=EXACT_SIGNS)), rel=1e-12)
 
 
 def test_exact_zero_components_are_skipped():
@@ -221,17 +286,8 @@ def _mp_log_kappa(row):
         xs = [mpmath.mpf(float(v)) for v in row]
         y = _log_of_polar(xs)
         ny = mpmath.sqrt(sum(v * v for v in y))
-        best = mpmath.mpf(0)
-        for j, xj in enumerate(xs):
-            if xj == 0:
-                continue
-            h = abs(xj) * mpmath.mpf(10) ** -25
-            up, down = list(xs), list(xs)
-            up[j], down[j] = xj + h, xj - h
-            d = mpmath.sqrt(sum((a - b) ** 2 for a, b in zip(_log_of_polar(up),
-                                                             _log_of_polar(down))))
-            best = max(best, abs(xj) * d / (2 * h) / ny)
-        return float(best)
+        return float(_worst_over_signs(_mp_columns(_log_of_polar, xs, mpmath.mpf(10) ** -25),
+                                       ny))
 
 
 def test_so3_log_kappa_near_pi_matches_an_independent_derivative():

@@ -23,10 +23,14 @@ def add_arguments(parser) -> None:
 
 
 def _stat(st) -> dict:
-    """A metric's max/p99/RMS; null values with status "no finite values" when none are."""
+    """A metric's max/p99/RMS; null values with status "infinite" where an error overflowed
+    (max inf), "no finite values" where there is none."""
     d = dict(st.__dict__)
-    finite = all(math.isfinite(v) for v in d.values())
-    return {**d, "status": "ok" if finite else "no finite values"}
+    if all(math.isfinite(v) for v in d.values()):
+        status = "ok"
+    else:
+        status = "infinite" if math.isinf(d["max"]) else "no finite values"
+    return {**d, "status": status}
 
 
 def _evidence(ev: dict) -> dict:

@@ -8,7 +8,9 @@ A point is a defect when its output is
                    problem's conditioning forces (κ from the reference's derivative,
                    ``verify.runner.condition``, computed lazily at every point whose normwise
                    error exceeds ``verify.runner.CONDITION_FROM`` = 2 eps, so this is exact for
-                   any bound ≥ 2 and costs nothing at correct points). ``metric = "normwise"``
+                   any bound ≥ 2 and costs nothing at correct points; where κ·eps ≥ 1 no
+                   digit of the output is determined and excess is not defined: a finite
+                   output there is not wrong). ``metric = "normwise"``
                    bounds the raw error instead (strict). At a Log's branch cut the error is
                    measured against the branch the output took (``verify.metrics``), so a wrong
                    answer there is a wrong answer here;
@@ -63,8 +65,8 @@ def _hex_input(inputs, index: int) -> list[list[str]]:
 
 def evidence(errors: PointErrors, regimes, inputs) -> dict[str, dict[str, dict]]:
     """Per regime: for each metric its max, argmax point (index, input in full hex, normwise
-    error and κ there) and its finite values sorted descending (``values``, to count the points
-    past any bound); for each failure kind and ``non-principal`` its count and first point."""
+    error and κ there) and its values that are not NaN sorted descending (``values``, to count
+    the points past any bound); for each failure kind and ``non-principal`` its count and first point."""
     regimes = np.asarray(regimes, dtype=object)
     masks = point_masks(errors)
     ok = errors.failure == Failure.OK
@@ -78,7 +80,7 @@ def evidence(errors: PointErrors, regimes, inputs) -> dict[str, dict[str, dict]]
         keep = idx[keep_all[idx]]
         for m in PointErrors.METRICS:
             v = getattr(errors, m)[keep]
-            fin = np.isfinite(v)
+            fin = ~np.isnan(v)  # an infinite error (it overflowed) counts, as in the stats
             if not fin.any():
                 continue
             i = int(keep[fin][int(np.argmax(v[fin]))])
