@@ -215,13 +215,20 @@ def log(x: np.ndarray) -> np.ndarray:
     wa, wb, _, u, a, b = w_parts(theta, np.zeros_like(theta), lam)
     ia, ib, ic, outer = w_inv_parts(theta, lam, wa, wb, u, a, b)
     pt = rot.cross(phi, t)
-    # per point the form whose parts cancel less: across φ, Wi_a and θ²Wi_c make (Wi_a −
-    # θ²Wi_c); along φ, (Wi_a − θ²Wi_c) and θ²Wi_c make Wi_a. Wi_a = 1/W_a is rounded once,
-    # Wi_a − θ²Wi_c = u/den several times, so the second form only where the first loses more
+    # per point the form whose rounding bound is the smaller for this t: W⁻¹ is Wi_a along φ and
+    # Wi_a − θ²Wi_c across it. The across form (Wi_a t + Wi_b φ×t + Wi_c φ×(φ×t)) rounds Wi_a
+    # against the whole of t and cancels Wi_a against θ²Wi_c on t's part across φ; the along
+    # form ((Wi_a − θ²Wi_c) t + Wi_b φ×t + Wi_c (φ·t) φ) the other way round, on t's part along
+    # φ. Which cancels depends on how t lies, not only on the coefficients. Wi_a = 1/W_a is
+    # rounded once, Wi_a − θ²Wi_c = u/den several times: its term counts twice
     t2c = np.abs(ic) * (theta * theta)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        across = (np.abs(ia) + t2c) / np.abs(outer)
-        along_form = ((np.abs(outer) + t2c) / np.abs(ia) < across) & (across > 2)
+    with np.errstate(all="ignore"):  # a heuristic: inf or NaN bounds pick the across form
+        tn = np.sqrt(rot.dot3(t, t))
+        t_across = np.sqrt(rot.dot3(pt, pt)) / theta
+        t_along = np.abs(rot.dot3(phi, t)) / theta
+        across_bound = np.abs(ia) * tn + t2c * t_across
+        along_bound = 2 * np.abs(outer) * tn + t2c * t_along
+    along_form = along_bound < across_bound
     out = np.empty((x.shape[0], 7), dtype=x.dtype)
     out[:, :3] = phi
     out[:, 3:6] = ia[:, None] * t + ib[:, None] * pt + ic[:, None] * rot.cross(phi, pt)
