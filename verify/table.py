@@ -20,13 +20,16 @@ def _f(x: float) -> str:
     return f"{x:.3g}"
 
 
-COLUMNS = ("case", "regime", "n", "max", "p99", "RMS", "ulps", "geodesic", "defect", "fail",
-           "non-principal", "worst input")
+COLUMNS = ("case", "regime", "n", "normwise", "p99", "RMS", "excess", "ulps", "geodesic",
+           "defect", "fail", "non-principal", "worst input")
+"""normwise (its max), p99 and RMS: the normwise error; excess: its max, the error beyond what
+conditioning forces (the default bounded metric); ulps: componentwise max; all in eps."""
+NUMERIC = ("n", "normwise", "p99", "RMS", "excess", "ulps", "geodesic", "defect")
 
 
 def rows(results: list[CaseResult], bounds: Bounds,
          show_skipped: bool = False) -> list[tuple[list[str], bool]]:
-    """(cells, over_bound) per case × regime; the error columns are normwise in eps; a row is
+    """(cells, over_bound) per case × regime (the columns are ``COLUMNS``); a row is
     over when the gate's bounded metric passes its bound or a point failed. No value is cut:
     the terminal table folds long cells."""
     out = []
@@ -34,12 +37,13 @@ def rows(results: list[CaseResult], bounds: Bounds,
         if r.skipped and not show_skipped:
             continue
         if r.skipped:
-            out.append(([r.name, "–", "0", "", "", "", "", "", "", "", "", f"skipped: {r.skipped}"],
+            out.append(([r.name, "–", "0", *[""] * (len(COLUMNS) - 4), f"skipped: {r.skipped}"],
                         False))
             continue
         if r.error:
-            out.append(([r.name, "*", "", "", "", "", "", "", "", "case", "",
-                         r.error.splitlines()[0] if r.error else ""], True))
+            cells = [r.name, "*", *[""] * (len(COLUMNS) - 3), r.error.splitlines()[0]]
+            cells[COLUMNS.index("fail")] = "case"
+            out.append((cells, True))
             continue
         for s in r.summaries:
             nw = s.stats["normwise"]
@@ -56,6 +60,7 @@ def rows(results: list[CaseResult], bounds: Bounds,
                 worst = " ".join(",".join(x) for x in repro.get("input", []))
             out.append(([
                 r.name, s.regime, str(s.count), _f(nw.max), _f(nw.p99), _f(nw.rms),
+                _f(s.stats["excess"].max) if "excess" in s.stats else "–",
                 _f(s.stats["componentwise"].max), _f(s.stats["geodesic"].max),
                 _f(s.stats["defect"].max), str(s.failures) if s.failures else "",
                 str(s.non_principal) if s.non_principal else "",
@@ -104,9 +109,7 @@ def print_table(results: list[CaseResult], bounds: Bounds, title: str = "",
         return
     t = Table(title=title or None, show_lines=False)
     for c in COLUMNS:
-        t.add_column(c, overflow="fold", justify="right" if c in ("n", "max", "p99", "RMS",
-                                                                  "ulps", "geodesic",
-                                                                  "defect") else "left")
+        t.add_column(c, overflow="fold", justify="right" if c in NUMERIC else "left")
     for cells, over in rows(results, bounds, show_skipped):
         t.add_row(*cells, style="bold red" if over else None)
     console = Console(width=shutil.get_terminal_size().columns)

@@ -14,6 +14,7 @@ import subprocess
 from pathlib import Path
 
 import numpy as np
+from verdict_agreement import assert_gate_and_report_agree
 
 from verify import runner
 from verify.drivers import drivers
@@ -99,6 +100,7 @@ def check_standard_run(name, cache, offered, dtypes):
         assert c.outputs is not None and c.outputs.shape[0] == len(c.samples)
         assert c.outputs.dtype == np.dtype(c.case.dtype)
         assert c.result.summaries
+    assert_gate_and_report_agree(run_, name, kind="driver")
     return run_
 
 

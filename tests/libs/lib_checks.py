@@ -18,6 +18,7 @@ import sys
 
 import numpy as np
 import pytest
+from verdict_agreement import assert_gate_and_report_agree
 
 from reference.conventions import NOTE
 from reference.precise import condition_numbers, evaluate
@@ -138,6 +139,7 @@ def check_standard_run(name, expressions):
         assert cr.outputs is not None and np.all(np.isfinite(cr.outputs)), cr.result.name
         failures = sum(s.failures for s in cr.result.summaries)
         assert failures == 0, f"{cr.result.name}: {failures} failures"
+    assert_gate_and_report_agree(run, name)
 
 
 def check_standard_run_shapes(name, expressions):
@@ -153,6 +155,7 @@ def check_standard_run_shapes(name, expressions):
         size = catalogue.output_size(cr.case.group, cr.case.op, cr.case.convention)
         assert cr.outputs.shape == (cr.samples.n, size), cr.result.name
         assert cr.result.summaries, cr.result.name
+    assert_gate_and_report_agree(run, name)
 
 
 def check_snippets_compute(keys, convention, adapter_row, snippet_source, run_programs,

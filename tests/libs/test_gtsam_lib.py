@@ -15,6 +15,7 @@ except ImportError:
 
 import lib_checks as checks
 from lib_checks import programs_output
+from verdict_agreement import assert_gate_and_report_agree
 
 from reference import ops as catalogue
 from reference.precise import evaluate
@@ -57,6 +58,7 @@ def test_a_small_standard_run_gives_outputs_for_every_offered_case(name):
         failed = {s.regime for s in cr.result.summaries if s.failures}
         allowed = KNOWN_FAILURES.get((cr.case.group, cr.case.op), set())
         assert failed <= allowed, f"{cr.case.key()}: failures in {sorted(failed - allowed)}"
+    assert_gate_and_report_agree(run, name)
 
 
 def test_snippets_reproduce_the_adapter_bit_for_bit():

@@ -19,6 +19,7 @@ os.environ.setdefault("JAX_PLATFORMS", "cpu")
 
 import lib_checks as checks
 from lib_checks import EPS, condition_number, normwise_eps, programs_output
+from verdict_agreement import assert_gate_and_report_agree
 
 from reference.precise import evaluate
 from verify import runner
@@ -55,6 +56,7 @@ def test_standard_run_gives_outputs_for_every_offered_case():
         failures = sum(s.failures for s in cr.result.summaries)
         assert failures == 0, f"{cr.result.name}: {failures} failures"
         assert sum(s.non_principal for s in cr.result.summaries) == 0, cr.result.name
+    assert_gate_and_report_agree(run, "jaxlie")
 
 
 def test_declared_conventions_fit():

@@ -13,6 +13,7 @@ import sys
 
 import numpy as np
 import pytest
+from verdict_agreement import assert_gate_and_report_agree
 
 from reference import ops as catalogue
 from reference.precise import evaluate
@@ -103,6 +104,7 @@ def test_standard_run_produces_outputs_for_every_offered_case(target):
         size = catalogue.output_size(cr.case.group, cr.case.op, cr.case.convention)
         assert cr.outputs.shape == (cr.samples.n, size), cr.result.name
         assert cr.result.summaries, cr.result.name
+    assert_gate_and_report_agree(run, NAME)
 
 
 @pytest.mark.parametrize("theta", [1e-12, 1e-9])

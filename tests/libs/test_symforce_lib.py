@@ -16,6 +16,7 @@ except ImportError:
 
 import lib_checks as checks
 from lib_checks import programs_output
+from verdict_agreement import assert_gate_and_report_agree
 
 from reference import ops as catalogue
 from reference.conventions import Convention
@@ -62,6 +63,7 @@ def test_a_small_standard_run_gives_outputs_for_every_offered_case(name):
         assert cr.outputs.shape == (cr.samples.n, size), cr.case.key()
         crashed = [s.regime for s in cr.result.summaries if s.failures]
         assert not crashed, f"{cr.case.key()}: failures in {crashed}"
+    assert_gate_and_report_agree(run, name)
 
 
 @pytest.mark.parametrize("name", NAMES)

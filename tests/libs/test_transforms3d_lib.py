@@ -17,6 +17,7 @@ except ImportError:
 
 import lib_checks as checks
 from lib_checks import hex_rows, normwise_eps, programs_output, run_quietly
+from verdict_agreement import assert_gate_and_report_agree
 
 from reference.conventions import Convention
 from reference.precise import evaluate
@@ -56,6 +57,7 @@ def test_standard_run_gives_outputs_for_every_offered_case():
                 assert set(s.failure_reasons) <= {"nan"}, s.failure_reasons
             else:
                 assert s.failures == 0, f"{cr.result.name} {s.regime}: {s.failure_reasons}"
+    assert_gate_and_report_agree(run, "transforms3d")
 
 
 def test_snippets_compute_what_the_adapter_computes():

@@ -15,6 +15,7 @@ import sys
 
 import numpy as np
 import pytest
+from verdict_agreement import assert_gate_and_report_agree
 
 from reference import ops as catalogue
 from reference.precise import evaluate
@@ -102,3 +103,4 @@ def check_standard_run(name: str, expressions) -> None:
         size = catalogue.output_size(cr.case.group, cr.case.op, cr.case.convention)
         assert cr.outputs.shape == (cr.samples.n, size), cr.result.name
         assert cr.result.summaries, cr.result.name
+    assert_gate_and_report_agree(run, name)
