@@ -53,7 +53,6 @@ ulp (J⁻¹ and V⁻¹ at θ = 2π) is measured rather than stepped across.
 from __future__ import annotations
 
 import math
-
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from enum import IntFlag

@@ -66,7 +66,8 @@ def _hex_input(inputs, index: int) -> list[list[str]]:
 def evidence(errors: PointErrors, regimes, inputs) -> dict[str, dict[str, dict]]:
     """Per regime: for each metric its max, argmax point (index, input in full hex, normwise
     error and κ there) and its values that are not NaN sorted descending (``values``, to count
-    the points past any bound); for each failure kind and ``non-principal`` its count and first point."""
+    the points past any bound); for each failure kind and ``non-principal`` its count and
+    first point."""
     regimes = np.asarray(regimes, dtype=object)
     masks = point_masks(errors)
     ok = errors.failure == Failure.OK
