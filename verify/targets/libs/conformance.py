@@ -1,11 +1,12 @@
 """Does a target's declared convention match what it computes? A check at generic points.
 
 ``check_conventions(spec)`` runs every op the target offers, in float64, at a few points of the
-``medium`` regime (θ well inside (0, π), translations of order one, λ moderate), and compares
-with the reference in the declared convention. A wrong convention shows as an O(1) error, not
-as a rounding error, so the tolerance is loose (1e-6 relative). For each mismatch it also tries
-every other convention and the other Jacobian side, and names those that would fit, so a
-wrongly declared adapter fails with a diagnosis instead of showing up as a huge "error".
+``medium`` regime (θ well inside (0, π); translations of order one and 1e-2 ≤ |λ| ≤ 20 first,
+where the draw has such points: ``_generic_rows``), and compares with the reference in the
+declared convention. A wrong convention shows as an O(1) error, not as a rounding error, so the
+tolerance is loose (1e-6 relative). For each mismatch it also tries every other convention and
+the other Jacobian side, and names those that would fit, so a wrongly declared adapter fails
+with a diagnosis instead of showing up as a huge "error".
 """
 
 from __future__ import annotations
@@ -20,6 +21,11 @@ from reference.conventions import Convention
 
 TOLERANCE = 1e-6
 SIDES = {"jl": "jr", "jr": "jl", "jl_inv": "jr_inv", "jr_inv": "jl_inv"}
+
+GENERIC_TRANSLATION = "t_unit"
+GENERIC_LAMBDA = (1e-2, 20.0)
+"""Besides a ``medium`` angle, what makes a point generic: a translation of order one and, in
+Sim(3), a scale λ far enough from 0 that the two matrix forms differ by O(1), not by O(λ)."""
 
 
 @dataclass
@@ -69,14 +75,49 @@ def _relerr(got: np.ndarray, want: np.ndarray) -> float:
     return float(np.max(err)) if np.all(np.isfinite(err)) else float("inf")
 
 
-def _points(case, n: int, seed: int):
-    from verify.sampling.inputs import sample
+def _generic_rows(group: str, regimes, labels: dict, tangents: np.ndarray, n: int) -> np.ndarray:
+    """Up to ``n`` rows of a draw with a ``medium`` angle, in draw order: first those whose λ
+    is generic too (Sim(3)), then those whose translation is; the first ``n`` rows when no
+    angle is medium."""
+    medium = np.flatnonzero(np.asarray(regimes) == "medium")
+    if medium.size == 0:
+        return np.arange(min(n, len(regimes)))
+    score = np.zeros(medium.size, np.int64)
+    if "translation" in labels:
+        score += np.asarray(labels["translation"])[medium] == GENERIC_TRANSLATION
+    if group == "Sim3":  # λ is the last tangent entry in both tangent orders
+        lam = np.abs(tangents[medium, -1])
+        score += 2 * ((lam >= GENERIC_LAMBDA[0]) & (lam <= GENERIC_LAMBDA[1]))
+    return np.sort(medium[np.argsort(-score, kind="stable")[:n]])
 
-    s = sample(case, max(4 * n, 64), seed)
-    pick = np.flatnonzero(s.regimes == "medium")[:n]
-    if pick.size == 0:
-        pick = np.arange(min(n, len(s)))
-    return [a[pick] for a in s.inputs]
+
+def _exp_at(source, rows: np.ndarray) -> np.ndarray:
+    """The rounded reference Exp of ``source``'s tangents at ``rows``; zeros elsewhere (rows
+    that are drawn but not used: a subnormal θ alone can take the reference seconds)."""
+    from reference import ops as catalogue
+
+    c = source.case
+    tangents = source.inputs[0]
+    out = np.zeros((len(tangents), catalogue.output_size(c.group, "exp", c.convention)),
+                   np.dtype(c.dtype))
+    out[rows] = _reference(c.group, "exp", [tangents[rows]], c.convention)
+    return out
+
+
+def _points(case, n: int, seed: int) -> list[np.ndarray]:
+    """``n`` generic points of ``case`` (``_generic_rows``), drawn as the harness draws them."""
+    from verify.sampling.inputs import assemble, sample, sources
+
+    total = max(4 * n, 64)
+    src = sources(case, total, seed)
+    if not src:  # tangent inputs only: nothing to exponentiate
+        s = sample(case, total, seed)
+        rows = _generic_rows(case.group, s.regimes, s.labels, s.inputs[0], n)
+    else:  # the op's regimes are its first element's: Exp only where they will be used
+        first = src[0]
+        rows = _generic_rows(first.case.group, first.regimes, first.labels, first.inputs[0], n)
+        s = assemble(case, total, seed, [_exp_at(x, rows) for x in src], src)
+    return [a[rows] for a in s.inputs]
 
 
 def _reference(group, op, inputs, convention):
