@@ -24,6 +24,7 @@ COMMANDS = {
     "autodiff": "autodiff",
     "report": "report",
     "ops": "ops",
+    "conformance": "conformance",
     "targets": "targets",
 }
 

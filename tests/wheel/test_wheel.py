@@ -146,7 +146,7 @@ def test_help_of_every_command(run):
     text = run("lieverify", "--help").stdout
     commands = re.findall(r"^    (\w+) ", text, re.M)
     assert {"check", "gate", "report", "vectors", "claims", "derive", "bch", "advise",
-            "autodiff", "ops", "targets"} <= set(commands), text
+            "autodiff", "ops", "conformance", "targets"} <= set(commands), text
     # every command's --help, in one process (each a separate one would take ~2 s)
     code = ("import contextlib, io, sys\nfrom verify.cli import main\n"
             "for c in sys.argv[1:]:\n    out = io.StringIO()\n"
