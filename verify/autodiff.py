@@ -289,19 +289,22 @@ def _child_env() -> dict[str, str]:
 
 
 def _remote(python: str, spec: str, mode: str, request: dict | None, timeout: float) -> dict:
-    argv = [python, "-m", "verify.autodiff", spec, mode]
+    from verify.worker.client import command_line, module_argv
+
+    argv = module_argv(python, "verify.autodiff", spec, mode)
+    command = command_line(argv)
     try:
         proc = subprocess.run(argv, input=json.dumps(request or {}), capture_output=True,
                               text=True, timeout=timeout, env=_child_env())
     except subprocess.TimeoutExpired:
-        raise AutodiffError(f"target {spec!r}: {' '.join(argv)} ran past {timeout:g} s") from None
+        raise AutodiffError(f"target {spec!r}: {command} ran past {timeout:g} s") from None
     except OSError as exc:
         raise AutodiffError(f"target {spec!r}: cannot run {python!r}: {exc}") from None
     for line in reversed(proc.stdout.splitlines()):
         if line.startswith(MARKER):
             return json.loads(line[len(MARKER):])
     tail = (proc.stderr or proc.stdout).strip().splitlines()[-5:]
-    raise AutodiffError(f"target {spec!r}: {' '.join(argv)} exited {proc.returncode} without a "
+    raise AutodiffError(f"target {spec!r}: {command} exited {proc.returncode} without a "
                         f"result: {' | '.join(tail) or 'no output'}")
 
 

@@ -364,3 +364,35 @@ def test_garbage_sent_to_the_worker_gets_a_fatal_message():
     assert read_message(read_exact)[0]["type"] == "hello"
     fatal, _ = read_message(read_exact)
     assert fatal["type"] == "fatal" and "malformed message from the harness" in fatal["message"]
+
+
+DECOY = "raise ImportError('the working directory shadowed the real {name}')\n"
+
+
+def _decoy_packages(where: Path, *names: str) -> None:
+    """Packages named like the worker's imports that raise when imported: a user's repository
+    with a ``numpy/`` or ``verify/`` folder in it."""
+    for name in names:
+        (where / name).mkdir()
+        (where / name / "__init__.py").write_text(DECOY.format(name=name))
+
+
+def test_decoy_packages_in_the_working_directory_do_not_shadow_the_worker(tmp_path):
+    _decoy_packages(tmp_path, "numpy", "verify", "reference")
+    (tmp_path / "mytarget.py").write_text("from verify.targets import BUILTIN_TARGETS\n"
+                                          "target = BUILTIN_TARGETS['careful']\n")
+    for spec in ("careful", "mytarget.py:target"):  # a target file is still loaded by path
+        with WorkerClient(spec, timeout=30, cwd=str(tmp_path)) as client:
+            result = client.call("SO3", "exp", [PHI])
+            assert result.ok, result.failure
+            assert client.worker["numpy"] == np.__version__
+
+
+def test_python_m_verify_worker_drops_the_working_directory_from_its_path(tmp_path):
+    _decoy_packages(tmp_path, "numpy")
+    env = dict(os.environ, PYTHONPATH=REPO_ROOT)
+    done = subprocess.run([sys.executable, "-m", "verify.worker", "careful"], input=b"",
+                          capture_output=True, env=env, cwd=tmp_path, timeout=60)
+    assert done.returncode == 0, done.stderr.decode()[-2000:]
+    header, _ = read_message(_reader(done.stdout))
+    assert header["type"] == "hello" and header["target"]["name"] == "careful"

@@ -1,12 +1,13 @@
 """The harness side of the worker protocol: start a worker, call it, survive its failures.
 
-``WorkerClient(spec)`` starts ``python -m verify.worker spec`` (``python=`` picks another
-interpreter; lieverify need not be installed there: the worker's PYTHONPATH gets a private
-directory holding lieverify's own two packages and nothing else, ``worker_path()``, so the
-other interpreter imports its own numpy and libraries, never this environment's), or runs any
-argv speaking PROTOCOL.md. ``call`` returns a ``CallResult``: the output
-array, or a failure kind and a message. After a crash, a timeout or a malformed message the
-worker is killed and the next call starts a fresh one. POSIX only (select on pipes).
+``WorkerClient(spec)`` starts ``python -m verify.worker spec`` (through ``module_argv``, which
+keeps the working directory off the worker's path; ``python=`` picks another interpreter;
+lieverify need not be installed there: the worker's PYTHONPATH gets a private directory holding
+lieverify's own two packages and nothing else, ``worker_path()``, so the other interpreter
+imports its own numpy and libraries, never this environment's), or runs any argv speaking
+PROTOCOL.md. ``call`` returns a ``CallResult``: the output array, or a failure kind and a
+message. After a crash, a timeout or a malformed message the worker is killed and the next call
+starts a fresh one. POSIX only (select on pipes).
 """
 
 from __future__ import annotations
@@ -109,7 +110,8 @@ class _Process:
                 env=env, cwd=cwd, bufsize=0, start_new_session=True,
             )
         except OSError as exc:
-            raise WorkerStartError(f"cannot start worker {' '.join(argv)!r}: {exc}") from None
+            raise WorkerStartError(f"cannot start worker {command_line(argv)!r}: "
+                                   f"{exc}") from None
         self._finalizer = weakref.finalize(self, _kill, self.popen)
         self._tail: collections.deque[bytes] = collections.deque()
         self._tail_bytes = 0
@@ -248,7 +250,8 @@ class WorkerClient:
     ) -> None:
         if isinstance(target, str):
             self.spec: str | None = target
-            self.argv = [python or sys.executable, "-m", "verify.worker", _absolute(target)]
+            self.argv = module_argv(python or sys.executable, "verify.worker",
+                                    _absolute(target))
         else:
             if python is not None:
                 raise ValueError("python= applies to a target spec, not to an argv worker")
@@ -307,10 +310,10 @@ class WorkerClient:
 
     def __repr__(self) -> str:
         name = self.info.name if self.info else "?"
-        return f"WorkerClient({name!r}, argv={self.argv!r}, starts={self.starts})"
+        return f"WorkerClient({name!r}, argv={command_line(self.argv)!r}, starts={self.starts})"
 
     def _label(self) -> str:
-        return f"target {self.spec!r}" if self.spec else f"worker {' '.join(self.argv)!r}"
+        return f"target {self.spec!r}" if self.spec else f"worker {command_line(self.argv)!r}"
 
     def start(self) -> TargetInfo:
         """(Re)start the worker and check its handshake; ``WorkerStartError`` says what failed."""
@@ -532,6 +535,27 @@ def worker_path() -> str:
                             ignore=shutil.ignore_patterns("__pycache__"))
     _WORKER_PATH = path
     return path
+
+
+_BOOTSTRAP = ("import runpy, sys\n"
+              "if sys.path[:1] == ['']:\n"
+              "    del sys.path[0]\n"
+              "runpy.run_module(sys.argv.pop(1), run_name='__main__', alter_sys=True)\n")
+
+
+def module_argv(python: str, module: str, *args: str) -> list[str]:
+    """The argv that runs ``python -m module args`` with the working directory kept off the
+    child's ``sys.path``: through ``-c``, whose '' entry is dropped before ``module``'s package
+    is imported, so a user's ``verify/`` or ``numpy/`` folder in the working directory cannot
+    shadow lieverify's packages or the interpreter's libraries (Python ≥ 3.8)."""
+    return [python, "-c", _BOOTSTRAP, module, *args]
+
+
+def command_line(argv: Sequence[str]) -> str:
+    """``argv`` as a person reads it: a ``module_argv`` as ``python -m module args``."""
+    if len(argv) > 3 and argv[1:3] == ["-c", _BOOTSTRAP]:
+        return " ".join([argv[0], "-m", *argv[3:]])
+    return " ".join(argv)
 
 
 def child_env(env: dict[str, str] | None = None) -> dict[str, str]:
