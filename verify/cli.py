@@ -25,6 +25,7 @@ COMMANDS = {
     "report": "report",
     "ops": "ops",
     "targets": "targets",
+    "new-target": "new_target",
 }
 
 

@@ -144,9 +144,9 @@ def test_it_imports_the_installed_package_not_the_checkout(run, venv):
 
 def test_help_of_every_command(run):
     text = run("lieverify", "--help").stdout
-    commands = re.findall(r"^    (\w+) ", text, re.M)
+    commands = re.findall(r"^    ([\w-]+)(?: |$)", text, re.M)
     assert {"check", "gate", "report", "vectors", "claims", "derive", "bch", "advise",
-            "autodiff", "ops", "targets"} <= set(commands), text
+            "autodiff", "ops", "targets", "new-target"} <= set(commands), text
     # every command's --help, in one process (each a separate one would take ~2 s)
     code = ("import contextlib, io, sys\nfrom verify.cli import main\n"
             "for c in sys.argv[1:]:\n    out = io.StringIO()\n"
@@ -165,6 +165,13 @@ def test_check_and_gate(run):
     gate = run("lieverify", "gate", "careful", "--budget", "quick", "--group", "SO3",
                "--op", "exp", expect=(0, 1))
     assert "gate:" in gate.stdout + gate.stderr
+
+
+def test_new_target_writes_a_file_that_passes_check_and_gate(run):
+    run("lieverify", "new-target", "mylib")
+    assert "SO3.exp.float64" in run("lieverify", "check", "mylib_target.py:target").stdout
+    gate = run("lieverify", "gate", "mylib_target.py:target", "--budget", "quick")
+    assert "gate: PASS" in gate.stdout
 
 
 def test_vectors(run):
