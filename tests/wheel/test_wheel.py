@@ -1,29 +1,19 @@
 """lieverify as a user gets it: the wheel, installed in a fresh venv, run from an empty folder.
 
-One venv per test run (shared by the xdist workers through a lock): the wheel is built from a
-copy of the package sources (so the checkout gets no build/ or egg-info), installed with its
-dependencies from the package registry under envs/constraints.txt (pip's cache makes this fast
-after the first time). Every command runs from an empty temporary directory with no PYTHONPATH,
-so nothing of the checkout is importable. The reference cache is the user's default
+The venv and the ``run`` fixture are in ``conftest.py`` (one venv per test run, shared by the
+xdist workers through a lock). Every command runs from an empty temporary directory with no
+PYTHONPATH, so nothing of the checkout is importable. The reference cache is the user's default
 (``$LIEVERIFY_CACHE_DIR`` or ``~/.cache/lieverify``), shared with the rest of the suite so that the
 claims' verdicts and the truth come from it warm.
 """
 
 from __future__ import annotations
 
-import fcntl
 import json
-import os
 import re
-import shutil
-import subprocess
-import sys
 import textwrap
-import time
 from pathlib import Path
 from urllib.parse import unquote, urlparse
-
-import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 OLD_NUMPY = "1.26.4"  # tests/conftest.py's old_numpy_python
@@ -69,69 +59,6 @@ def test_lie_accuracy(lieverify_gate):
 def test_rotation_vectors_near_pi(phi):
     assert phi.shape == (3,) and abs(np.linalg.norm(phi) - np.pi) < 0.1
 '''
-
-
-def _build(where: Path) -> Path:
-    """A venv at ``where/venv`` with the wheel (built from a copy of the sources) and pytest."""
-    src = where / "src"
-    for name in ("pyproject.toml", "README.md"):
-        src.mkdir(parents=True, exist_ok=True)
-        shutil.copy2(ROOT / name, src / name)
-    for package in ("reference", "verify"):
-        shutil.copytree(ROOT / package, src / package,
-                        ignore=shutil.ignore_patterns("__pycache__", "*.pyc", "build"))
-    dist = where / "dist"
-    subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--quiet",
-                    "--disable-pip-version-check", "-w", str(dist), str(src)],
-                   check=True, capture_output=True, text=True, timeout=600)
-    (wheel,) = dist.glob("lieverify-*.whl")
-    venv = where / "venv"
-    subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True, capture_output=True)
-    done = subprocess.run([str(venv / "bin" / "python"), "-m", "pip", "install", "--quiet",
-                           "--disable-pip-version-check", "-c", str(ROOT / "envs/constraints.txt"),
-                           str(wheel), "pytest"],
-                          capture_output=True, text=True, timeout=900)
-    assert done.returncode == 0, f"installing the wheel failed:\n{done.stderr[-3000:]}"
-    return venv
-
-
-@pytest.fixture(scope="session")
-def venv(tmp_path_factory) -> Path:
-    shared = tmp_path_factory.getbasetemp().parent / "lieverify-wheel"  # one for all workers
-    shared.mkdir(exist_ok=True)
-    with open(shared / ".lock", "w") as lock:
-        fcntl.flock(lock, fcntl.LOCK_EX)
-        ready = shared / "ready"
-        if not ready.exists():
-            t0 = time.monotonic()
-            if (shared / "venv").exists():
-                shutil.rmtree(shared / "venv")
-            for part in ("src", "dist"):
-                shutil.rmtree(shared / part, ignore_errors=True)
-            _build(shared)
-            ready.write_text(f"{time.monotonic() - t0:.1f} s\n")
-    return shared / "venv"
-
-
-@pytest.fixture
-def run(venv, tmp_path):
-    """Run a command of the venv (``lieverify``, ``python``) in an empty folder; the result."""
-    cwd = tmp_path / "work"
-    cwd.mkdir()
-    env = {k: v for k, v in os.environ.items()
-           if k not in ("PYTHONPATH", "LIEVERIFY_VENVS", "VIRTUAL_ENV", "PYTHONHOME")}
-    env["PATH"] = f"{venv / 'bin'}{os.pathsep}{env.get('PATH', '')}"
-
-    def run_(*argv, timeout=300, expect=(0,)):
-        done = subprocess.run([str(venv / "bin" / argv[0]), *argv[1:]], cwd=cwd, env=env,
-                              capture_output=True, text=True, timeout=timeout)
-        assert "Traceback" not in done.stderr, done.stderr[-3000:]
-        assert done.returncode in expect, (f"{' '.join(argv)} exited {done.returncode}:\n"
-                                           f"{done.stdout[-2000:]}\n{done.stderr[-2000:]}")
-        return done
-
-    run_.cwd = cwd
-    return run_
 
 
 def test_it_imports_the_installed_package_not_the_checkout(run, venv):
