@@ -26,6 +26,7 @@ COMMANDS = {
     "ops": "ops",
     "conformance": "conformance",
     "targets": "targets",
+    "new-target": "new_target",
 }
 
 
