@@ -378,9 +378,13 @@ def _decoy_packages(where: Path, *names: str) -> None:
 
 
 def test_decoy_packages_in_the_working_directory_do_not_shadow_the_worker(tmp_path):
+    """... while a package of the repository that nothing installed still imports."""
     _decoy_packages(tmp_path, "numpy", "verify", "reference")
-    (tmp_path / "mytarget.py").write_text("from verify.targets import BUILTIN_TARGETS\n"
-                                          "target = BUILTIN_TARGETS['careful']\n")
+    (tmp_path / "mylib_in_repo").mkdir()
+    (tmp_path / "mylib_in_repo" / "__init__.py").write_text("NAME = 'careful'\n")
+    (tmp_path / "mytarget.py").write_text("from mylib_in_repo import NAME\n"
+                                          "from verify.targets import BUILTIN_TARGETS\n"
+                                          "target = BUILTIN_TARGETS[NAME]\n")
     for spec in ("careful", "mytarget.py:target"):  # a target file is still loaded by path
         with WorkerClient(spec, timeout=30, cwd=str(tmp_path)) as client:
             result = client.call("SO3", "exp", [PHI])
@@ -388,7 +392,7 @@ def test_decoy_packages_in_the_working_directory_do_not_shadow_the_worker(tmp_pa
             assert client.worker["numpy"] == np.__version__
 
 
-def test_python_m_verify_worker_drops_the_working_directory_from_its_path(tmp_path):
+def test_python_m_verify_worker_puts_the_working_directory_last_on_its_path(tmp_path):
     _decoy_packages(tmp_path, "numpy")
     env = dict(os.environ, PYTHONPATH=REPO_ROOT)
     done = subprocess.run([sys.executable, "-m", "verify.worker", "careful"], input=b"",

@@ -1,7 +1,7 @@
 """The harness side of the worker protocol: start a worker, call it, survive its failures.
 
 ``WorkerClient(spec)`` starts ``python -m verify.worker spec`` (through ``module_argv``, which
-keeps the working directory off the worker's path; ``python=`` picks another interpreter;
+keeps the working directory last on the worker's path; ``python=`` picks another interpreter;
 lieverify need not be installed there: the worker's PYTHONPATH gets a private directory holding
 lieverify's own two packages and nothing else, ``worker_path()``, so the other interpreter
 imports its own numpy and libraries, never this environment's), or runs any argv speaking
@@ -539,15 +539,16 @@ def worker_path() -> str:
 
 _BOOTSTRAP = ("import runpy, sys\n"
               "if sys.path[:1] == ['']:\n"
-              "    del sys.path[0]\n"
+              "    sys.path.append(sys.path.pop(0))\n"
               "runpy.run_module(sys.argv.pop(1), run_name='__main__', alter_sys=True)\n")
 
 
 def module_argv(python: str, module: str, *args: str) -> list[str]:
-    """The argv that runs ``python -m module args`` with the working directory kept off the
-    child's ``sys.path``: through ``-c``, whose '' entry is dropped before ``module``'s package
-    is imported, so a user's ``verify/`` or ``numpy/`` folder in the working directory cannot
-    shadow lieverify's packages or the interpreter's libraries (Python ≥ 3.8)."""
+    """The argv that runs ``python -m module args`` with the working directory last on the
+    child's ``sys.path``, not first: through ``-c``, whose '' entry is moved to the end before
+    ``module``'s package is imported, so a user's ``verify/`` or ``numpy/`` folder in the
+    working directory cannot shadow lieverify's packages or the interpreter's libraries, while
+    a package of the repository that nothing installed (``import mylib``) still imports."""
     return [python, "-c", _BOOTSTRAP, module, *args]
 
 
