@@ -119,6 +119,39 @@ def _checksum(arrays: dict[str, np.ndarray]) -> str:
     return h.hexdigest()
 
 
+def _read_entry(path: Path, key: dict[str, object],
+                stats: Counter[str]) -> dict[str, np.ndarray] | None:
+    """The arrays of the cache entry at ``path`` when it is there, readable, made for ``key``
+    and intact (its checksum); else None, counted in ``stats`` as ``miss``, ``corrupt`` or
+    ``stale``. What the caller checks beyond that (shapes, dtypes) it counts itself."""
+    if not path.exists():
+        stats["miss"] += 1
+        return None
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            meta = json.loads(bytes(z["meta"]).decode())
+            arrays = {name: z[name] for name in z.files if name != "meta"}
+    except Exception:  # truncated, not a zip, bad CRC, not JSON: unusable either way
+        stats["corrupt"] += 1
+        return None
+    if meta.get("key") != key:
+        stats["stale"] += 1
+        return None
+    if meta.get("checksum") != _checksum(arrays):
+        stats["corrupt"] += 1
+        return None
+    return arrays
+
+
+def _write_entry(path: Path, key: dict[str, object], arrays: dict[str, np.ndarray],
+                 **meta: object) -> Path:
+    """``arrays`` with their key and checksum (and ``meta``) as one ``.npz``, atomically."""
+    head = {"key": key, "checksum": _checksum(arrays), **meta}
+    buf = io.BytesIO()
+    np.savez(buf, meta=np.frombuffer(json.dumps(head).encode(), dtype=np.uint8), **arrays)
+    return atomic.write_bytes(path, buf.getvalue())
+
+
 class TruthCache:
     """The on-disk reference cache (see the module docstring). ``stats`` counts outcomes:
     ``hit``, ``miss``, ``corrupt``, ``stale``, ``stored``."""
@@ -148,21 +181,10 @@ class TruthCache:
 
     def load(self, samples: SampleSet, settings: Settings) -> TruthSet | None:
         key = self.key(samples, settings)
-        path = self.path(key)
-        if not path.exists():
-            self.stats["miss"] += 1
+        arrays = _read_entry(self.path(key), key, self.stats)
+        if arrays is None:
             return None
-        try:
-            with np.load(path, allow_pickle=False) as z:
-                meta = json.loads(bytes(z["meta"]).decode())
-                arrays = {name: z[name] for name in z.files if name != "meta"}
-        except Exception:  # truncated, not a zip, bad CRC, not JSON: unusable either way
-            self.stats["corrupt"] += 1
-            return None
-        if meta.get("key") != key:
-            self.stats["stale"] += 1
-            return None
-        if meta.get("checksum") != _checksum(arrays) or not self._shapes_ok(samples, arrays):
+        if not self._shapes_ok(samples, arrays):
             self.stats["corrupt"] += 1
             return None
         self.stats["hit"] += 1
@@ -187,10 +209,7 @@ class TruthCache:
         arrays = {a: np.asarray(getattr(truth, a)) for a in _ARRAYS}
         if truth.decimal is not None:
             arrays["decimal"] = np.asarray(truth.decimal)
-        meta = {"key": key, "checksum": _checksum(arrays), "n": truth.samples.n}
-        buf = io.BytesIO()
-        np.savez(buf, meta=np.frombuffer(json.dumps(meta).encode(), dtype=np.uint8), **arrays)
-        path = atomic.write_bytes(self.path(key), buf.getvalue())
+        path = _write_entry(self.path(key), key, arrays, n=truth.samples.n)
         self.stats["stored"] += 1
         return path
 
@@ -537,22 +556,11 @@ class ConditionCache:
 
     def load(self, samples: SampleSet, index: np.ndarray) -> np.ndarray | None:
         key = self.key(samples, index)
-        path = self.path(key)
-        if not path.exists():
-            self.stats["miss"] += 1
-            return None
-        try:
-            with np.load(path, allow_pickle=False) as z:
-                meta = json.loads(bytes(z["meta"]).decode())
-                arrays = {name: z[name] for name in z.files if name != "meta"}
-        except Exception:  # truncated, not a zip, bad CRC, not JSON: unusable either way
-            self.stats["corrupt"] += 1
-            return None
-        if meta.get("key") != key:
-            self.stats["stale"] += 1
+        arrays = _read_entry(self.path(key), key, self.stats)
+        if arrays is None:
             return None
         kappa, idx = arrays.get("kappa"), arrays.get("index")
-        if (meta.get("checksum") != _checksum(arrays) or kappa is None or idx is None
+        if (kappa is None or idx is None
                 or kappa.shape != (len(index),) or kappa.dtype != np.float64
                 or not np.array_equal(idx, np.asarray(index, np.int64))):
             self.stats["corrupt"] += 1
@@ -564,10 +572,7 @@ class ConditionCache:
         key = self.key(samples, index)
         arrays = {"kappa": np.asarray(kappa, np.float64),
                   "index": np.asarray(index, np.int64)}
-        meta = {"key": key, "checksum": _checksum(arrays)}
-        buf = io.BytesIO()
-        np.savez(buf, meta=np.frombuffer(json.dumps(meta).encode(), dtype=np.uint8), **arrays)
-        path = atomic.write_bytes(self.path(key), buf.getvalue())
+        path = _write_entry(self.path(key), key, arrays)
         self.stats["stored"] += 1
         return path
 
