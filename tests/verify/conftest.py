@@ -14,6 +14,14 @@ def _private_cache(tmp_path, monkeypatch):
     return tmp_path / "cache"
 
 
+@pytest.fixture
+def user_default_cache_dir():
+    """``verify.truth.default_cache_dir`` itself (``_private_cache`` replaces it in every test).
+    A fixture, not ``from conftest import``: with several conftest.py files in the run, the
+    module named ``conftest`` is whichever was imported last."""
+    return USER_DEFAULT_CACHE_DIR
+
+
 @pytest.fixture(scope="session")
 def pool():
     """One process pool for the session: its workers set the reference up once, not per test."""

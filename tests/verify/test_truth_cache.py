@@ -198,10 +198,8 @@ def _umask():
 
 
 def test_the_cache_directory_comes_from_the_argument_then_the_environment(
-        tmp_path, monkeypatch, samples):
-    from conftest import USER_DEFAULT_CACHE_DIR
-
-    monkeypatch.setattr(tr, "default_cache_dir", USER_DEFAULT_CACHE_DIR)
+        tmp_path, monkeypatch, samples, user_default_cache_dir):
+    monkeypatch.setattr(tr, "default_cache_dir", user_default_cache_dir)
     monkeypatch.setenv(tr.CACHE_ENV, str(tmp_path / "env"))
     assert tr.TruthCache().root == tmp_path / "env"
     _get(samples, None)  # cache=None, use_cache: the environment's directory
