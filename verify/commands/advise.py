@@ -8,11 +8,6 @@ import json
 from verify.errors import UserError
 from verify.exemplary import coefficients
 
-help = (
-    "print the measured Taylor switch points: for each coefficient function and dtype, the θ "
-    "below which its series is used, the series order (terms in θ²) and the max error in eps"
-)
-
 DTYPES = ("float64", "float32")
 
 

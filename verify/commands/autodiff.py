@@ -7,9 +7,6 @@ from verify import jsonout
 from verify.autodiff import OPS, AutodiffError, check, table
 from verify.errors import UserError
 
-help = ("check an autodiff target's derivatives of Exp and Log against the reference at θ = 0, "
-        "small θ, generic θ and near π (exit 1 on NaN/inf or an error past the tolerance)")
-
 
 def add_arguments(parser) -> None:
     parser.add_argument("target", help="built-in name, package.module:object or file.py:object")

@@ -9,11 +9,6 @@ import sys
 from reference.symbolic import bch as bch_series
 from verify.errors import UserError
 
-help = (
-    "print log(exp X exp Y) to degree N with exact rational coefficients, in the Lyndon basis "
-    "(X < Y, standard bracketing, [A,B] = AB - BA)"
-)
-
 SLOW_DEGREE = 14
 """Degree 14 takes seconds; each further degree costs roughly four to eight times more."""
 

@@ -9,8 +9,6 @@ from verify.errors import UserError
 from verify.table import print_table
 from verify.verdict.options import add_run_options, run_kwargs
 
-help = "measure a target's errors in eps against the reference, per regime, and print the table"
-
 CHECK_SCHEMA = 1
 
 

@@ -24,8 +24,6 @@ from reference.symbolic.claims import (
 from reference.symbolic.claims.report import dumps, write_atomic
 from verify.errors import UserError
 
-help = "check the formulas a note or paper claims (default: the seed note's transcription)"
-
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("file", nargs="?", default=str(SEED_PATH),

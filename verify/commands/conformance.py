@@ -21,9 +21,6 @@ from verify.verdict.options import (
     validate_worker,
 )
 
-help = ("check that a target computes in the convention it declares: per op, the fields that "
-        "apply and, where the outputs disagree, which declared field is wrong")
-
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("target", help="built-in name, package.module:object or file.py:object")

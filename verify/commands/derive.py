@@ -16,8 +16,6 @@ from reference.symbolic import derive as dv
 from reference.symbolic import render
 from verify.errors import UserError
 
-help = "exact Taylor coefficients (taylor NAME --order N) and derived closed forms (GROUP, all)"
-
 DEFAULT_ORDER = 12
 
 

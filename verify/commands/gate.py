@@ -13,8 +13,6 @@ from verify.commands.check import execute, results_json
 from verify.errors import UserError
 from verify.table import print_table
 
-help = "gate a target: exit 0 within bounds and baseline, 1 past them, 2 for bad usage"
-
 GATE_SCHEMA = 1
 
 

@@ -13,9 +13,6 @@ from pathlib import Path
 
 from verify import newtarget
 
-help = ("write a commented target file to start from: the conventions, SO3 exp wired, every "
-        "other operation of the catalogue a stub with its layout")
-
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("name", metavar="NAME",

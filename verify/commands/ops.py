@@ -15,9 +15,6 @@ from reference.conventions import ConventionError
 from verify import catalogue
 from verify.errors import UserError
 
-help = ("list every operation of the catalogue: definition, input and output kinds and sizes "
-        "in a convention, the convention fields that apply")
-
 epilog = "Error metrics (the README's \"Error metrics\" section is this text):\n\n" + \
     catalogue.METRICS
 

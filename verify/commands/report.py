@@ -25,8 +25,6 @@ from reference import ops
 from verify.budgets import BUDGETS
 from verify.errors import UserError
 
-help = "measure the default targets (or --targets) and write the accuracy and speed report"
-
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--targets", default=None, metavar="A,B,...",

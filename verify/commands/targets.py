@@ -11,9 +11,6 @@ import argparse
 
 from verify.targets import listing
 
-help = ("list the built-in targets: specimens, exemplary, libraries (with the installed "
-        "version, or how to install) and drivers")
-
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="print strict JSON")

@@ -9,8 +9,6 @@ from pathlib import Path
 from verify import vectors
 from verify.errors import UserError
 
-help = "write certified reference test vectors (JSON Lines, CSV or NPZ) for one operation"
-
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("group", metavar="GROUP", help="SO2, SE2, SO3, SE3, Sim3 or S3")
