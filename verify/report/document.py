@@ -38,6 +38,10 @@ class Table:
     header: tuple[str, ...]
     rows: tuple[tuple[Cell, ...], ...]
     align: str = ""  # per column "l" or "r"; default: first left, rest right
+    # HTML only: data-* attributes per row and per column (header and cells), for the filters;
+    # each a tuple of (name, value) pairs
+    row_data: tuple = ()
+    col_data: tuple = ()
 
 
 @dataclass(frozen=True)
@@ -56,6 +60,16 @@ class Image:
 class Details:
     summary: str
     blocks: tuple = field(default_factory=tuple)
+
+
+@dataclass(frozen=True)
+class Section:
+    """Blocks the HTML page can filter (a ``<div>`` with ``data-*`` attributes, e.g.
+    ``(("lib", "gtsam"), ("group", "SO3"))``, and an id); in Markdown just the blocks."""
+    blocks: tuple
+    data: tuple = ()
+    ident: str = ""
+    collapsed: str = ""  # HTML: a <details> with this summary around the blocks
 
 
 def anchor(text: str) -> str:

@@ -9,10 +9,15 @@ from __future__ import annotations
 from verify.report import document as d
 
 MARKS = {"bad": "‼", "forced": "κ", "fail": "✗"}
+# leaderboard classes (``verify.report.leaderboard``): a coloured sign before the text
+PREFIX = {"lb-c4": "🟩", "lb-c1e3": "🟨", "lb-c1e8": "🟧", "lb-worse": "🟥", "lb-fail": "✗",
+          "lb-none": "·"}
 
 
 def _cell(c: d.Cell) -> str:
     text = c.text.replace("|", "\\|").replace("\n", " ")
+    if c.mark in PREFIX:
+        return f"{PREFIX[c.mark]} {text}".rstrip()
     sign = MARKS.get(c.mark)
     if sign and text:
         return f"**{text}** {sign}"
@@ -33,6 +38,8 @@ def render(blocks) -> str:
     lines: list[str] = []
     for b in blocks:
         if isinstance(b, d.Heading):
+            if b.anchor and b.anchor != d.anchor(b.text):
+                lines += [f'<a id="{b.anchor}"></a>', ""]
             lines += ["#" * b.level + " " + b.text, ""]
         elif isinstance(b, d.Para):
             lines += [b.text, ""]
@@ -45,6 +52,8 @@ def render(blocks) -> str:
             lines += [fence + b.lang, b.text.rstrip("\n"), fence, ""]
         elif isinstance(b, d.Image):
             lines += [f"![{b.alt}]({b.path})", ""]
+        elif isinstance(b, d.Section):
+            lines += render(b.blocks).splitlines() + [""]
         elif isinstance(b, d.Details):
             lines += ["<details>", f"<summary>{b.summary}</summary>", ""]
             lines += render(b.blocks).splitlines()
