@@ -3,15 +3,15 @@
     lieverify report [--targets a,b,...] [--suite default|torch] [--budget standard]
                      [--seed 0] [--out reports/] [--json PATH] [--no-speed] [--no-plots]
 
-Writes ``report.md``, ``report.json``, ``report.html``, ``speed.md`` and ``plots/`` into
-``--out`` (default ``reports/``, ``reports/torch/`` for ``--suite torch``); ``--json PATH``
-alone writes only the JSON record, to PATH. A target that cannot be measured (library not
-installed, driver not built, a spec naming nothing) is in the report with the reason. Exit 0
-once written; 2 for bad usage (an unknown target name, say). ``--check`` remakes the report in a
-temporary folder and exits 1 when its reproducible part (report.md, the record less
-``provenance`` and ``speed``) differs from the one in ``--out``: bit for bit for each target
-measured with the committed dispatch signature and version, within a factor for the others
-(``verify.report.compare``); it says how many findings reproduced which way.
+Writes ``report.md``, ``libs/<target>.md``, ``report.json``, ``report.html``, ``speed.md`` and
+``plots/`` into ``--out`` (default ``reports/``, ``reports/torch/`` for ``--suite torch``);
+``--json PATH`` alone writes only the JSON record, to PATH. A target that cannot be measured
+(library not installed, driver not built, a spec naming nothing) is in the report with the
+reason. Exit 0 once written; 2 for bad usage (an unknown target name, say). ``--check`` remakes
+the report in a temporary folder and exits 1 when its reproducible part (report.md, the library
+pages, the record less ``provenance`` and ``speed``) differs from the one in ``--out``: bit for
+bit for each target measured with the committed dispatch signature and version, within a factor
+for the others (``verify.report.compare``); it says how many findings reproduced which way.
 """
 
 from __future__ import annotations
@@ -141,6 +141,8 @@ def check(args, names, out: Path) -> int:
             ops=args.op, dtypes=args.dtype, n=args.n, cache_dir=args.cache_dir,
             timeout=args.timeout, command=committed["generator"]["command"], links_from=out)
         fresh_md = (Path(tmp) / "report.md").read_text(encoding="utf-8")
+        fresh_libs = {p.name: p.read_text(encoding="utf-8")
+                      for p in sorted((Path(tmp) / "libs").glob("*.md"))}
         fresh = record.load(Path(tmp) / "report.json")
     from verify.report import compare
 
@@ -150,6 +152,15 @@ def check(args, names, out: Path) -> int:
         old_md = committed_md.read_text(encoding="utf-8")
         if _without_figures(old_md) != _without_figures(fresh_md):
             problems.append(f"{committed_md} differs from the remade page")
+        old_libs = {p.name: p.read_text(encoding="utf-8")
+                    for p in sorted((out / "libs").glob("*.md"))}
+        for name in sorted(set(old_libs) | set(fresh_libs)):
+            if name not in old_libs or name not in fresh_libs:
+                problems.append(f"{out / 'libs' / name}: "
+                                + ("not in the remade report" if name in old_libs
+                                   else "missing (the remade report has it)"))
+            elif _without_figures(old_libs[name]) != _without_figures(fresh_libs[name]):
+                problems.append(f"{out / 'libs' / name} differs from the remade page")
     for name, why in result.other_dispatch.items():
         print(f"report check: {name} ran under another dispatch ({why}): its cells and "
               f"findings compared within ×{reproduce.FACTOR:g}", file=sys.stderr)
@@ -170,5 +181,18 @@ def check(args, names, out: Path) -> int:
 
 
 def _without_figures(md: str) -> str:
-    """The page up to its figures section (the check draws none)."""
-    return md.split("\n## Error against θ", 1)[0].rstrip("\n")
+    """The page without its figures section (the check draws none): from its heading to the
+    next heading of the same level."""
+    out, skip = [], None
+    for line in md.split("\n"):
+        level = len(line) - len(line.lstrip("#")) if line.startswith("#") else 0
+        if level and line[level:].strip() == "Error against θ":
+            skip = level
+            continue
+        if skip is not None:
+            if level and level <= skip:
+                skip = None
+            else:
+                continue
+        out.append(line)
+    return "\n".join(out).rstrip("\n")

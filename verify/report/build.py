@@ -1,12 +1,15 @@
 """Make the report: measure, classify, time, draw, write (every file atomically).
 
 ``make_report(...)`` writes into ``out``: ``report.md`` (no timings, no timestamps, no commit:
-reproducible from the code, the pins and the seed), ``report.json`` (the record,
-``verify.report.record``), ``report.html`` (one self-contained page: everything in report.md
-plus the speed tables and every figure inline), ``speed.md`` (machine-dependent) and
-``plots/*.png``; outside a checkout's ``reports/``, also ``seed-claims.md`` (the claims report
-the page links to), so that every link resolves in ``out``. With ``json_only`` it writes the
-record alone, to ``json_path``.
+reproducible from the code, the pins and the seed: the targets, the leaderboard, the defects
+ranked, the summary, the claims, links to the rest), ``libs/<target>.md`` (one page per
+measured target: its defects, findings, regime tables and figure), ``report.json`` (the record,
+``verify.report.record``), ``report.html`` (one self-contained page: everything in the Markdown
+pages, one section per target, filters, the speed tables and every figure inline), ``speed.md``
+(machine-dependent) and ``plots/<target>.png``; outside a checkout's ``reports/``, also
+``seed-claims.md`` (the claims report the page links to), so that every link resolves in
+``out``. With ``json_only`` it writes the record alone, to ``json_path``. ``render`` makes every
+page of a saved record (``render_record`` writes them, without figures).
 """
 
 from __future__ import annotations
@@ -22,7 +25,8 @@ from pathlib import Path
 
 from verify import atomic
 from verify.report import claims as claims_mod
-from verify.report import collect, content, findings, html, markdown, plots, record, timing
+from verify.report import collect, content, findings, html, markdown, pages, plots, record, timing
+from verify.report import defects as defects_mod
 from verify.report.progress import bar
 
 
@@ -33,11 +37,12 @@ class Written:
     seconds: dict[str, float]
 
 
-def error_plots(measured_list, *, progress: bool | None = None) -> dict[str, bytes]:
-    """One PNG per (group, op) that some measured target offers: ``{"SO3.exp": png}``."""
-    names = [m.spec.name for m in measured_list if m.measured]
-    colour = plots.colours(names)
-    per: dict[tuple[str, str], dict[str, list]] = defaultdict(lambda: defaultdict(list))
+def library_plots(measured_list, defects: list[dict] | None = None, *,
+                  progress: bool | None = None) -> dict[str, bytes | str]:
+    """One PNG per measured target: small multiples of its error against θ, one panel per
+    operation, beside the exemplary floor, with its defects' onsets: ``{"gtsam": png}``."""
+    per: dict[str, dict[tuple[str, str], dict[str, dict]]] = defaultdict(
+        lambda: defaultdict(dict))
     for m in measured_list:
         if not m.measured:
             continue
@@ -47,10 +52,21 @@ def error_plots(measured_list, *, progress: bool | None = None) -> dict[str, byt
             theta = collect.rotation_angles(cr)
             if theta is None:
                 continue
-            per[(cr.case.group, cr.case.op)][cr.case.dtype].append(
-                (m.spec.name, plots.series_of(cr, theta)))
-    keys = [k for k in collect.op_order() if k in per]
-    jobs = [(f"{g}.{o}", dict(per[(g, o)]), colour) for g, o in keys]
+            per[m.spec.name][(cr.case.group, cr.case.op)][cr.case.dtype] = plots.thin(
+                plots.series_of(cr, theta))
+    onsets: dict[tuple[str, str, str], list[float]] = defaultdict(list)
+    for x in defects or ():
+        o = x.get("onset") or {}
+        for g, op in defects_mod.parts(x):
+            onsets[(x["target"], g, op)] += [v for v in (o.get("theta"), o.get("theta_high"))
+                                             if isinstance(v, (int, float))]
+    floor = per.get("exemplary", {})
+    order = collect.op_order()
+    jobs = []
+    for name, cases in per.items():
+        panels = [(f"{g}.{o}", cases[(g, o)], floor.get((g, o), {}), onsets.get((name, g, o), []))
+                  for g, o in order if (g, o) in cases]
+        jobs.append((name, panels))
     out = {}
     with _pool(len(jobs)) as pool, bar(len(jobs), "plots", progress) as advance:
         for key, data in (pool.map(_draw, jobs) if pool else map(_draw, jobs)):
@@ -61,9 +77,9 @@ def error_plots(measured_list, *, progress: bool | None = None) -> dict[str, byt
 
 def _draw(job) -> tuple[str, bytes | str]:
     """A figure's PNG, or why it could not be drawn (a report is not lost to one figure)."""
-    key, rows, colour = job
+    key, panels = job
     try:
-        return key, plots.png(plots.error_figure(key, rows, colour))
+        return key, plots.png(plots.library_figure(key, panels), dpi=plots.SMALL_DPI)
     except Exception as exc:
         where = traceback.extract_tb(exc.__traceback__)[-1]
         return key, (f"{type(exc).__name__}: {exc} ({Path(where.filename).name}:"
@@ -144,12 +160,13 @@ def make_report(names, *, suite: str = "default", out: str | os.PathLike = "repo
     images: dict[str, bytes] = {}
     plot_files: dict[str, str] = {}
     if draw:
-        for key, data in error_plots(measured, progress=progress).items():
+        ranked = defects_mod.of(rec)
+        for key, data in library_plots(measured, ranked, progress=progress).items():
             if isinstance(data, str):
                 say(f"plots: {key} not drawn: {data}")
                 continue
-            images[f"plots/{key}.png"] = data
-            plot_files[key] = f"plots/{key}.png"
+            images[f"plots/{pages.slug(key)}.png"] = data
+            plot_files[key] = f"plots/{pages.slug(key)}.png"
         sp_png = speed_plot(rec)
         if sp_png is not None:
             images["plots/speed_accuracy.png"] = sp_png
@@ -168,24 +185,81 @@ def make_report(names, *, suite: str = "default", out: str | os.PathLike = "repo
         files.append(atomic.write_text(out / claims_mod.LINK, claims_mod.markdown(verdicts)))
     # link the speed page only where there is one: written now, or already beside the page
     speed_link = "speed.md" if sp is not None or (base / "speed.md").is_file() else None
-    blocks = content.report_blocks(rec, plot_files, claims_link, speed_link)
     speed_blocks = (content.speed_blocks(sp, "plots/speed_accuracy.png"
                                          if "plots/speed_accuracy.png" in images else None)
                     if sp is not None else [])
+    texts = render(rec, base=base, plot_files=plot_files, claims_link=claims_link,
+                   speed_link=speed_link, images=images, extra_html=speed_blocks)
     for rel, data in images.items():
         files.append(atomic.write_bytes(out / rel, data))
     _remove_stale_plots(out / "plots", set(images))
-    files.append(atomic.write_text(out / "report.md", markdown.render(blocks)))
+    _remove_stale_pages(out / "libs", {k for k in texts if k.startswith("libs/")})
+    files.append(atomic.write_text(out / "report.md", texts["report.md"]))
     files.append(atomic.write_text(out / "report.json", record.dumps(rec)))
+    for rel in sorted(texts):
+        if rel.startswith("libs/"):
+            files.append(atomic.write_text(out / rel, texts[rel]))
     if json_path is not None and Path(json_path).resolve() != (out / "report.json").resolve():
         files.append(atomic.write_text(json_path, record.dumps(rec)))
     if sp is not None:
         files.append(atomic.write_text(out / "speed.md", markdown.render(speed_blocks)))
-    title = blocks[0].text if blocks else "lieverify report"
-    files.append(atomic.write_text(out / "report.html",
-                                   html.render(blocks + speed_blocks, images, title=title)))
+    files.append(atomic.write_text(out / "report.html", texts["report.html"]))
     seconds["total"] = time.monotonic() - t0
     return Written(rec, files, seconds)
+
+
+def render(rec: dict, *, base: str | os.PathLike, plot_files: dict[str, str] | None = None,
+           claims_link: str = claims_mod.LINK, speed_link: str | None = None,
+           images: dict[str, bytes] | None = None, extra_html=()) -> dict[str, str]:
+    """Every page of a record, as text: ``{"report.md": …, "libs/<target>.md": …,
+    "report.html": …}``. ``base``: the folder the pages will be in (issue files and the PyTorch
+    report are linked where they exist, seen from there); ``plot_files``: ``{"gtsam":
+    "plots/gtsam.png"}``, relative to ``base``; ``images``: the PNGs the HTML page embeds
+    (keyed by those paths); ``extra_html``: blocks appended to the HTML page (the speed
+    tables)."""
+    base = Path(base).resolve()
+    plot_files = {k: v for k, v in (plot_files or {}).items() if k != "speed_accuracy"}
+
+    def issue(x):
+        rel = x.get("issue_file")
+        if not rel:
+            return None
+        for where in (base, record.ROOT):
+            if (where / rel).is_file():
+                return Path(os.path.relpath(where / rel, base)).as_posix()
+        return None
+
+    torch = None
+    if rec["settings"].get("suite") == "default" and (base / "torch" / "report.md").is_file():
+        torch = "torch/report.md"
+    md = pages.markdown_pages(rec, claims_link=claims_link, speed_link=speed_link,
+                              plots=plot_files, issue=issue, torch=torch)
+    out = {rel: markdown.render(blocks) for rel, blocks in md.items()}
+    blocks, filters = pages.html_blocks(rec, claims_link=claims_link, speed_link=speed_link,
+                                        plots=plot_files, issue=issue, torch=torch)
+    title = blocks[0].text if blocks else "lieverify report"
+    out["report.html"] = html.page(blocks + list(extra_html), images or {}, title=title,
+                                   filters=filters)
+    return out
+
+
+def render_record(rec: dict, out: str | os.PathLike, *, claims_link: str = claims_mod.LINK,
+                  speed_link: str | None = None) -> list[Path]:
+    """Write the Markdown and HTML pages of a saved record into ``out`` (no figures: they need
+    the measured points)."""
+    out = Path(out)
+    texts = render(rec, base=out, claims_link=claims_link, speed_link=speed_link)
+    _remove_stale_pages(out / "libs", {k for k in texts if k.startswith("libs/")})
+    return [atomic.write_text(out / rel, text) for rel, text in sorted(texts.items())]
+
+
+def _remove_stale_pages(folder: Path, written: set[str]) -> None:
+    """Library pages left in ``folder`` by an earlier run of other targets."""
+    if not folder.is_dir():
+        return
+    for p in folder.glob("*.md"):
+        if f"libs/{p.name}" not in written:
+            p.unlink()
 
 
 def _remove_stale_plots(folder: Path, written: set[str]) -> None:

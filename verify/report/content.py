@@ -1,4 +1,5 @@
-"""What the report says, as blocks (``verify.report.document``), built from the JSON record.
+"""What the report says, as blocks (``verify.report.document``), built from the JSON record:
+the pieces the pages share (``verify.report.pages`` puts them together) and the speed page.
 
 Building the pages from the record (not from the live run) keeps the Markdown, the HTML and
 the JSON in agreement, and lets a saved record be rendered again.
@@ -7,12 +8,11 @@ the JSON in agreement, and lets a saved record be rendered again.
 from __future__ import annotations
 
 import math
-from collections import Counter, defaultdict
+from collections import defaultdict
 
-from reference import ops as catalogue
 from verify import reproduce
 from verify.report import document as d
-from verify.report.findings import CLASSES, THRESHOLD_EPS
+from verify.report.findings import THRESHOLD_EPS
 from verify.sampling import regimes as rg
 
 REGIMES = [r.name for r in rg.ANGLE_REGIMES]
@@ -149,38 +149,6 @@ def targets_section(record: dict) -> list:
                      "status"), tuple(rows), align="lllllll")]
 
 
-def summary_section(record: dict) -> list:
-    cells = defaultdict(int)
-    forced = defaultdict(int)
-    worst: dict[str, float] = {}
-    for e in record["accuracy"]:
-        for r in e.get("regimes", []):
-            if r["past_threshold"]:
-                cells[e["target"]] += 1
-                forced[e["target"]] += bool(r["forced_by_conditioning"])
-            mx = r["normwise"].get("max")
-            if isinstance(mx, float):
-                worst[e["target"]] = max(worst.get(e["target"], 0.0), mx)
-    by_class = defaultdict(Counter)
-    for f in record["findings"]:
-        by_class[f["target"]][f["class"]] += 1
-    rows = []
-    for t in record["targets"]:
-        if t["status"] != "measured":
-            continue
-        n = t["name"]
-        fc = by_class.get(n, Counter())
-        fin = ", ".join(f"{fc[c]} {c}" for c in CLASSES if fc[c]) or (
-            "– (floor)" if t["role"] == "floor" else "none")
-        marked = str(cells.get(n, 0)) + (f" ({forced[n]} κ)" if forced.get(n) else "")
-        rows.append((d.Cell(f"`{n}`"), d.Cell(marked, "bad" if cells.get(n) else ""),
-                     d.Cell(fin), d.Cell(num(worst.get(n)))))
-    return [d.Heading(2, "Summary"),
-            d.Table(("target", "cells marked (of them forced by κ)", "findings",
-                     "worst finite error (eps)"),
-                    tuple(rows), align="lrlr")]
-
-
 def _finding_blocks(i: int, f: dict) -> list:
     title = (f"F{i}. `{f['target']}` {f['group']}.{f['op']} {f['dtype']}, "
              f"{f['regime']}: {f['class']}")
@@ -237,52 +205,6 @@ def _finding_blocks(i: int, f: dict) -> list:
     return out
 
 
-def findings_section(record: dict) -> list:
-    fs = record["findings"]
-    lib = list(enumerate((f for f in fs if f["role"] == "library"), 1))
-    ctx = [f for f in fs if f["role"] == "context"]
-    out = [d.Heading(2, "Findings"),
-           d.Para(f"Every cell of a library where some output is wrong by more than "
-                  f"{THRESHOLD_EPS:g} eps beyond what the input's conditioning forces "
-                  f"(error / max(κ, 1)), is NaN or inf, is a valid but non-principal Log away "
-                  f"from the branch cut, or where the library crashed, hung or raised. Each "
-                  f"comes with its worst input as hex floats (`float.fromhex`, C's `strtod`), "
-                  f"the certified reference, the library's output and, for Python libraries, "
-                  f"a snippet calling the library's public API that prints the same output "
-                  f"(`tests/report/test_findings_reproduce.py` runs every one).")]
-    if not lib:
-        out.append(d.Para("No library target has a finding."))
-    else:
-        rows = tuple((d.Cell(f"[F{i}](#f{i})"), d.Cell(f"`{f['target']}`"),
-                      d.Cell(f"{f['group']}.{f['op']}"), d.Cell(f["dtype"]),
-                      d.Cell(f["regime"]), d.Cell(f["class"], "fail"),
-                      d.Cell(f"{f['points']}/{f['of']}" if f.get("points") is not None
-                             else "–"),
-                      d.Cell(num(f.get("max_eps")) if f.get("max_eps") is not None else "–"))
-                     for i, f in lib)
-        out.append(d.Table(("#", "library", "op", "dtype", "regime", "class", "points",
-                            "max (eps)"), rows, align="llllllrr"))
-        for i, f in lib:
-            out += _finding_blocks(i, f)
-    if ctx:
-        out.append(d.Heading(3, "Context targets"))
-        out.append(d.Para("The built-in specimens (the note's formulas implemented literally, "
-                          "`note-group`; the careful control, `careful`; the known-bad "
-                          "variants) are not libraries; their findings, with the worst input, "
-                          "for comparison:"))
-        rows = tuple((d.Cell(f"`{f['target']}`"), d.Cell(f"{f['group']}.{f['op']}"),
-                      d.Cell(f["dtype"]), d.Cell(f["regime"]), d.Cell(f["class"]),
-                      d.Cell(f"{f['points']}/{f['of']}" if f.get("points") is not None
-                             else "–"),
-                      d.Cell(num(f.get("max_eps")) if f.get("max_eps") is not None else "–"),
-                      d.Cell(_inputs(f["reproducer"]["input"]) if f.get("reproducer")
-                             else f.get("message", "")))
-                     for f in ctx)
-        out.append(d.Table(("target", "op", "dtype", "regime", "class", "points",
-                            "max (eps)", "worst input"), rows, align="lllllrrl"))
-    return out
-
-
 def claims_section(record: dict, link: str) -> list:
     c = record.get("claims")
     out = [d.Heading(2, "The seed note's claims")]
@@ -306,98 +228,6 @@ def claims_section(record: dict, link: str) -> list:
 def _short(text: str, n: int) -> str:
     text = " ".join(text.split())
     return text if len(text) <= n else text[: n - 1] + "…"
-
-
-def accuracy_section(record: dict) -> list:
-    out = [d.Heading(2, "Accuracy tables"),
-           d.Para("Per group and dtype: one row per operation and target, one column per θ "
-                  "regime; each cell is max / p99 / RMS of the normwise error in eps.")]
-    entries = defaultdict(list)
-    for e in record["accuracy"]:
-        entries[(e["group"], e["dtype"])].append(e)
-    order = {t["name"]: i for i, t in enumerate(record["targets"])}
-    op_index = {k: i for i, k in enumerate(catalogue.OPS)}
-    for group in catalogue.GROUPS:
-        for dt in ("float64", "float32"):
-            es = [e for e in entries.get((group, dt), []) if e["status"] != "skipped"]
-            if not es:
-                continue
-            es.sort(key=lambda e: (op_index.get((e["group"], e["op"]), 999),
-                                   order.get(e["target"], 999)))
-            present = {r["regime"] for e in es for r in e.get("regimes", [])}
-            cols = [r for r in REGIMES if r in present]
-            rows, marked = [], []
-            for e in es:
-                cells = [d.Cell(e["op"]), d.Cell(f"`{e['target']}`")]
-                if e["status"] == "failed":
-                    cells.append(d.Cell(f"failed: {_short(e['reason'], 120)}", "fail"))
-                    cells += [d.Cell("")] * (len(cols) - 1)
-                else:
-                    by = {r["regime"]: r for r in e["regimes"]}
-                    for c in cols:
-                        r = by.get(c)
-                        if r is None:
-                            cells.append(d.Cell(""))
-                            continue
-                        mark = cell_mark(r)
-                        cells.append(d.Cell(cell_text(r), mark))
-                        if mark in ("bad", "fail") and r.get("worst"):
-                            marked.append((e, r))
-                rows.append(tuple(cells))
-            out.append(d.Heading(3, f"{group} {dt}"))
-            out.append(d.Table(("op", "target", *cols), tuple(rows),
-                               align="ll" + "r" * len(cols)))
-            if marked:
-                items = tuple(
-                    f"{e['op']} `{e['target']}` {r['regime']}: "
-                    f"{num(r['worst'].get('error_eps'))} eps at "
-                    f"{_inputs(r['worst']['input'])}"
-                    for e, r in marked)
-                out.append(d.Details(f"worst inputs of the {len(marked)} marked cells",
-                                     (d.Items(items),)))
-    return out
-
-
-def skipped_section(record: dict) -> list:
-    per = defaultdict(list)
-    for e in record["accuracy"]:
-        if e["status"] == "skipped":
-            per[e["target"]].append(e)
-    if not per:
-        return []
-    items = []
-    for t, es in per.items():
-        reasons = Counter(e["reason"] for e in es)
-        ops_ = sorted({f"{e['group']}.{e['op']}" for e in es},
-                      key=lambda k: list(catalogue.OPS).index(tuple(k.split("."))))
-        items.append(f"`{t}`: {len(es)} cases ("
-                     + "; ".join(f"{k}: {v}" for k, v in reasons.items()) + "): "
-                     + ", ".join(ops_))
-    return [d.Heading(2, "Not offered"), d.Items(tuple(items))]
-
-
-def plots_section(plot_files: dict[str, str]) -> list:
-    if not plot_files:
-        return []
-    out = [d.Heading(2, "Error against θ"),
-           d.Para("Normwise error in eps against θ, log–log, per operation: one colour per "
-                  "target, its points and their moving maximum; the exemplary implementation "
-                  "in black is the floor. Narrow panels on the left hold θ = 0 and θ < 1e-16; "
-                  "× marks NaN/inf outputs and ▲ non-principal ones (along the top).")]
-    for key, path in plot_files.items():
-        if key == "speed_accuracy":
-            continue
-        out.append(d.Image(path, key))
-    return out
-
-
-def report_blocks(record: dict, plot_files: dict[str, str], claims_link: str,
-                  speed_link: str | None = "speed.md") -> list:
-    """The page's blocks; ``claims_link``/``speed_link``: where the claims report and the speed
-    page are, relative to the page (``speed_link`` None: no speed page beside it)."""
-    return [*intro(record, speed_link), *targets_section(record), *summary_section(record),
-            *findings_section(record), *claims_section(record, claims_link),
-            *accuracy_section(record), *skipped_section(record), *plots_section(plot_files)]
 
 
 # --- speed --------------------------------------------------------------------------------------

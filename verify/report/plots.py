@@ -1,11 +1,11 @@
 """The report's figures (matplotlib, Agg backend), as PNG bytes.
 
-``error_figure``: per operation, the normwise error in eps against θ on log–log axes, one series
-per target (its points and their moving maximum over bins of log θ), the exemplary
-implementation drawn in black as the floor; θ = 0 and θ below 1e-16 (subnormal, tiny) get
-their own narrow panels so the 1e-16 … 4π range stays readable; NaN/inf outputs are crosses
-and valid but non-principal ones triangles along the top edge; the dashed line is the
-threshold. One row per dtype.
+``library_figure``: one target's small multiples, one panel per operation: the normwise error in
+eps against θ on log–log axes, its points and their moving maximum over bins of log θ per
+dtype, the exemplary implementation's moving maximum in black as the floor (θ = 0 and θ below
+1e-17 on the left edge); NaN/inf outputs are crosses and valid but non-principal ones triangles
+along the top edge; the dashed line is the threshold; red dotted lines mark the target's
+defect onsets.
 
 ``speed_accuracy_figure``: per dtype, x = throughput (points/s), y = the worst normwise error
 over the case's regimes, one marker per operation, one colour per target.
@@ -28,6 +28,7 @@ Y_FLOOR = 1e-2  # errors below are drawn on the bottom edge
 Y_CEILING = 1e17  # and errors above (a wrong answer of order 1, in eps) at this height
 TINY_EDGE = 1e-16
 DPI = 80
+SMALL_DPI = 60  # the per-library small multiples
 
 
 def _plt():
@@ -62,9 +63,9 @@ def colours(names: list[str]) -> dict[str, str]:
     return out
 
 
-def png(fig) -> bytes:
+def png(fig, dpi: int = DPI) -> bytes:
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=DPI, metadata={"Software": None})
+    fig.savefig(buf, format="png", dpi=dpi, metadata={"Software": None})
     _plt().close(fig)
     return buf.getvalue()
 
@@ -100,88 +101,6 @@ def series_of(cr, theta: np.ndarray) -> dict:
             "pi_offset": np.abs((theta - math.pi) - PI_LO)}
 
 
-# (title, width, x of each point, which points, x range or None for the θ = 0 strip)
-def _panels(s: dict):
-    th = s["theta"]
-    jitter = (np.arange(th.size) % 7) / 7 * 0.6 + 0.2
-    off = np.maximum(s["pi_offset"], 1e-17)
-    return (
-        ("θ = 0", 0.35, jitter, th == 0, None),
-        ("0 < θ < 1e-16", 1.3, th, (th > 0) & (th < TINY_EDGE), (3e-324, TINY_EDGE, 0.25)),
-        ("θ", 4.6, th, th >= TINY_EDGE, (TINY_EDGE, 20.0, 4)),
-        ("near π: |θ − π|", 1.6, off, s["near_pi"], (1e-17, 1e-2, 2)),
-    )
-
-
-def error_figure(title: str, rows: dict[str, list[tuple[str, dict]]], colour: dict[str, str]):
-    """``rows``: dtype → [(target name, series_of(...)), …]."""
-    plt = _plt()
-    dtypes = [d for d in ("float64", "float32") if rows.get(d)]
-    widths = [p[1] for p in _panels(rows[dtypes[0]][0][1])]
-    fig, axes = plt.subplots(len(dtypes), len(widths), figsize=(12, 3.1 * len(dtypes)),
-                             squeeze=False, sharey="row",
-                             gridspec_kw={"width_ratios": widths, "wspace": 0.05})
-    for r, dt in enumerate(dtypes):
-        series = rows[dt]
-        top = max([THRESHOLD_EPS * 4] + [float(np.max(s["err"][s["good"]]))
-                                         for _, s in series if np.any(s["good"])])
-        top = min(10.0 ** math.ceil(math.log10(top * 2)), Y_CEILING * 10)
-        for name, s in series:
-            c = colour[name]
-            floor = name == "exemplary"
-            lw = 1.8 if floor else 1.1
-            kw = dict(s=4 if not floor else 3, color=c, alpha=0.35 if not floor else 0.5,
-                      linewidths=0)
-            for k, (_, _, x, sel, rng) in enumerate(_panels(s)):
-                ax = axes[r][k]
-                good = sel & s["good"]
-                ax.scatter(x[good], s["err"][good], **kw)
-                if rng is None:
-                    if np.any(good):
-                        ax.plot([0, 1], [s["err"][good].max()] * 2, color=c, lw=lw)
-                else:
-                    mx, my = _moving_max(x[good], s["err"][good], max(rng[0], 5e-324),
-                                         rng[1], rng[2])
-                    ax.plot(mx, my, color=c, lw=lw, drawstyle="steps-mid",
-                            label=(f"{name} (floor)" if floor else name) if k == 2 else None)
-                for mask, marker in ((s["bad"], "x"), (s["other"], "^")):
-                    m = sel & mask
-                    if np.any(m):
-                        ax.scatter(x[m], np.full(int(m.sum()), top / 1.6), marker=marker,
-                                   color=c, s=22)
-        for k, (label, _, _, _, rng) in enumerate(_panels(series[0][1])):
-            ax = axes[r][k]
-            ax.set_yscale("log")
-            ax.set_ylim(Y_FLOOR / 1.5, top)
-            ax.axhline(THRESHOLD_EPS, color="grey", lw=0.8, ls="--")
-            ax.grid(True, which="major", lw=0.3, alpha=0.6)
-            if rng is None:
-                ax.set_xlim(0, 1)
-                ax.set_xticks([0.5], ["0"])
-            else:
-                ax.set_xscale("log")
-                ax.set_xlim(rng[0], rng[1])
-            if k == 1:
-                ax.set_xticks([1e-300, 1e-200, 1e-100])
-            if k == 3:
-                ax.set_xticks([1e-16, 1e-12, 1e-8, 1e-4])
-            if k == 2:
-                ax.axvline(math.pi, color="grey", lw=0.5, ls=":")
-                ax.axvline(2 * math.pi, color="grey", lw=0.5, ls=":")
-            if k > 0:
-                ax.tick_params(axis="y", left=False, labelleft=False)
-            if r == len(dtypes) - 1:
-                ax.set_xlabel(label, fontsize=8)
-            _plain_log_axes(ax)
-        axes[r][0].set_ylabel(f"{dt}: error (eps)")
-        if r == 0:
-            axes[r][2].legend(loc="upper left", fontsize=7, ncol=2, framealpha=0.8)
-    fig.suptitle(title + "  (× NaN/inf, ▲ non-principal; dashed: "
-                 f"{THRESHOLD_EPS:g} eps)", fontsize=10)
-    fig.subplots_adjust(left=0.07, right=0.99, top=0.9, bottom=0.14)
-    return fig
-
-
 def speed_accuracy_figure(points: dict[str, list[tuple[str, float, float]]],
                           colour: dict[str, str]):
     """``points``: dtype → [(target, points/s, max error eps), …]."""
@@ -207,4 +126,81 @@ def speed_accuracy_figure(points: dict[str, list[tuple[str, float, float]]],
         _plain_log_axes(ax)
         ax.legend(fontsize=7)
     fig.tight_layout()
+    return fig
+
+
+# --- one library: small multiples ----------------------------------------------------------------
+
+DTYPE_COLOUR = {"float64": "#1f77b4", "float32": "#ff7f0e"}
+X_LO, X_HI = 1e-17, 20.0  # θ below X_LO (0 and the tiny regime) is drawn at the left edge
+MAX_POINTS = 300  # per series: a figure stays small and quick
+
+
+def thin(s: dict) -> dict:
+    """Cut a series to the points a small panel needs: every failing or non-principal point,
+    then the largest errors and an even spread of the rest (MAX_POINTS in all)."""
+    n = s["theta"].size
+    if n <= MAX_POINTS:
+        return s
+    keep = np.zeros(n, dtype=bool)
+    keep |= s["bad"] | s["other"]
+    order = np.argsort(-np.where(s["good"], s["err"], -1.0))
+    keep[order[: MAX_POINTS // 4]] = True
+    keep[np.linspace(0, n - 1, MAX_POINTS // 2).astype(int)] = True
+    return {k: (v[keep] if isinstance(v, np.ndarray) and v.shape[:1] == (n,) else v)
+            for k, v in s.items()}
+
+
+def library_figure(title: str, panels: list[tuple[str, dict, dict, list]]):
+    """``panels``: [(op key, {dtype: series}, {dtype: exemplary series}, onsets θ), …]: one
+    small panel per operation, the library's points and moving maximum per dtype, the floor's
+    moving maximum in black, defect onsets as red dotted lines."""
+    plt = _plt()
+    n = max(1, len(panels))
+    ncol = min(6, n)
+    nrow = math.ceil(n / ncol)
+    fig, axes = plt.subplots(nrow, ncol, figsize=(2.1 * ncol, 1.6 * nrow + 0.4),
+                             squeeze=False, sharex=True)
+    for k, (key, series, floor, onsets) in enumerate(panels):
+        ax = axes[k // ncol][k % ncol]
+        top = THRESHOLD_EPS * 4
+        for s in series.values():
+            if np.any(s["good"]):
+                top = max(top, float(np.max(s["err"][s["good"]])))
+        top = min(10.0 ** math.ceil(math.log10(top * 2)), Y_CEILING * 10)
+        for dt, s in floor.items():
+            good = s["good"]
+            x = np.clip(s["theta"][good], X_LO, X_HI)
+            mx, my = _moving_max(x, s["err"][good], X_LO, X_HI, 1)
+            ax.plot(mx, my, color=FLOOR_COLOUR, lw=1.0, drawstyle="steps-mid",
+                    ls="-" if dt == "float64" else "--")
+        for dt, s in series.items():
+            c = DTYPE_COLOUR.get(dt, "grey")
+            good = s["good"]
+            x = np.clip(s["theta"], X_LO, X_HI)
+            ax.scatter(x[good], s["err"][good], s=2, color=c, alpha=0.35, linewidths=0,
+                       rasterized=True)
+            mx, my = _moving_max(x[good], s["err"][good], X_LO, X_HI, 1)
+            ax.plot(mx, my, color=c, lw=1.0, drawstyle="steps-mid")
+            for mask, marker in ((s["bad"], "x"), (s["other"], "^")):
+                if np.any(mask):
+                    ax.scatter(x[mask], np.full(int(mask.sum()), top / 1.6), marker=marker,
+                               color=c, s=12)
+        for th in onsets:
+            if th and th > 0:
+                ax.axvline(min(max(th, X_LO), X_HI), color="#d00000", lw=0.9, ls=":")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlim(X_LO / 2, X_HI)
+        ax.set_ylim(Y_FLOOR / 1.5, top)
+        ax.axhline(THRESHOLD_EPS, color="grey", lw=0.6, ls="--")
+        ax.set_xticks([1e-16, 1e-8, 1])
+        ax.set_title(key, fontsize=8, pad=2)
+        ax.tick_params(labelsize=6, length=2, pad=1)
+        _plain_log_axes(ax)
+    for k in range(len(panels), nrow * ncol):
+        axes[k // ncol][k % ncol].axis("off")
+    fig.suptitle(f"{title}: error (eps) against θ", fontsize=9)
+    fig.subplots_adjust(left=0.06, right=0.99, top=1 - 0.45 / (1.6 * nrow + 0.4) - 0.02,
+                        bottom=0.08 if nrow > 1 else 0.14, hspace=0.45, wspace=0.25)
     return fig
