@@ -112,12 +112,17 @@ def inline(text: str) -> str:
         elif bold is not None:
             out.append(f"<strong>{html.escape(bold)}</strong>")
         elif _local(href):
-            out.append(f'<a href="{html.escape(href, quote=True)}">{html.escape(label)}</a>')
+            out.append(f'<a href="{html.escape(href, quote=True)}">{_label(label)}</a>')
         else:
-            out.append(f"{html.escape(label)} ({html.escape(href)})")
+            out.append(f"{_label(label)} ({html.escape(href)})")
         pos = m.end()
     out.append(html.escape(text[pos:]))
     return "".join(out)
+
+
+def _label(text: str) -> str:
+    """A link's text: ``code`` and **bold** inside it (it holds no "]", so no nested link)."""
+    return inline(text)
 
 
 def _local(href: str) -> bool:

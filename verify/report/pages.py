@@ -165,14 +165,17 @@ def leaderboard_tables(record: dict, ds: list[dict], links: Links,
 
 
 def leaderboard_section(record: dict, ds: list[dict], links: Links) -> list:
-    legend = ", ".join(f"{leaderboard.SIGN[k]} {lab}" for k, lab, _ in leaderboard.CLASSES)
+    legend = d.Table(("classes", *("" for _ in leaderboard.CLASSES)),
+                     ((d.Cell("worst excess"),
+                       *(d.Cell(lab, f"lb-{k}") for k, lab, _ in leaderboard.CLASSES)),),
+                     align="l" * (1 + len(leaderboard.CLASSES)))
     return [d.Heading(2, "Leaderboard"),
-            d.Para("The worst *excess* error of each target and operation: normwise error "
+            d.Para("The worst **excess** error of each target and operation: normwise error "
                    "divided by max(κ, 1) (what the input's conditioning forces taken out), in "
                    "eps, over every regime and both dtypes (the worse); one table per group. "
-                   "Classes: " + legend + ". A number links to the defect that explains it "
-                   "(+: further defects of the cell)."),
-            *leaderboard_tables(record, ds, links)]
+                   "A number links to the defect that explains it (+: further defects of the "
+                   "cell)."),
+            legend, *leaderboard_tables(record, ds, links)]
 
 
 def summary_section(record: dict, links: Links) -> list:
