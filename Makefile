@@ -56,7 +56,7 @@ derivations: setup
 	$(VENV)/bin/lieverify derive report --out reports/derivations.md
 
 # The accuracy and speed report of the default targets: reports/report.{md,html,json},
-# reports/speed.md, reports/plots/ (`lieverify report`).
+# reports/libs/<target>.md, reports/speed.md, reports/plots/ (`lieverify report`).
 accuracy-report: setup drivers
 	$(VENV)/bin/lieverify report
 
