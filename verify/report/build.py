@@ -79,7 +79,8 @@ def _draw(job) -> tuple[str, bytes | str]:
     """A figure's PNG, or why it could not be drawn (a report is not lost to one figure)."""
     key, panels = job
     try:
-        return key, plots.png(plots.library_figure(key, panels), dpi=plots.SMALL_DPI)
+        return key, plots.png(plots.library_figure(key, panels), dpi=plots.SMALL_DPI,
+                             palette=plots.SMALL_PALETTE)
     except Exception as exc:
         where = traceback.extract_tb(exc.__traceback__)[-1]
         return key, (f"{type(exc).__name__}: {exc} ({Path(where.filename).name}:"

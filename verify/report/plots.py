@@ -29,6 +29,7 @@ Y_CEILING = 1e17  # and errors above (a wrong answer of order 1, in eps) at this
 TINY_EDGE = 1e-16
 DPI = 80
 SMALL_DPI = 60  # the per-library small multiples
+SMALL_PALETTE = 32
 
 
 def _plt():
@@ -63,11 +64,22 @@ def colours(names: list[str]) -> dict[str, str]:
     return out
 
 
-def png(fig, dpi: int = DPI) -> bytes:
+def png(fig, dpi: int = DPI, palette: int | None = None) -> bytes:
+    """The figure as PNG; ``palette``: quantised to that many colours (a third of the bytes
+    for line plots, which the one HTML page embeds by the hundred)."""
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=dpi, metadata={"Software": None})
     _plt().close(fig)
-    return buf.getvalue()
+    if palette is None:
+        return buf.getvalue()
+    from PIL import Image
+
+    buf.seek(0)
+    img = Image.open(buf).convert("RGB").quantize(colors=palette,
+                                                  method=Image.Quantize.MEDIANCUT)
+    out = io.BytesIO()
+    img.save(out, format="PNG", optimize=True)
+    return out.getvalue()
 
 
 def _moving_max(x: np.ndarray, y: np.ndarray, lo: float, hi: float, per_decade: float):
@@ -160,7 +172,7 @@ def library_figure(title: str, panels: list[tuple[str, dict, dict, list]]):
     ncol = min(6, n)
     nrow = math.ceil(n / ncol)
     fig, axes = plt.subplots(nrow, ncol, figsize=(2.1 * ncol, 1.6 * nrow + 0.4),
-                             squeeze=False, sharex=True)
+                             squeeze=False)
     for k, (key, series, floor, onsets) in enumerate(panels):
         ax = axes[k // ncol][k % ncol]
         top = THRESHOLD_EPS * 4
@@ -195,6 +207,8 @@ def library_figure(title: str, panels: list[tuple[str, dict, dict, list]]):
         ax.set_ylim(Y_FLOOR / 1.5, top)
         ax.axhline(THRESHOLD_EPS, color="grey", lw=0.6, ls="--")
         ax.set_xticks([1e-16, 1e-8, 1])
+        if k + ncol < len(panels):  # a panel below: the x labels there
+            ax.tick_params(labelbottom=False)
         ax.set_title(key, fontsize=8, pad=2)
         ax.tick_params(labelsize=6, length=2, pad=1)
         _plain_log_axes(ax)
