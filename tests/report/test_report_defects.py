@@ -163,3 +163,5 @@ def test_torch_report_is_linked_where_it_exists(tmp_path):
     texts = build.render(record(), base=tmp_path)
     assert "[torch/report.md](torch/report.md)" in texts["report.md"]
     assert 'href="torch/report.md"' in texts["report.html"]
+    (tmp_path / "torch" / "report.html").write_text("<!DOCTYPE html>\n")
+    assert 'href="torch/report.html"' in build.render(record(), base=tmp_path)["report.html"]

@@ -230,14 +230,16 @@ def render(rec: dict, *, base: str | os.PathLike, plot_files: dict[str, str] | N
                 return Path(os.path.relpath(where / rel, base)).as_posix()
         return None
 
-    torch = None
+    torch = torch_html = None
     if rec["settings"].get("suite") == "default" and (base / "torch" / "report.md").is_file():
-        torch = "torch/report.md"
+        torch = torch_html = "torch/report.md"
+        if (base / "torch" / "report.html").is_file():
+            torch_html = "torch/report.html"
     md = pages.markdown_pages(rec, claims_link=claims_link, speed_link=speed_link,
                               plots=plot_files, issue=issue, torch=torch)
     out = {rel: markdown.render(blocks) for rel, blocks in md.items()}
     blocks, filters = pages.html_blocks(rec, claims_link=claims_link, speed_link=speed_link,
-                                        plots=plot_files, issue=issue, torch=torch)
+                                        plots=plot_files, issue=issue, torch=torch_html)
     title = blocks[0].text if blocks else "lieverify report"
     out["report.html"] = html.page(blocks + list(extra_html), images or {}, title=title,
                                    filters=filters)

@@ -347,8 +347,9 @@ def libraries_section(record: dict, links: Links) -> list:
                   "a snippet, its defects in full and its error against θ:"),
            d.Items(tuple(items))]
     if links.torch:
-        out.append(d.Para(f"The PyTorch libraries have their own report: "
-                          f"[torch/report.md]({links.torch})."))
+        out.append(d.Para(f"The PyTorch libraries have their own report, in the same layout: "
+                          f"[{links.torch.rsplit('/', 2)[-2]}/{links.torch.rsplit('/', 1)[-1]}]"
+                          f"({links.torch})."))
     return out
 
 
