@@ -94,3 +94,29 @@ def test_html_anchors_are_unique_and_every_fragment_resolves(small_report):
     assert len(ids) == len(set(ids))
     for frag in re.findall(r'href="#([^"]+)"', page):
         assert frag in ids, frag
+
+
+def test_the_committed_record_renders_small_pages_keeping_every_cell(tmp_path):
+    """The committed record's pages: report.md under 200 KB, the HTML text leaving room for the
+    figures under 3 MB, and every regime cell and finding on its library's page."""
+    import json
+
+    import pytest
+
+    from verify.report import build, content, record
+
+    path = record.ROOT / "reports" / "report.json"
+    if not path.is_file():
+        pytest.skip(f"{path}: no committed record")
+    rec = json.loads(path.read_text(encoding="utf-8"))
+    texts = build.render(rec, base=tmp_path, claims_link="seed-claims.md")
+    assert len(texts["report.md"].encode()) <= 200_000
+    assert len(texts["report.html"].encode()) <= 2_000_000
+    for e in rec["accuracy"]:
+        if e["status"] != "measured":
+            continue
+        page = texts[f"libs/{pages.slug(e['target'])}.md"]
+        for r in e["regimes"]:
+            assert content.cell_text(r) in page, (e["case"], e["target"], r["regime"])
+    for i, f in enumerate(rec["findings"], 1):
+        assert f'<a id="f{i}"></a>' in texts[f"libs/{pages.slug(f['target'])}.md"]
