@@ -114,6 +114,10 @@ def test_filters_from_the_address_hide_the_rest(chromium, small_report):
     rows = _hidden(dom, "tr", "lib")
     assert rows[lib] == {False}
     assert all(v == {True} for k, v in rows.items() if k != lib)
+    # a leaderboard table none of whose rows is left goes whole
+    assert all(("hidden" in m.group(1)) == (lib not in m.group(2))
+               for m in re.finditer(r"<table([^>]*)>(.*?)</table>", dom, flags=re.S)
+               if 'data-lib="' in m.group(2) and "lb-" in m.group(2))
     sections = _hidden(dom, "section", "lib")
     assert sections[lib] == {False} and all(v == {True} for k, v in sections.items()
                                             if k != lib)

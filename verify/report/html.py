@@ -75,6 +75,13 @@ SCRIPT = r"""
         el.classList.toggle("hidden", !ok);
         if (ok) shown++;
       });
+      // a table whose every filterable row is hidden goes too (its header alone says nothing)
+      document.querySelectorAll("table").forEach(function (t) {
+        var rows = t.querySelectorAll("tr[data-lib],tr[data-group],tr[data-op]");
+        var left = t.querySelectorAll("tr[data-lib]:not(.hidden),tr[data-group]:not(.hidden)," +
+                                      "tr[data-op]:not(.hidden)");
+        t.classList.toggle("hidden", rows.length > 0 && left.length === 0);
+      });
       keys.forEach(function (k) { document.getElementById("f-" + k).value = f[k] || ""; });
       document.body.setAttribute("data-filtered", keys.filter(function (k) { return f[k]; })
         .map(function (k) { return k + "=" + f[k]; }).join("&"));
