@@ -165,3 +165,24 @@ def test_torch_report_is_linked_where_it_exists(tmp_path):
     assert 'href="torch/report.md"' in texts["report.html"]
     (tmp_path / "torch" / "report.html").write_text("<!DOCTYPE html>\n")
     assert 'href="torch/report.html"' in build.render(record(), base=tmp_path)["report.html"]
+
+
+def test_library_figure_marks_defect_onsets():
+    """The small multiples draw from per-point series (here made up) and mark onsets."""
+    import numpy as np
+
+    from verify.report import plots
+
+    theta = np.geomspace(1e-20, 3.0, 400)
+    err = np.where(theta < 1e-4, 1e-4 / theta, 0.5)
+    s = {"theta": theta, "err": np.clip(err, plots.Y_FLOOR, plots.Y_CEILING),
+         "good": np.ones(400, bool), "bad": theta > 2.9, "other": np.zeros(400, bool),
+         "near_pi": np.zeros(400, bool), "pi_offset": np.abs(theta - np.pi)}
+    floor = {**s, "err": np.full(400, 0.5)}
+    fig = plots.library_figure("libA", [("SO3.log", {"float64": plots.thin(s)},
+                                          {"float64": floor}, [1e-4]),
+                                         ("SO3.exp", {"float64": s}, {}, [])])
+    onset_lines = [ln for ln in fig.axes[0].get_lines() if ln.get_linestyle() == ":"]
+    assert [ln.get_xdata()[0] for ln in onset_lines] == [1e-4]
+    data = plots.png(fig, dpi=plots.SMALL_DPI, palette=plots.SMALL_PALETTE)
+    assert data[:4] == b"\x89PNG" and len(data) < 40_000
