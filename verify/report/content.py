@@ -78,7 +78,9 @@ def intro(record: dict, speed_link: str | None = "speed.md") -> list:
                f"**{s['budget']}** ({s['budget_description']}), seed {s['seed']}; reference "
                f"{ref['version']} ({ref['backend']}, certified to 2⁻⁸⁰ relative or correct "
                f"rounding). Every error is normwise, in eps of the case's dtype, against the "
-               f"certified reference; cells are **max / p99 / RMS** over the regime's points."),
+               f"certified reference; the regime tables (on the library pages) give **max / "
+               f"p99 / RMS** over each regime's points, the leaderboard the worst excess over "
+               f"conditioning."),
         d.Para(f"Marks: ‼ max past {THRESHOLD_EPS:g} eps (the gate's default bound); κ past "
                f"it only where the problem's conditioning forces it (error ≤ "
                f"{THRESHOLD_EPS:g}·max(κ, 1) eps at every point); ✗ NaN/inf outputs, a crash, "
