@@ -148,6 +148,7 @@ def test_without_defects_each_target_op_is_one_entry(tmp_path):
     ds = defects.of(rec)
     assert [x["id"] for x in ds] == ["libB-2", "libA-1", "libB-1"]  # NaN first, then 3e9, 200
     assert ds[1]["findings"] == [0, 1] and ds[1]["severity"]["excess_max"] == 3e9
+    assert ds[0]["severity"]["failing"] and ds[0]["severity"]["excess_max"] is None
     texts = build.render(rec, base=tmp_path, claims_link="seed-claims.md")
     assert "This record has no diagnosed defects" in texts["report.md"]
     assert "[3.0e9](#liba-1)" in texts["report.md"]

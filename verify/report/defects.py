@@ -47,6 +47,8 @@ def derived(record: dict) -> list[dict]:
         pts = sum(f.get("points") or 0 for f in fs)
         tot = sum(f.get("of") or 0 for f in fs)
         worst_f = fs[excess.index(worst)]
+        finite = [float(f["excess_max"]) for f in fs
+                  if isinstance(f.get("excess_max"), (int, float))]
         out.append({
             "id": f"{target}-{count[target]}", "target": target,
             "title": f"{group}.{op}: {', '.join(classes)}",
@@ -57,8 +59,9 @@ def derived(record: dict) -> list[dict]:
             "regimes": sorted({f["regime"] for f in fs}),
             "findings": idx, "onset": None, "scaling": None, "fix": None,
             "severity": {"rank": None, "score": _score(worst),
-                         "excess_max": None if math.isinf(worst) else worst,
-                         "coverage": pts / tot if tot else 1.0},
+                         "excess_max": max(finite) if finite else None,
+                         "coverage": pts / tot if tot else 1.0,
+                         "failing": math.isinf(worst)},
             "reproducer": worst_f.get("reproducer"), "snippet": None, "issue_file": None,
             "derived": True,
         })

@@ -239,10 +239,10 @@ def _onset(x: dict) -> str:
 def _severity(x: dict) -> str:
     s = x.get("severity") or {}
     bits = [f"rank {s.get('rank')}"]
+    if s.get("failing") or (s and s.get("excess_max") is None):
+        bits.append("NaN/inf/crash/branch")
     if s.get("excess_max") is not None:
         bits.append(f"worst excess {num(s['excess_max'])} eps")
-    elif s:
-        bits.append("NaN/inf/crash/branch")
     if s.get("coverage") is not None:
         bits.append(f"{100 * s['coverage']:.0f}% of the regime's points")
     return ", ".join(bits)
