@@ -3,7 +3,7 @@
 
 import re
 
-from verify.report import build, defects, leaderboard, pages
+from verify.report import build, leaderboard, pages, ranked
 
 
 def _regime(name, excess, normwise=None, failures=0):
@@ -145,7 +145,7 @@ def test_pages_render_the_record_defects(tmp_path):
 
 def test_without_defects_each_target_op_is_one_entry(tmp_path):
     rec = record(with_defects=False)
-    ds = defects.of(rec)
+    ds = ranked.of(rec)
     assert [x["id"] for x in ds] == ["libB-2", "libA-1", "libB-1"]  # NaN first, then 3e9, 200
     assert ds[1]["findings"] == [0, 1] and ds[1]["severity"]["excess_max"] == 3e9
     assert ds[0]["severity"]["failing"] and ds[0]["severity"]["excess_max"] is None

@@ -26,7 +26,7 @@ from pathlib import Path
 from verify import atomic
 from verify.report import claims as claims_mod
 from verify.report import collect, content, findings, html, markdown, pages, plots, record, timing
-from verify.report import defects as defects_mod
+from verify.report import ranked as defects_mod
 from verify.report.progress import bar
 
 

@@ -20,8 +20,8 @@ from dataclasses import dataclass
 
 from reference import ops as catalogue
 from verify.report import content, leaderboard
-from verify.report import defects as defects_mod
 from verify.report import document as d
+from verify.report import ranked as defects_mod
 from verify.report.content import _short, num
 from verify.report.findings import CLASSES, THRESHOLD_EPS
 

@@ -1,4 +1,5 @@
-"""The defects of a record: what the pages rank, link and explain.
+"""The defects of a record as the pages rank, link and explain them (``verify.report.defects``
+makes them).
 
 A record of schema 2 carries ``record["defects"]`` (one per distinct bug: a diagnosis, an
 onset, a fix, a severity, the findings it explains). An older record has findings only; then
