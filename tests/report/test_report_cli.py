@@ -16,8 +16,7 @@ ROOT = Path(__file__).resolve().parents[2]
 
 
 @pytest.fixture
-def report_cli(monkeypatch):
-    monkeypatch.setitem(cli.COMMANDS, "report", "report")
+def report_cli():
     return cli.main
 
 

@@ -178,19 +178,11 @@ def test_undefined_points_are_null_with_their_status(tmp_path):
 def nan_report(tmp_path_factory):
     """bad-no-zero-guard (NaN at θ = 0 exactly: a regime with no finite error at all) and picky
     (aborts on θ = 0: a crash, isolated), SO(3) Exp, 20 points."""
-    from verify import cli
-
     tmp = tmp_path_factory.mktemp("strict")
     path = tmp / "record.json"
-    commands = dict(cli.COMMANDS)
-    cli.COMMANDS["report"] = "report"
-    try:
-        code = main(["report", "--targets", f"bad-no-zero-guard,{PICKY}", "--budget", "quick",
-                     "--group", "SO3", "--op", "exp", "--n", "20", "--no-claims",
-                     "--no-speed", "--json", str(path), "--out", str(tmp / "pages")])
-    finally:
-        cli.COMMANDS.clear()
-        cli.COMMANDS.update(commands)
+    code = main(["report", "--targets", f"bad-no-zero-guard,{PICKY}", "--budget", "quick",
+                 "--group", "SO3", "--op", "exp", "--n", "20", "--no-claims",
+                 "--no-speed", "--json", str(path), "--out", str(tmp / "pages")])
     assert code == 0
     return path
 
