@@ -121,7 +121,8 @@ def run(args) -> int:
           f"({', '.join(str(p) for p in written.files if p.suffix != '.png')}"
           f"{', plots/' if any(p.suffix == '.png' for p in written.files) else ''}) in "
           f"{s['total']:.1f} s (measuring {s['measure']:.1f} s, claims {s['claims']:.1f} s, "
-          f"speed {s['speed']:.1f} s, plots {s.get('plots', 0.0):.1f} s)", file=sys.stderr)
+          f"speed {s['speed']:.1f} s, defects {s.get('defects', 0.0):.1f} s, plots "
+          f"{s.get('plots', 0.0):.1f} s)", file=sys.stderr)
     return 0
 
 

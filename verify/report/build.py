@@ -22,7 +22,8 @@ from pathlib import Path
 
 from verify import atomic
 from verify.report import claims as claims_mod
-from verify.report import collect, content, findings, html, markdown, plots, record, timing
+from verify.report import (collect, content, defects, findings, html, issues, markdown, plots,
+                           record, timing)
 from verify.report.progress import bar
 
 
@@ -111,9 +112,12 @@ def make_report(names, *, suite: str = "default", out: str | os.PathLike = "repo
                 with_claims: bool = True, groups=None, ops=None, dtypes=None, n=None,
                 cache_dir=None, timeout: float = 60.0, progress: bool | None = None,
                 command: str = "lieverify report", log=None,
-                links_from: str | os.PathLike | None = None) -> Written:
+                links_from: str | os.PathLike | None = None,
+                measure_defects: bool = True) -> Written:
     """``links_from``: the folder the page's links to other reports are relative to (default
-    ``out``; ``--check`` builds in a temporary folder but links as from the committed one)."""
+    ``out``; ``--check`` builds in a temporary folder but links as from the committed one).
+    ``measure_defects``: bisect each defect's onset through its target's worker
+    (``verify.report.defects.measured_defects``); without it, the defects of the record alone."""
     t0 = time.monotonic()
     seconds = {}
     measured = collect.collect(names, budget=budget, seed=seed, groups=groups, ops=ops,
@@ -134,6 +138,10 @@ def make_report(names, *, suite: str = "default", out: str | os.PathLike = "repo
                     "dtypes": list(dtypes) if dtypes else None, "n": n}
     rec = record.build(measured, found, suite=suite, budget=budget, seed=seed,
                        command=command, claims=verdicts, restrictions=restrictions, speed=sp)
+    t = time.monotonic()
+    rec["defects"] = (defects.measured_defects(rec, timeout=timeout, log=say)
+                      if measure_defects else defects.defects(rec))
+    seconds["defects"] = time.monotonic() - t
     files: list[Path] = []
     if json_only:
         record.write(json_path, rec)
@@ -175,6 +183,7 @@ def make_report(names, *, suite: str = "default", out: str | os.PathLike = "repo
     for rel, data in images.items():
         files.append(atomic.write_bytes(out / rel, data))
     _remove_stale_plots(out / "plots", set(images))
+    files += issues.write_all(out, rec)
     files.append(atomic.write_text(out / "report.md", markdown.render(blocks)))
     files.append(atomic.write_text(out / "report.json", record.dumps(rec)))
     if json_path is not None and Path(json_path).resolve() != (out / "report.json").resolve():

@@ -1,6 +1,6 @@
 """The JSON record of a report: everything needed to read it and to rerun it.
 
-Top-level keys (``SCHEMA_VERSION`` 1):
+Top-level keys (``SCHEMA_VERSION`` 2):
 
 ``schema_version``  this layout's version
 ``generator``       lieverify's version and the command that made the record
@@ -13,7 +13,10 @@ Top-level keys (``SCHEMA_VERSION`` 1):
 ``accuracy``        per target × group.op.dtype: status and, per regime, counts, normwise max /
                     p99 / RMS, componentwise / geodesic / defect / excess maxima, marks, the
                     worst input
-``findings``        see ``verify.report.findings``
+``findings``        see ``verify.report.findings``; each names its ``defect``
+``defects``         the findings grouped by root cause, measured (``verify.report.defects``);
+                    schema 2 (a schema-1 record is read with its defects computed from the
+                    record alone)
 ``claims``          the seed note's verdicts (``verify.report.claims``)
 ``provenance``      git commit (``unknown`` outside git) and the machine: platform, CPU model,
                     cores, CPU features numpy dispatches on, Python, numpy
@@ -57,7 +60,8 @@ from verify.metrics import Flag
 from verify.report.findings import THRESHOLD_EPS
 from verify.truth import Settings
 
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2
+READABLE_VERSIONS = (1, 2)
 ROOT = Path(__file__).resolve().parents[2]
 MACHINE_DEPENDENT = ("provenance", "speed")
 HARNESS_LIBRARIES = ("numpy", "python-flint", "mpmath", "sympy", "matplotlib", "rich")
@@ -302,6 +306,7 @@ def build(measured_list, findings: list[dict], *, suite: str, budget: str, seed:
         "targets": [target_entry(m) for m in measured_list],
         "accuracy": [e for m in measured_list for e in accuracy_entries(m)],
         "findings": findings,
+        "defects": [],
         "claims": claims,
         "provenance": {**git_commit(), "machine": machine(),
                        "executable": os.path.relpath(sys.executable, ROOT)
@@ -334,7 +339,8 @@ def differences(a, b, where: str = "record") -> list[str]:
 
 def load(path) -> dict:
     """A record from disk, checked for its schema version; non-finite numbers as None, whether
-    written as null, as the legacy strings (``upgrade``) or as bare NaN/Infinity tokens."""
+    written as null, as the legacy strings (``upgrade``) or as bare NaN/Infinity tokens. A
+    schema-1 record gains its ``defects`` from the record alone (``defects.defects``)."""
     from verify.errors import UserError
 
     p = Path(path)
@@ -345,7 +351,12 @@ def load(path) -> dict:
         raise UserError(f"{p}: no such report record") from None
     except json.JSONDecodeError as exc:
         raise UserError(f"{p}: not valid JSON ({exc})") from None
-    if not isinstance(data, dict) or data.get("schema_version") != SCHEMA_VERSION:
+    if not isinstance(data, dict) or data.get("schema_version") not in READABLE_VERSIONS:
         got = data.get("schema_version") if isinstance(data, dict) else None
         raise UserError(f"{p}: schema_version {got!r}, expected {SCHEMA_VERSION}")
+    if data["schema_version"] == 1:
+        from verify.report import defects
+
+        data["defects"] = defects.defects(data)  # from the record alone: nothing measured
+        data["schema_version"] = SCHEMA_VERSION
     return data

@@ -1,0 +1,213 @@
+"""Upstream-ready bug reports: one Markdown file per defect, ``issues/<id>.md`` beside report.md.
+
+Each holds the title, the versions (the target's and its library's, from the record), the
+snippet in the library's own API, the value the certified reference gives, the value the library
+returned, the error in eps, the θ range affected, the suggested fix, the lieverify command that
+reruns the case, and a regression test for the library's own suite — pytest for a Python
+library, a plain-assert C++ program for a C++ driver, a ``#[test]`` for a Rust one — that holds
+the certified expected value with the tolerance the finding is judged by
+(``BOUND`` · max(κ, 1) eps, normwise): the library's present output fails it, and a fix that
+reaches the exemplary implementation's error passes it.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from pathlib import Path
+
+from verify import atomic
+from verify.report.defects import BOUND, DIAGNOSES
+
+EPS = {"float64": 2.0**-52, "float32": 2.0**-23}
+
+
+def _target(record: dict, name: str) -> dict:
+    return next((t for t in record.get("targets", []) if t["name"] == name), {})
+
+
+def versions(record: dict, name: str) -> list[str]:
+    t = _target(record, name)
+    out = [f"target `{name}` version {t.get('version', 'unknown')}"]
+    a, d = t.get("adapter"), t.get("driver")
+    env = t.get("environment") or {}
+    if a:
+        out.append(f"distribution `{a.get('distribution')}`; Python {env.get('python', '?')}, "
+                   f"numpy {env.get('numpy', '?')}")
+    if d:
+        build = d.get("build") or {}
+        out.append(", ".join(f"{k} {v}" for k, v in build.items()
+                             if k not in ("source", "make", "cargo", "package")))
+    out.append(f"lieverify {record.get('generator', {}).get('version', 'unknown')}, reference "
+               f"{record.get('settings', {}).get('reference', {}).get('version', '?')}")
+    return out
+
+
+def tolerance(defect: dict, dtype: str) -> float:
+    """Relative normwise tolerance: the bound the finding is judged by."""
+    kappa = defect["reproducer"].get("condition")
+    kappa = kappa if isinstance(kappa, (int, float)) and math.isfinite(kappa) else 1.0
+    return BOUND * max(kappa, 1.0) * EPS[dtype]
+
+
+def _safe(text: str) -> str:
+    return re.sub(r"[^0-9A-Za-z]+", "_", text).strip("_").lower()
+
+
+def python_test(defect: dict, source: str, dtype: str) -> str:
+    r = defect["reproducer"]
+    name = _safe(f"{defect['cases'][0]}_{defect['regimes'][0]}")
+    return f'''import json
+import math
+
+SNIPPET = {source!r}
+EXPECTED = {r.get("expected_hi")!r}  # certified reference (lieverify), rounded to double
+TOLERANCE = {tolerance(defect, dtype)!r}  # relative, normwise
+
+
+def test_{name}_matches_certified_reference(capsys):
+    exec(compile(SNIPPET, "reproducer", "exec"), {{"__name__": "__reproducer__"}})
+    printed = capsys.readouterr().out.strip().splitlines()[-1]
+    got = [float.fromhex(h) for h in json.loads(printed)]
+    want = [float.fromhex(h) for h in EXPECTED]
+    assert len(got) == len(want)
+    assert all(math.isfinite(g) for g in got)
+    diff = math.sqrt(sum((g - w) ** 2 for g, w in zip(got, want)))
+    scale = max(math.sqrt(sum(w * w for w in want)), 2.2250738585072014e-308)
+    assert diff / scale <= TOLERANCE
+'''
+
+
+def _c_array(hexes) -> str:
+    return ", ".join(hexes)
+
+
+def cpp_test(defect: dict, source: str, dtype: str) -> str:
+    r = defect["reproducer"]
+    want = r.get("expected_hi") or []
+    marker = "    kernel(in, out);\n"
+    if marker not in source:
+        return ""
+    head = source.split(marker)[0] + marker
+    head = head.replace("#include <cstdio>", "#include <cassert>\n#include <cstdio>")
+    n = len(want)
+    check = f'''    // certified reference (lieverify), rounded to double; tolerance relative, normwise
+    const double want[{n}] = {{{_c_array(want)}}};
+    double diff = 0, scale = 0;
+    for (int i = 0; i < {n}; ++i) {{
+        assert(std::isfinite(static_cast<double>(out[i])));
+        diff += (out[i] - want[i]) * (out[i] - want[i]);
+        scale += want[i] * want[i];
+    }}
+    scale = std::fmax(std::sqrt(scale), 2.2250738585072014e-308);
+    assert(std::sqrt(diff) / scale <= {tolerance(defect, dtype)!r});
+    std::printf("ok\\n");
+}}
+'''
+    return head + check
+
+
+def rust_test(defect: dict, source: str, dtype: str) -> str:
+    r = defect["reproducer"]
+    want = r.get("expected_hi") or []
+    m = re.search(r"\n    for v in &out \{.*", source, flags=re.S)
+    if "fn main()" not in source or m is None:
+        return ""
+    name = _safe(f"{defect['cases'][0]}_{defect['regimes'][0]}")
+    body = source[: m.start()].replace("fn main()", f"#[test]\nfn {name}_matches_certified_reference()")
+    bits = ", ".join(f"f64::from_bits({float.fromhex(h).hex() and _bits(h)})" for h in want)
+    check = f'''
+    // certified reference (lieverify), rounded to f64; tolerance relative, normwise
+    let want: [f64; {len(want)}] = [{bits}];
+    assert_eq!(out.len(), want.len());
+    assert!(out.iter().all(|v| (*v as f64).is_finite()));
+    let diff: f64 = out.iter().zip(want.iter()).map(|(g, w)| (*g as f64 - w).powi(2)).sum::<f64>().sqrt();
+    let scale = want.iter().map(|w| w * w).sum::<f64>().sqrt().max(f64::MIN_POSITIVE);
+    assert!(diff / scale <= {tolerance(defect, dtype)!r});
+}}
+'''
+    return body + check
+
+
+def _bits(h: str) -> str:
+    import struct
+
+    return "0x%016x" % struct.unpack("<Q", struct.pack("<d", float.fromhex(h)))[0]
+
+
+def regression_test(record: dict, defect: dict) -> tuple[str, str]:
+    """(language for the code fence, source), or ("", "") where the snippet does not allow one."""
+    source = defect.get("snippet")
+    if not source:
+        return "", ""
+    dtype = defect["cases"][0].rsplit(".", 1)[-1]
+    t = _target(record, defect["target"])
+    if t.get("adapter"):
+        return "python", python_test(defect, source, dtype)
+    lang = ((t.get("driver") or {}).get("language") or "").lower()
+    if "c++" in lang:
+        return "cpp", cpp_test(defect, source, dtype)
+    if "rust" in lang:
+        return "rust", rust_test(defect, source, dtype)
+    return "", ""
+
+
+def _eps(x) -> str:
+    return f"{x:.4g} eps" if isinstance(x, (int, float)) else "not finite"
+
+
+def markdown(record: dict, defect: dict) -> str:
+    """The bug report of one defect."""
+    r = defect["reproducer"]
+    findings = record.get("findings") or []
+    command = next((findings[i]["command"] for i in defect["findings"]
+                    if "command" in findings[i]), None)
+    lines = [f"# {defect['target']}: {defect['title']}", "",
+             f"lieverify defect `{defect['id']}` (rank {defect['severity']['rank']} in "
+             f"{defect['target']}), {len(defect['findings'])} finding(s) in "
+             f"{', '.join(defect['cases'])}; regimes {', '.join(defect['regimes'])}.", "",
+             "## Versions", ""]
+    lines += [f"- {v}" for v in versions(record, defect["target"])]
+    lines += ["", "## What goes wrong", "",
+              f"**{defect['diagnosis']}**: {DIAGNOSES.get(defect['diagnosis'], '')}.", "",
+              f"Evidence: {defect['evidence']}.", "",
+              f"Affected range: {defect['onset']['text'] or 'see the regimes above'}.", ""]
+    if defect["scaling"].get("slope") is not None:
+        lines += [f"Scaling: {defect['scaling']['kind']} (slope "
+                  f"{defect['scaling']['slope']:+.2f} of log error vs log θ).", ""]
+    lines += ["## Reproducer", ""]
+    if defect.get("snippet"):
+        lang = regression_test(record, defect)[0] or ""
+        lines += [f"```{lang}", defect["snippet"].rstrip(), "```", ""]
+    lines += [f"- input: `{r.get('input')}`",
+              f"- expected (certified reference, rounded): `{r.get('expected')}`",
+              f"- observed: `{r.get('got')}`",
+              f"- error: {_eps(r.get('error_eps'))} normwise"
+              + (f", κ = {r['condition']:.3g}, excess {_eps(r.get('excess_eps'))}"
+                 if isinstance(r.get("condition"), (int, float)) else ""),
+              ""]
+    if command:
+        lines += ["Rerun with lieverify:", "", "```sh", command, "```", ""]
+    lines += ["## Suggested fix", "", defect["fix"]["text"] + ".", ""]
+    ex = defect["fix"].get("exemplary_error_eps")
+    if ex is not None:
+        lines += [f"The exemplary implementation (lieverify's built-in `exemplary` target) gives "
+                  f"{ex:.3g} eps at this point.", ""]
+    lang, test = regression_test(record, defect)
+    if test:
+        lines += ["## Regression test", "", f"```{lang}", test.rstrip(), "```", ""]
+    return "\n".join(lines)
+
+
+def write_all(out, record: dict) -> list[Path]:
+    """Every defect's report into ``out/issues/`` (atomically); stale ones removed."""
+    folder = Path(out) / "issues"
+    written = []
+    for d in record.get("defects") or []:
+        written.append(atomic.write_text(Path(out) / d["issue_file"], markdown(record, d)))
+    if folder.is_dir():
+        keep = {p.resolve() for p in written}
+        for p in folder.glob("*.md"):
+            if p.resolve() not in keep:
+                p.unlink()
+    return written
