@@ -68,8 +68,9 @@ def test_clean_writes_non_finite_numbers_as_null():
 
 def test_load_reads_legacy_non_finite_strings_and_tokens_as_null(tmp_path):
     p = tmp_path / "r.json"
-    p.write_text('{"schema_version": 1, "accuracy": [{"regimes": [{"geodesic_max": "nan", '
-                 '"normwise": {"max": NaN, "p99": Infinity, "rms": 1.0}}]}], "findings": '
+    p.write_text('{"schema_version": 2, "defects": [], "accuracy": [{"regimes": '
+                 '[{"geodesic_max": "nan", "normwise": {"max": NaN, "p99": Infinity, '
+                 '"rms": 1.0}}]}], "findings": '
                  '[{"class": "inf", "max_eps": "inf", "reproducer": {"failure": "nan", '
                  '"got": ["nan", "-inf"], "error_eps": "-inf"}}]}')
     data = record.load(p)

@@ -90,11 +90,36 @@ def _cells_within(c: dict, f: dict, where: str) -> list[str]:
     return out
 
 
+def _defects_differences(committed: list, fresh: list, exact: dict) -> list[str]:
+    """Defects of a target measured under the record's dispatch: bit for bit; under another:
+    the same ids over the same cases, onsets within ``reproduce.FACTOR``."""
+    def by_id(ds):
+        return {d["id"]: d for d in ds}
+
+    a, b = by_id(committed), by_id(fresh)
+    out = []
+    for key in dict.fromkeys([*a, *b]):
+        where = f"record.defects[{key}]"
+        if key not in a or key not in b:
+            out.append(f"{where}: only in the {'remade' if key in b else 'committed'} one")
+            continue
+        if exact.get(a[key]["target"], True):
+            out += record.differences(a[key], b[key], where)
+            continue
+        if a[key]["cases"] != b[key]["cases"]:
+            out.append(f"{where}: cases {a[key]['cases']} committed, {b[key]['cases']} remade")
+        for end in ("theta", "theta_high"):
+            x, y = a[key]["onset"].get(end), b[key]["onset"].get(end)
+            if (x is None) != (y is None) or (x is not None and not reproduce.within(y, x)):
+                out.append(f"{where}.onset.{end}: committed {x!r}, remade {y!r}")
+    return out
+
+
 def compare(committed: dict, fresh: dict) -> Comparison:
     """Where the remade record ``fresh`` departs from ``committed``, and how each committed
     finding reproduced."""
     out = Comparison()
-    skip = {"targets", "accuracy", "findings"}
+    skip = {"targets", "accuracy", "findings", "defects"}
     out.problems += record.differences(
         {k: v for k, v in record.reproducible(committed).items() if k not in skip},
         {k: v for k, v in record.reproducible(fresh).items() if k not in skip})
@@ -130,6 +155,9 @@ def compare(committed: dict, fresh: dict) -> Comparison:
             out.problems += record.differences(cc[key], fc[key], where)
         else:
             out.problems += _cells_within(cc[key], fc[key], where)
+
+    out.problems += _defects_differences(committed.get("defects") or [],
+                                         fresh.get("defects") or [], exact)
 
     def regime_cell(rec_cells, f):
         e = rec_cells.get((f["target"], f["case"])) or {}

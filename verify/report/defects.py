@@ -116,8 +116,8 @@ SATURATED = 1e-3 * 2.0**52
 """eps: an error this large (a thousandth of the value itself, in float64) has lost every digit
 the slope could be read from; such points are left out of the fit when others remain."""
 
-REFINE_POINTS = 15
-REFINE_ROUNDS = 14
+REFINE_POINTS = 3
+REFINE_ROUNDS = 40
 GRID_POINTS = 64
 POLE_POINTS = 14
 
@@ -243,6 +243,14 @@ def worst_finding(findings: Sequence[dict], members: Sequence[int]) -> int:
                                        _excess(findings[i]), -i))
 
 
+def _norm(v: np.ndarray) -> float:
+    """‖v‖ without underflow (subnormal tangents)."""
+    scale = float(np.max(np.abs(v))) if v.size else 0.0
+    if scale == 0 or not math.isfinite(scale):
+        return scale
+    return scale * float(np.linalg.norm(v / scale))
+
+
 def _hexes(values) -> np.ndarray:
     return np.array([float.fromhex(h) if isinstance(h, str) else float(h) for h in values])
 
@@ -277,7 +285,7 @@ def direction(f: dict, convention) -> Direction | None:
     rot = metrics.tangent_rotation_slice(group, convention)
     if kinds[0] == "tangent" and len(kinds) == 1:
         tau = x[0]
-        norm = float(np.linalg.norm(tau[rot]))
+        norm = _norm(tau[rot])
         if norm == 0 or not math.isfinite(norm):
             return None
         u = tau[rot] / norm
@@ -294,7 +302,7 @@ def direction(f: dict, convention) -> Direction | None:
         if not hi:
             return None
         tau = _hexes(hi) + _hexes(lo or ["0"] * len(hi))
-        norm = float(np.linalg.norm(tau[rot]))
+        norm = _norm(tau[rot])
         if norm == 0 or not math.isfinite(norm):
             return None
         u = tau[rot] / norm
@@ -321,6 +329,7 @@ class Measure:
     error: np.ndarray
     excess: np.ndarray
     bad: np.ndarray
+    kappa: np.ndarray | None = None
 
 
 FAMILY_MASKS = {"wrong answer": ("wrong answer",), "non-finite": ("NaN", "inf"),
@@ -329,10 +338,19 @@ FAMILY_MASKS = {"wrong answer": ("wrong answer",), "non-finite": ("NaN", "inf"),
 of each class family."""
 
 
-def measure_along(client, d: Direction, thetas: np.ndarray, convention) -> Measure:
+KAPPA_SAMPLE = 8
+KAPPA_MARGIN = 16.0
+"""During bisection κ is computed only where the error could be within this factor of the
+bound times the largest κ seen along the direction; past that the point is wrong whatever κ
+is (κ varies smoothly along the direction and the grid samples it up to the poles)."""
+
+
+def measure_along(client, d: Direction, thetas: np.ndarray, convention,
+                  kappa_seen: float | None = None) -> Measure:
     """Call the target (``client``: a worker) at ``thetas`` along ``d`` and measure each
-    output against the reference, κ where the error passes 2 eps (as the runner does); a point
-    is bad by the findings' definition (``verify.verdict.defect.point_masks``)."""
+    output against the reference, κ where the error passes the bound (within
+    ``KAPPA_MARGIN`` of it times ``kappa_seen`` when that is given); a point is bad by the
+    findings' definition (``verify.verdict.defect.point_masks``)."""
     from reference.precise import Status, condition_numbers, evaluate
     from verify import metrics
 
@@ -356,17 +374,37 @@ def measure_along(client, d: Direction, thetas: np.ndarray, convention) -> Measu
 
     kappa = np.full(n, np.nan)
     e = errors(kappa)
-    need = np.isfinite(e.normwise) & (e.normwise > 2.0)
-    if need.any():
-        kappa[need] = condition_numbers(d.group, d.op, [a[need] for a in wide], convention)
-        kappa[~need] = 1.0
+    past = np.isfinite(e.normwise) & (e.normwise > BOUND)
+    need = past.copy()
+    if kappa_seen is not None:
+        need &= e.normwise <= KAPPA_MARGIN * BOUND * max(kappa_seen, 1.0)
+    def condition(mask):
+        kappa[mask] = condition_numbers(d.group, d.op, [a[mask] for a in wide], convention)
+
+    if past.any():
+        kappa[:] = 1.0
+        if kappa_seen is None and past.sum() > KAPPA_SAMPLE:
+            # κ first at every fourth point past the bound and at the largest errors
+            idx = np.flatnonzero(past)
+            sample = np.zeros(n, bool)
+            sample[idx[::4]] = True
+            sample[idx[np.argsort(e.normwise[idx])[-KAPPA_SAMPLE:]]] = True
+            condition(sample)
+            kappa_seen = float(np.nanmax(np.where(np.isfinite(kappa[sample]),
+                                                  kappa[sample], 1.0)))
+            need = past & ~sample & (e.normwise <= KAPPA_MARGIN * BOUND * max(kappa_seen, 1))
+            kappa[past & ~sample] = max(kappa_seen, 1.0)
+        elif kappa_seen is not None:
+            kappa[past] = max(kappa_seen, 1.0)
+        if need.any():
+            condition(need)
         e = errors(kappa)
     masks = verdict_defect.point_masks(e)
     bad = np.zeros(n, bool)
     for cls in FAMILY_MASKS.get(d.family, ("wrong answer", "non-principal", "NaN", "inf")):
         bad |= masks[cls]
     return Measure(thetas, np.asarray(e.normwise, np.float64),
-                   np.asarray(e.excess, np.float64), bad)
+                   np.asarray(e.excess, np.float64), bad, kappa)
 
 
 def _is_a_log(d: Direction, elements: np.ndarray, convention):
@@ -405,6 +443,12 @@ def theta_grid(regimes: Sequence[str], max_theta: float, theta0: float) -> np.nd
     return g[(g >= lo) & (g <= min(hi, max_theta)) & (g > 0)]
 
 
+def _kappa_seen(seen: Sequence[Measure]) -> float:
+    ks = [float(np.nanmax(m.kappa)) for m in seen
+          if m.kappa is not None and np.isfinite(m.kappa).any()]
+    return max(ks) if ks else 1.0
+
+
 def _refine(client, d: Direction, convention, good: float, bad: float,
             seen: list[Measure]) -> tuple[float, float]:
     """Bisect (in batches) between a θ where the target is within the bound and one where it
@@ -418,7 +462,7 @@ def _refine(client, d: Direction, convention, good: float, bad: float,
         else:
             pts = np.linspace(a, b, REFINE_POINTS + 2)[1:-1]
         pts = np.unique(pts)
-        m = measure_along(client, d, pts, convention)
+        m = measure_along(client, d, pts, convention, kappa_seen=_kappa_seen(seen))
         seen.append(m)
         # walk from the good end towards the bad one: the first wrong point
         order = np.argsort(np.abs(pts - good))
@@ -545,6 +589,21 @@ def _in_onset(theta: np.ndarray, onset: Onset | None) -> np.ndarray:
     return keep
 
 
+def _peak_side(theta: np.ndarray, err: np.ndarray, keep: np.ndarray) -> np.ndarray:
+    """Where the error peaks inside the range (a switch between a series that grows with θ
+    and a closed form that cancels as θ shrinks), the side of the peak spanning more decades
+    of θ: one mechanism, one slope."""
+    if keep.sum() < 5:
+        return np.ones(theta.shape, bool)
+    k = np.flatnonzero(keep)
+    peak = theta[k[int(np.argmax(np.where(np.isfinite(err[k]), err[k], -np.inf)))]]
+    lo, hi = theta[k].min(), theta[k].max()
+    if peak <= lo or peak >= hi:
+        return np.ones(theta.shape, bool)
+    below = math.log(peak / lo) >= math.log(hi / peak)
+    return theta <= peak if below else theta >= peak
+
+
 def fit_scaling(measures: Sequence[Measure], cls: str, onset: Onset | None = None) -> Scaling:
     """Slope of log error against log θ over the wrong points measured inside the onset's
     range."""
@@ -558,6 +617,7 @@ def fit_scaling(measures: Sequence[Measure], cls: str, onset: Onset | None = Non
     if class_family(cls) == "non-finite" or (bad.any() and not np.isfinite(err[bad]).any()):
         return Scaling("non-finite", None)
     keep = bad & np.isfinite(err) & (err > 0) & (th > 0) & _in_onset(th, onset)
+    keep &= _peak_side(th, err, keep)
     # points where every digit is gone (a returned 0, a saturated error) are flat by force
     unsaturated = keep & (err < SATURATED)
     if unsaturated.sum() >= 3:
@@ -724,28 +784,6 @@ def fix_text(diagnosis: str, group: str, ops: Sequence[str], dtype: str) -> str:
     return f"the exemplary implementation: {head}" + (f" ({series})" if series else "")
 
 
-def exemplary_error(f: dict, client, convention) -> float | None:
-    """The exemplary target's normwise error (eps) at the finding's input, against the
-    record's certified reference."""
-    from verify import metrics
-
-    r = f.get("reproducer") or {}
-    if not r.get("input") or not r.get("expected_hi"):
-        return None
-    dt = np.dtype(f["dtype"])
-    inputs = [np.array([_hexes(v)]).astype(dt) for v in r["input"]]
-    res = client.call(f["group"], f["op"], inputs, f["dtype"])
-    if not res.ok:
-        return None
-    hi = np.array([_hexes(r["expected_hi"])])
-    lo = np.array([_hexes(r.get("expected_lo") or ["0"] * hi.shape[1])])
-    got = np.asarray(res.output, np.float64).reshape(hi.shape)
-    e = metrics.measure(f["group"], f["op"], got, hi, lo, dtype=f["dtype"],
-                        convention=convention)
-    v = float(e.normwise[0])
-    return v if math.isfinite(v) else None
-
-
 # --- conventions: the exemplary implementation works in the note's ---------------------------
 
 def _to_note_tangent(group: str, tau: np.ndarray, convention) -> np.ndarray:
@@ -770,7 +808,7 @@ def _to_note_tangent(group: str, tau: np.ndarray, convention) -> np.ndarray:
     return tau[..., order]
 
 
-def exemplary_error(f: dict, client, convention) -> float | None:  # noqa: F811
+def exemplary_error(f: dict, client, convention) -> float | None:
     """The exemplary target's normwise error (eps) at the finding's point, against the
     reference: the same tangent (in the note's order), or for Log the element the reference
     Exp gives for the reference Log of the input. None where the op takes other inputs."""
@@ -904,10 +942,27 @@ def number_defects(record: dict, defects: list[dict]) -> list[dict]:
     return out
 
 
+FINDING_KEYS = ("target", "case", "group", "op", "dtype", "regime", "class")
+
+
+def check_record(record) -> list[dict]:
+    """The record's findings, or ``UserError`` saying what is missing (before anything is
+    computed or written)."""
+    from verify.errors import UserError
+
+    if not isinstance(record, dict) or not isinstance(record.get("findings"), list):
+        raise UserError("defects: the record has no list of findings")
+    for i, f in enumerate(record["findings"]):
+        missing = [k for k in FINDING_KEYS if not isinstance(f, dict) or k not in f]
+        if missing:
+            raise UserError(f"defects: finding {i} lacks {', '.join(missing)}")
+    return record["findings"]
+
+
 def defects(record: dict) -> list[dict]:
     """The defects of a record from the record alone (no measurement); sets each finding's
     ``defect``."""
-    found = record.get("findings") or []
+    found = check_record(record)
     groups = group_findings(found)
     return number_defects(record, [build_defect(record, found, g) for g in groups])
 
@@ -929,7 +984,7 @@ def measured_defects(record: dict, *, timeout: float = 30.0, log=None) -> list[d
     from verify.worker.client import WorkerClient
 
     say = log or (lambda text: None)
-    found = record.get("findings") or []
+    found = check_record(record)
     groups = group_findings(found)
     by_target: dict[str, list[int]] = defaultdict(list)
     for k, g in enumerate(groups):

@@ -91,7 +91,7 @@ def cpp_test(defect: dict, source: str, dtype: str) -> str:
     head = source.split(marker)[0] + marker
     head = head.replace("#include <cstdio>", "#include <cassert>\n#include <cstdio>")
     n = len(want)
-    check = f'''    // certified reference (lieverify), rounded to double; tolerance relative, normwise
+    check = f'''    // certified reference (lieverify), rounded; tolerance relative, normwise
     const double want[{n}] = {{{_c_array(want)}}};
     double diff = 0, scale = 0;
     for (int i = 0; i < {n}; ++i) {{
@@ -114,14 +114,16 @@ def rust_test(defect: dict, source: str, dtype: str) -> str:
     if "fn main()" not in source or m is None:
         return ""
     name = _safe(f"{defect['cases'][0]}_{defect['regimes'][0]}")
-    body = source[: m.start()].replace("fn main()", f"#[test]\nfn {name}_matches_certified_reference()")
-    bits = ", ".join(f"f64::from_bits({float.fromhex(h).hex() and _bits(h)})" for h in want)
+    body = source[: m.start()].replace(
+        "fn main()", f"#[test]\nfn {name}_matches_certified_reference()")
+    bits = ", ".join(f"f64::from_bits({_bits(h)})" for h in want)
     check = f'''
     // certified reference (lieverify), rounded to f64; tolerance relative, normwise
     let want: [f64; {len(want)}] = [{bits}];
     assert_eq!(out.len(), want.len());
     assert!(out.iter().all(|v| (*v as f64).is_finite()));
-    let diff: f64 = out.iter().zip(want.iter()).map(|(g, w)| (*g as f64 - w).powi(2)).sum::<f64>().sqrt();
+    let diff: f64 = out.iter().zip(want.iter())
+        .map(|(g, w)| (*g as f64 - w).powi(2)).sum::<f64>().sqrt();
     let scale = want.iter().map(|w| w * w).sum::<f64>().sqrt().max(f64::MIN_POSITIVE);
     assert!(diff / scale <= {tolerance(defect, dtype)!r});
 }}
@@ -132,7 +134,7 @@ def rust_test(defect: dict, source: str, dtype: str) -> str:
 def _bits(h: str) -> str:
     import struct
 
-    return "0x%016x" % struct.unpack("<Q", struct.pack("<d", float.fromhex(h)))[0]
+    return f"0x{struct.unpack('<Q', struct.pack('<d', float.fromhex(h)))[0]:016x}"
 
 
 def regression_test(record: dict, defect: dict) -> tuple[str, str]:
