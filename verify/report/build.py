@@ -22,8 +22,18 @@ from pathlib import Path
 
 from verify import atomic
 from verify.report import claims as claims_mod
-from verify.report import (collect, content, defects, findings, html, issues, markdown, plots,
-                           record, timing)
+from verify.report import (
+    collect,
+    content,
+    defects,
+    findings,
+    html,
+    issues,
+    markdown,
+    plots,
+    record,
+    timing,
+)
 from verify.report.progress import bar
 
 
