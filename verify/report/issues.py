@@ -72,8 +72,8 @@ def test_{name}_matches_certified_reference(capsys):
     want = [float.fromhex(h) for h in EXPECTED]
     assert len(got) == len(want)
     assert all(math.isfinite(g) for g in got)
-    diff = math.sqrt(sum((g - w) ** 2 for g, w in zip(got, want)))
-    scale = max(math.sqrt(sum(w * w for w in want)), 2.2250738585072014e-308)
+    diff = math.hypot(*(g - w for g, w in zip(got, want)))  # hypot: no underflow
+    scale = max(math.hypot(*want), 2.2250738585072014e-308)
     assert diff / scale <= TOLERANCE
 '''
 
@@ -93,14 +93,22 @@ def cpp_test(defect: dict, source: str, dtype: str) -> str:
     n = len(want)
     check = f'''    // certified reference (lieverify), rounded; tolerance relative, normwise
     const double want[{n}] = {{{_c_array(want)}}};
-    double diff = 0, scale = 0;
+    // long double (x87): no flush-to-zero of subnormals under -ffast-math; norms scaled by
+    // their largest entry, so nothing underflows
+    long double d[{n}], dmax = 0, wmax = 0, diff = 0, scale = 0;
     for (int i = 0; i < {n}; ++i) {{
         assert(std::isfinite(static_cast<double>(out[i])));
-        diff += (out[i] - want[i]) * (out[i] - want[i]);
-        scale += want[i] * want[i];
+        d[i] = static_cast<long double>(out[i]) - static_cast<long double>(want[i]);
+        dmax = std::fmax(dmax, std::fabs(d[i]));
+        wmax = std::fmax(wmax, std::fabs(static_cast<long double>(want[i])));
     }}
-    scale = std::fmax(std::sqrt(scale), 2.2250738585072014e-308);
-    assert(std::sqrt(diff) / scale <= {tolerance(defect, dtype)!r});
+    for (int i = 0; i < {n}; ++i) {{
+        if (dmax > 0) diff += (d[i] / dmax) * (d[i] / dmax);
+        if (wmax > 0) scale += (want[i] / wmax) * (want[i] / wmax);
+    }}
+    diff = dmax * std::sqrt(diff);
+    scale = std::fmax(wmax * std::sqrt(scale), 2.2250738585072014e-308L);
+    assert(diff / scale <= {tolerance(defect, dtype)!r}L);
     std::printf("ok\\n");
 }}
 '''
@@ -122,9 +130,14 @@ def rust_test(defect: dict, source: str, dtype: str) -> str:
     let want: [f64; {len(want)}] = [{bits}];
     assert_eq!(out.len(), want.len());
     assert!(out.iter().all(|v| (*v as f64).is_finite()));
-    let diff: f64 = out.iter().zip(want.iter())
-        .map(|(g, w)| (*g as f64 - w).powi(2)).sum::<f64>().sqrt();
-    let scale = want.iter().map(|w| w * w).sum::<f64>().sqrt().max(f64::MIN_POSITIVE);
+    // norms scaled by their largest entry: no underflow
+    let norm = |v: &[f64]| {{
+        let m = v.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+        if m == 0.0 {{ 0.0 }} else {{ m * v.iter().map(|x| (x / m).powi(2)).sum::<f64>().sqrt() }}
+    }};
+    let d: Vec<f64> = out.iter().zip(want.iter()).map(|(g, w)| *g as f64 - w).collect();
+    let diff = norm(&d);
+    let scale = norm(&want).max(f64::MIN_POSITIVE);
     assert!(diff / scale <= {tolerance(defect, dtype)!r});
 }}
 '''
