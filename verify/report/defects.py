@@ -118,7 +118,7 @@ the slope could be read from; such points are left out of the fit when others re
 
 REFINE_POINTS = 3
 REFINE_ROUNDS = 40
-GRID_POINTS = 64
+GRID_POINTS = 48
 POLE_POINTS = 14
 
 
@@ -338,7 +338,7 @@ FAMILY_MASKS = {"wrong answer": ("wrong answer",), "non-finite": ("NaN", "inf"),
 of each class family."""
 
 
-KAPPA_SAMPLE = 8
+KAPPA_SAMPLE = 4
 KAPPA_MARGIN = 16.0
 """During bisection κ is computed only where the error could be within this factor of the
 bound times the largest κ seen along the direction; past that the point is wrong whatever κ
@@ -346,11 +346,13 @@ is (κ varies smoothly along the direction and the grid samples it up to the pol
 
 
 def measure_along(client, d: Direction, thetas: np.ndarray, convention,
-                  kappa_seen: float | None = None) -> Measure:
+                  kappa_seen: float | None = None, kappa_known: float | None = None
+                  ) -> Measure:
     """Call the target (``client``: a worker) at ``thetas`` along ``d`` and measure each
     output against the reference, κ where the error passes the bound (within
     ``KAPPA_MARGIN`` of it times ``kappa_seen`` when that is given); a point is bad by the
-    findings' definition (``verify.verdict.defect.point_masks``)."""
+    findings' definition (``verify.verdict.defect.point_masks``). ``kappa_known``: κ at
+    every point (a bracket too narrow for κ to change), none computed."""
     from reference.precise import Status, condition_numbers, evaluate
     from verify import metrics
 
@@ -381,13 +383,16 @@ def measure_along(client, d: Direction, thetas: np.ndarray, convention,
     def condition(mask):
         kappa[mask] = condition_numbers(d.group, d.op, [a[mask] for a in wide], convention)
 
-    if past.any():
+    if past.any() and kappa_known is not None:
+        kappa[:] = max(kappa_known, 1.0)
+        e = errors(kappa)
+    elif past.any():
         kappa[:] = 1.0
         if kappa_seen is None and past.sum() > KAPPA_SAMPLE:
-            # κ first at every fourth point past the bound and at the largest errors
+            # κ first at every sixth point past the bound and at the largest errors
             idx = np.flatnonzero(past)
             sample = np.zeros(n, bool)
-            sample[idx[::4]] = True
+            sample[idx[::6]] = True
             sample[idx[np.argsort(e.normwise[idx])[-KAPPA_SAMPLE:]]] = True
             condition(sample)
             kappa_seen = float(np.nanmax(np.where(np.isfinite(kappa[sample]),
@@ -443,6 +448,15 @@ def theta_grid(regimes: Sequence[str], max_theta: float, theta0: float) -> np.nd
     return g[(g >= lo) & (g <= min(hi, max_theta)) & (g > 0)]
 
 
+NARROW = 1e-3
+"""A bracket this narrow relative to θ's distance from 0, π and 2π (where κ varies) holds κ
+constant to well within the bound's factor."""
+
+
+def _scale(theta: float) -> float:
+    return min(theta, abs(theta - math.pi), abs(theta - 2 * math.pi))
+
+
 def _kappa_seen(seen: Sequence[Measure]) -> float:
     ks = [float(np.nanmax(m.kappa)) for m in seen
           if m.kappa is not None and np.isfinite(m.kappa).any()]
@@ -452,7 +466,9 @@ def _kappa_seen(seen: Sequence[Measure]) -> float:
 def _refine(client, d: Direction, convention, good: float, bad: float,
             seen: list[Measure]) -> tuple[float, float]:
     """Bisect (in batches) between a θ where the target is within the bound and one where it
-    is not, to a few ulps of θ; returns the (good, bad) pair."""
+    is not, to a few ulps of θ; returns the (good, bad) pair. Once the bracket is narrower
+    than ``NARROW`` times θ's distance to 0, π or 2π, κ is taken as at its wrong end."""
+    kappa_bad = None
     for _ in range(REFINE_ROUNDS):
         a, b = sorted((good, bad))
         if b - a <= 8 * np.spacing(b):
@@ -462,7 +478,9 @@ def _refine(client, d: Direction, convention, good: float, bad: float,
         else:
             pts = np.linspace(a, b, REFINE_POINTS + 2)[1:-1]
         pts = np.unique(pts)
-        m = measure_along(client, d, pts, convention, kappa_seen=_kappa_seen(seen))
+        known = kappa_bad if (kappa_bad is not None and b - a < NARROW * _scale(b)) else None
+        m = measure_along(client, d, pts, convention, kappa_seen=_kappa_seen(seen),
+                          kappa_known=known)
         seen.append(m)
         # walk from the good end towards the bad one: the first wrong point
         order = np.argsort(np.abs(pts - good))
@@ -470,6 +488,8 @@ def _refine(client, d: Direction, convention, good: float, bad: float,
         for k in order:
             if m.bad[k]:
                 bad = float(pts[k])
+                if m.kappa is not None and math.isfinite(m.kappa[k]):
+                    kappa_bad = float(m.kappa[k])
                 break
             last_good = float(pts[k])
         good = last_good
