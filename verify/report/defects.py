@@ -116,6 +116,9 @@ SATURATED = 1e-3 * 2.0**52
 """eps: an error this large (a thousandth of the value itself, in float64) has lost every digit
 the slope could be read from; such points are left out of the fit when others remain."""
 
+UNDERFLOW_THETA = 1e-140
+"""Below this θ, θ² (and θ³) underflow in float64: an output lost below it is flush-to-zero."""
+
 REFINE_POINTS = 3
 REFINE_ROUNDS = 40
 GRID_POINTS = 48
@@ -643,7 +646,7 @@ def fit_scaling(measures: Sequence[Measure], cls: str, onset: Onset | None = Non
     if unsaturated.sum() >= 3:
         keep = unsaturated
     elif keep.sum() >= 3:
-        return Scaling("flat", 0.0)
+        return Scaling("saturated", 0.0)
     if keep.sum() < 3:
         return Scaling("not measured", None)
     x, y = np.log(th[keep]), np.log(err[keep])
@@ -703,6 +706,15 @@ def diagnose(cls: str, op: str, regimes: Sequence[str], onset: Onset, scaling: S
     def done(name):
         return name, "; ".join(evidence)
 
+    def near_pole():
+        if op != "log":
+            return "division by sin θ near π"
+        # acos of the cos part keeps the angle to ε/δ (δ = π − θ) but leaves the axis to
+        # sin θ·u, all rounding; dividing (R − Rᵀ) by sin θ scales the vector by the rounding
+        # of its own length: the error is then in the angle
+        return ("division by sin θ near π" if angle is not None and angle >= 0.5
+                else "acos/asin near ±1")
+
     if fam == "failure":
         return done("crash")
     if fam == "non-principal":
@@ -710,22 +722,28 @@ def diagnose(cls: str, op: str, regimes: Sequence[str], onset: Onset, scaling: S
     pos = [regime_position(r) for r in regs]
     if theta is None and pos:
         theta = REGIME_SPAN[REGIME_ORDER[max(pos)]][0]
-    if theta is not None and theta >= SMALL_SIDE:
+    past_pi = onset.side is None or (onset.theta or 0) > math.pi - 1e-2
+    if theta is not None and theta >= SMALL_SIDE and past_pi:
         if math.pi + 1e-2 < theta < 2 * math.pi - 1e-2 and op != "log":
             return done("missing branch past π")
-        if op == "log":
-            # acos of the cos part keeps the angle to ε/δ (δ = π − θ) but leaves the axis to
-            # sin θ·u, all rounding; dividing (R − Rᵀ) by sin θ scales the vector by the
-            # rounding of its own length: the error is then in the angle
-            return done("division by sin θ near π" if angle is not None and angle >= 0.5
-                        else "acos/asin near ±1")
-        return done("division by sin θ near π")
+        return done(near_pole())
+    if theta is not None and theta >= SMALL_SIDE and (onset.theta or 0) < SMALL_SIDE:
+        # the worst point lies near π but the target is wrong from small θ on: one fault
+        # over the whole range, read from the slope below
+        pass
+    elif theta is not None and theta >= SMALL_SIDE:
+        return done(near_pole())
     if fam == "non-finite":
         # 0/0 at or near θ = 0: the closed form is kept down to where it divides by zero
         return done("switch too late")
     if regs and set(regs) <= {"zero", "subnormal"}:
         return done("flush-to-zero")
     slope = scaling.slope
+    if scaling.kind == "saturated":
+        # every digit lost: a returned 0 where θ² underflows, or a dropped term
+        tiny_onset = onset.side == "below" and (onset.theta or 1.0) < UNDERFLOW_THETA
+        return done("flush-to-zero" if tiny_onset or set(regs) <= {"zero", "subnormal", "tiny"}
+                    else "truncated series")
     if slope is None:
         return done("catastrophic cancellation")
     if slope <= -0.3:

@@ -54,9 +54,21 @@ def _safe(text: str) -> str:
     return re.sub(r"[^0-9A-Za-z]+", "_", text).strip("_").lower()
 
 
+def worst(record: dict, defect: dict) -> dict:
+    """The finding whose reproducer the defect carries."""
+    fs = record.get("findings") or []
+    return next((fs[i] for i in defect["findings"] if fs[i].get("reproducer")
+                 == defect["reproducer"]), fs[defect["findings"][0]])
+
+
+def _name(defect: dict) -> str:
+    return _safe(f"{defect.get('_case', defect['cases'][0])}_"
+                 f"{defect.get('_regime', defect['regimes'][0])}")
+
+
 def python_test(defect: dict, source: str, dtype: str) -> str:
     r = defect["reproducer"]
-    name = _safe(f"{defect['cases'][0]}_{defect['regimes'][0]}")
+    name = _name(defect)
     return f'''import json
 import math
 
@@ -121,7 +133,7 @@ def rust_test(defect: dict, source: str, dtype: str) -> str:
     m = re.search(r"\n    for v in &out \{.*", source, flags=re.S)
     if "fn main()" not in source or m is None:
         return ""
-    name = _safe(f"{defect['cases'][0]}_{defect['regimes'][0]}")
+    name = _name(defect)
     body = source[: m.start()].replace(
         "fn main()", f"#[test]\nfn {name}_matches_certified_reference()")
     bits = ", ".join(f"f64::from_bits({_bits(h)})" for h in want)
@@ -155,7 +167,9 @@ def regression_test(record: dict, defect: dict) -> tuple[str, str]:
     source = defect.get("snippet")
     if not source:
         return "", ""
-    dtype = defect["cases"][0].rsplit(".", 1)[-1]
+    w = worst(record, defect)
+    defect = {**defect, "_case": w["case"], "_regime": w["regime"]}
+    dtype = w["dtype"]
     t = _target(record, defect["target"])
     if t.get("adapter"):
         return "python", python_test(defect, source, dtype)
