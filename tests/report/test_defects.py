@@ -248,3 +248,11 @@ def test_quat_log_sign_non_principal_until_its_series(specimens):
     assert d["onset"]["side"] == "between"
     assert math.isclose(d["onset"]["theta_high"], 2 * math.pi - 2 * math.asin(1e-4),
                         rel_tol=1e-9)
+
+
+def test_issue_file_of_a_path_spec_target_stays_in_issues():
+    rec = {"targets": [], "accuracy": [],
+           "findings": [_f("exp", "small") | {"target": "tests/x/targets.py:picky"}]}
+    (d,) = defects.defects(rec)
+    assert d["id"] == "tests/x/targets.py:picky-1"
+    assert d["issue_file"] == "issues/tests_x_targets.py_picky-1.md"

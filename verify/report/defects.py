@@ -41,6 +41,7 @@ no slope, no exemplary error); ``measured_defects(record)`` measures. Each findi
 from __future__ import annotations
 
 import math
+import re
 from collections import defaultdict
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -960,6 +961,12 @@ def build_defect(record: dict, findings: Sequence[dict], members: Sequence[int],
             "issue_file": ""}
 
 
+def file_name(defect_id: str) -> str:
+    """A defect id as one file name: a target named by a path spec ("dir/file.py:obj") keeps
+    its letters, digits, dots and dashes; anything else becomes "_"."""
+    return re.sub(r"[^0-9A-Za-z.-]+", "_", defect_id).strip("._") or "defect"
+
+
 def number_defects(record: dict, defects: list[dict]) -> list[dict]:
     """Rank within each target by score; ids ``<target>-<n>``; targets in record order; each
     finding of the record gains ``defect``."""
@@ -973,7 +980,7 @@ def number_defects(record: dict, defects: list[dict]) -> list[dict]:
         for n, d in enumerate(ranked, 1):
             d["id"] = f"{target}-{n}"
             d["severity"]["rank"] = n
-            d["issue_file"] = f"issues/{d['id']}.md"
+            d["issue_file"] = f"issues/{file_name(d['id'])}.md"
             for i in d["findings"]:
                 record["findings"][i]["defect"] = d["id"]
             out.append(d)

@@ -231,9 +231,15 @@ def markdown(record: dict, defect: dict) -> str:
 def write_all(out, record: dict) -> list[Path]:
     """Every defect's report into ``out/issues/`` (atomically); stale ones removed."""
     folder = Path(out) / "issues"
+    existed = folder.is_dir()
     written = []
-    for d in record.get("defects") or []:
-        written.append(atomic.write_text(Path(out) / d["issue_file"], markdown(record, d)))
+    try:
+        for d in record.get("defects") or []:
+            written.append(atomic.write_text(Path(out) / d["issue_file"], markdown(record, d)))
+    except BaseException:
+        if not existed and folder.is_dir() and not any(folder.iterdir()):
+            folder.rmdir()  # nothing half-written: no empty folder left behind either
+        raise
     if folder.is_dir():
         keep = {p.resolve() for p in written}
         for p in folder.glob("*.md"):
