@@ -357,6 +357,9 @@ def load(path) -> dict:
     if data["schema_version"] == 1:
         from verify.report import defects
 
-        data["defects"] = defects.defects(data)  # from the record alone: nothing measured
+        try:
+            data["defects"] = defects.defects(data)  # from the record alone: nothing measured
+        except UserError as exc:
+            raise UserError(f"{p}: {exc}") from None
         data["schema_version"] = SCHEMA_VERSION
     return data
