@@ -886,7 +886,8 @@ def exemplary_error(f: dict, client, convention) -> float | None:
 # --- the defects -------------------------------------------------------------------------------
 
 NONFINITE_SCORE = 16.0
-"""log₁₀ excess a non-finite output or a failure counts as (beyond 1/eps of float64)."""
+"""log₁₀ excess a non-finite or non-principal output, or a failure, counts as (beyond 1/eps of
+float64)."""
 
 
 def _cases_points(record: dict) -> dict[tuple[str, str], int]:
@@ -901,7 +902,8 @@ def severity(record: dict, findings: Sequence[dict], members: Sequence[int]) -> 
     ex = [f.get("excess_max") for f in fs if isinstance(f.get("excess_max"), (int, float))]
     ex += [f["reproducer"]["excess_eps"] for f in fs
            if isinstance((f.get("reproducer") or {}).get("excess_eps"), (int, float))]
-    nonfinite = any(class_family(f["class"]) in ("non-finite", "failure") for f in fs)
+    nonfinite = any(class_family(f["class"]) in ("non-finite", "failure", "non-principal")
+                    for f in fs)
     excess_max = max(ex) if ex else None
     cases = {f["case"] for f in fs}
     total = sum(counts.get((fs[0]["target"], c), 0) for c in cases)
