@@ -114,8 +114,6 @@ def test_leaderboard_classes_and_worst_excess():
 
 
 def test_pages_render_the_record_defects(tmp_path):
-    (tmp_path / "issues").mkdir()
-    (tmp_path / "issues" / "libA-2.md").write_text("# libA-2\n")
     texts = build.render(record(), base=tmp_path, claims_link="seed-claims.md")
     md = texts["report.md"]
     # ranked by severity: libA-2 (rank 1), libB-2, libA-1, libB-1
@@ -123,7 +121,9 @@ def test_pages_render_the_record_defects(tmp_path):
     assert order == ["libA-2", "libB-2", "libA-1", "libB-1"]
     assert "division by sin θ near π" in md and "fix: use atan2" in md
     assert "onset: θ > 3" in md and "onset: θ < 1e-4" in md and "onset: 1.00e-3 < θ < 0.01" in md
-    assert "[issue](issues/libA-2.md)" in md and "issues/libA-1.md" not in md  # only where it is
+    # a measured defect's bug report is written beside the pages: linked, whatever the folder
+    # held before (a page must not depend on an earlier run)
+    assert "[issue](issues/libA-2.md)" in md and "[issue](issues/libA-1.md)" in md
     # the leaderboard cell of libA's Log links to both its defects, rank first
     assert "[3.0e9](#liba-2) [+](#liba-1)" in md
     assert "🟥" in md and "✗" in md and "🟨" in md

@@ -25,7 +25,19 @@ from pathlib import Path
 
 from verify import atomic
 from verify.report import claims as claims_mod
-from verify.report import collect, content, findings, html, markdown, pages, plots, record, timing
+from verify.report import (
+    collect,
+    content,
+    defects,
+    findings,
+    html,
+    issues,
+    markdown,
+    pages,
+    plots,
+    record,
+    timing,
+)
 from verify.report import ranked as defects_mod
 from verify.report.progress import bar
 
@@ -128,9 +140,12 @@ def make_report(names, *, suite: str = "default", out: str | os.PathLike = "repo
                 with_claims: bool = True, groups=None, ops=None, dtypes=None, n=None,
                 cache_dir=None, timeout: float = 60.0, progress: bool | None = None,
                 command: str = "lieverify report", log=None,
-                links_from: str | os.PathLike | None = None) -> Written:
+                links_from: str | os.PathLike | None = None,
+                measure_defects: bool = True) -> Written:
     """``links_from``: the folder the page's links to other reports are relative to (default
-    ``out``; ``--check`` builds in a temporary folder but links as from the committed one)."""
+    ``out``; ``--check`` builds in a temporary folder but links as from the committed one).
+    ``measure_defects``: bisect each defect's onset through its target's worker
+    (``verify.report.defects.measured_defects``); without it, the defects of the record alone."""
     t0 = time.monotonic()
     seconds = {}
     measured = collect.collect(names, budget=budget, seed=seed, groups=groups, ops=ops,
@@ -151,6 +166,10 @@ def make_report(names, *, suite: str = "default", out: str | os.PathLike = "repo
                     "dtypes": list(dtypes) if dtypes else None, "n": n}
     rec = record.build(measured, found, suite=suite, budget=budget, seed=seed,
                        command=command, claims=verdicts, restrictions=restrictions, speed=sp)
+    t = time.monotonic()
+    rec["defects"] = (defects.measured_defects(rec, timeout=timeout, log=say)
+                      if measure_defects else defects.defects(rec))
+    seconds["defects"] = time.monotonic() - t
     files: list[Path] = []
     if json_only:
         record.write(json_path, rec)
@@ -195,6 +214,7 @@ def make_report(names, *, suite: str = "default", out: str | os.PathLike = "repo
         files.append(atomic.write_bytes(out / rel, data))
     _remove_stale_plots(out / "plots", set(images))
     _remove_stale_pages(out / "libs", {k for k in texts if k.startswith("libs/")})
+    files += issues.write_all(out, rec)
     files.append(atomic.write_text(out / "report.md", texts["report.md"]))
     files.append(atomic.write_text(out / "report.json", record.dumps(rec)))
     for rel in sorted(texts):
@@ -213,8 +233,9 @@ def render(rec: dict, *, base: str | os.PathLike, plot_files: dict[str, str] | N
            claims_link: str = claims_mod.LINK, speed_link: str | None = None,
            images: dict[str, bytes] | None = None, extra_html=()) -> dict[str, str]:
     """Every page of a record, as text: ``{"report.md": …, "libs/<target>.md": …,
-    "report.html": …}``. ``base``: the folder the pages will be in (issue files and the PyTorch
-    report are linked where they exist, seen from there); ``plot_files``: ``{"gtsam":
+    "report.html": …}``. ``base``: the folder the pages will be in (the PyTorch report is linked
+    where it exists, seen from there; each measured defect's issue file, written beside the
+    pages, always); ``plot_files``: ``{"gtsam":
     "plots/gtsam.png"}``, relative to ``base``; ``images``: the PNGs the HTML page embeds
     (keyed by those paths); ``extra_html``: blocks appended to the HTML page (the speed
     tables)."""
@@ -222,13 +243,10 @@ def render(rec: dict, *, base: str | os.PathLike, plot_files: dict[str, str] | N
     plot_files = {k: v for k, v in (plot_files or {}).items() if k != "speed_accuracy"}
 
     def issue(x):
-        rel = x.get("issue_file")
-        if not rel:
-            return None
-        for where in (base, record.ROOT):
-            if (where / rel).is_file():
-                return Path(os.path.relpath(where / rel, base)).as_posix()
-        return None
+        # a measured defect's bug report is written beside the pages (``make_report``,
+        # ``render_record``): linked whether or not it is there yet, so that a page does not
+        # depend on what an earlier run left in the folder
+        return x.get("issue_file") or None
 
     torch = torch_html = None
     if rec["settings"].get("suite") == "default" and (base / "torch" / "report.md").is_file():
@@ -253,7 +271,8 @@ def render_record(rec: dict, out: str | os.PathLike, *, claims_link: str = claim
     out = Path(out)
     texts = render(rec, base=out, claims_link=claims_link, speed_link=speed_link)
     _remove_stale_pages(out / "libs", {k for k in texts if k.startswith("libs/")})
-    return [atomic.write_text(out / rel, text) for rel, text in sorted(texts.items())]
+    files = issues.write_all(out, rec)
+    return files + [atomic.write_text(out / rel, text) for rel, text in sorted(texts.items())]
 
 
 def _remove_stale_pages(folder: Path, written: set[str]) -> None:
