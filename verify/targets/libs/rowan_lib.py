@@ -1,0 +1,134 @@
+"""rowan (``import rowan``): wxyz quaternions as numpy arrays, batched.
+
+Environment: main. rowan 1.3.2 is pure Python on numpy (its only dependency) and runs with the
+main env's numpy 2.4.6. Its functions are vectorised over the leading axes, so every op is one
+call on the whole batch.
+
+What is measured, op by op (``x0``, ``x1`` are the (n, size) input batches; every function
+named is in ``rowan/functions.py``):
+
+SO3  to_quaternion    ``rowan.from_matrix(R)``: Bar-Itzhack's method, the eigenvector of the
+                      largest eigenvalue of a symmetric 4×4 matrix K/3 built from R, by
+                      ``np.linalg.eigh``; its sign is whatever ``eigh`` returns (w < 0 for
+                      some inputs: valid only up to the double cover). ``require_orthogonal``
+                      stays at its default (True): it only checks det R ≈ 1
+     from_quaternion  ``rowan.to_matrix(q)`` (``require_unit=True``, the default: it checks
+                      ‖q‖ ≈ 1 with ``np.allclose``; entry (0, 0) divides by ‖q‖, the others
+                      do not)
+S3   exp              ``rowan.exp([0, φ/2])``: ``rowan.exp`` is the quaternion exponential
+                      exp(w)(cos‖v‖, sin‖v‖ v/‖v‖) (its source), so the exponential of the pure
+                      quaternion (0, φ/2) is the unit quaternion of rotation vector φ, our S³
+                      Exp. Halving is exact for every component except subnormal ones (which
+                      may lose their last bit: an absolute change below 2⁻¹⁰⁷⁴, invisible in
+                      the normwise error of a unit quaternion)
+     log              ``2 * rowan.log(q)[1:]``, q replaced by −q when w < 0: ``rowan.log`` is
+                      the logarithm of the quaternion itself, (log‖q‖, arccos(w/‖q‖) v/‖v‖), so
+                      its vector part is φ/2 for a unit q with w ≥ 0; for w < 0 it would be the
+                      other branch (angle 2·arccos(w) > π), while our S³ Log takes the w ≥ 0
+                      representative. The sign flip and the factor 2 are exact
+     compose          ``rowan.multiply(p, q)``
+     inverse          ``rowan.inverse(q)``: conj(q)/‖q‖² (right for any non-zero q)
+     act              ``rowan.rotate(q, v)``: the vector part of q (0, v) q* (two ``multiply``
+                      and a ``conjugate``; no normalisation, so right for unit q only)
+     adjoint          ``rowan.to_matrix(q)``: R(q), the adjoint of S³ acting on rotation
+                      vectors
+
+Conventions: quaternions are [w, x, y, z] (rowan's package docstring: "quaternions are
+represented as NumPy arrays ... with the real part first"; ``multiply`` takes ``q[..., 0]`` as
+the scalar part); ``to_matrix`` returns the matrix acting on column vectors (it equals
+``rotate`` applied to the unit vectors), ours. Only SO(3) conversions and S³ are offered.
+
+Thresholds in the source: ``exp`` sets the vector part to 0 when ``np.isclose(‖v‖, 0)``, and
+``log`` when ``np.isclose(‖v‖, 0)``: ``np.isclose``'s default ``atol`` is 1e-8, so every
+rotation by θ ≤ 2e-8 comes back as the identity from Exp and as φ = 0 from Log
+(tests/libs/test_rowan_lib.py).
+
+dtypes: float64 only: ``exp``, ``log``, ``to_matrix`` and ``inverse`` allocate float64 arrays
+(``np.empty(shape)``, ``dtype=float``) whatever the input; a float32 case would measure float64.
+
+Not offered: SO(3) Exp, Log, compose, inverse, act of matrices (rowan works on quaternions; a
+user converts with ``from_matrix``/``to_matrix``), Jacobians, SE(3).
+
+The adapter does no arithmetic: each op is the expression in ``EXPRESSIONS``, evaluated on the
+input batches, its output only reshaped. ``snippet`` prints the same expression as a program.
+"""
+
+from __future__ import annotations
+
+import json
+
+from verify.targets.libs import Adapter, LibraryNotInstalled, install_hint, version
+
+REQUIREMENT = "rowan==1.3.2"
+FILES = "envs/main/rowan.txt"
+
+ADAPTERS = [Adapter(
+    "rowan", __name__, "target", "rowan", env="main",
+    description="rowan: SO(3) quaternion conversions and S³ (wxyz), float64, batched",
+    homepage="https://github.com/glotzerlab/rowan")]
+
+IMPORTS = "import rowan"
+
+# (group, op) -> the library call on the input batches x0, x1, reshaped to (n, output size).
+EXPRESSIONS: dict[tuple[str, str], str] = {
+    ("SO3", "to_quaternion"): "rowan.from_matrix(x0.reshape(-1, 3, 3))",
+    ("SO3", "from_quaternion"): "rowan.to_matrix(x0).reshape(-1, 9)",
+    ("S3", "exp"): "rowan.exp(np.concatenate((np.zeros((len(x0), 1)), x0 / 2), axis=1))",
+    ("S3", "log"): "2 * rowan.log(np.where(x0[:, :1] < 0, -x0, x0))[:, 1:]",
+    ("S3", "compose"): "rowan.multiply(x0, x1)",
+    ("S3", "inverse"): "rowan.inverse(x0)",
+    ("S3", "act"): "rowan.rotate(x0, x1)",
+    ("S3", "adjoint"): "rowan.to_matrix(x0).reshape(-1, 9)",
+}
+
+
+def _namespace() -> dict:
+    try:
+        import numpy as np
+        import rowan
+    except ImportError as exc:
+        raise LibraryNotInstalled(
+            f"rowan is not importable ({exc}); "
+            f"{install_hint(REQUIREMENT, files=FILES)}") from None
+    return {"np": np, "rowan": rowan}
+
+
+def _function(group: str, op: str, expression: str, namespace: dict):
+    np = namespace["np"]
+    code = compile(f"lambda x0, x1=None: {expression}", f"<rowan {group}.{op}>", "eval")
+    f = eval(code, namespace)  # our fixed expressions above, never input
+
+    def call(*inputs):
+        return f(*(np.asarray(x, dtype=np.float64) for x in inputs))
+
+    return call
+
+
+def target():
+    from reference.conventions import Convention
+    from verify.targets.base import Target
+
+    namespace = _namespace()
+    t = Target(
+        "rowan", version("rowan") or namespace["rowan"].__version__,
+        convention=Convention(quaternion_order="wxyz"),  # real part first (package docstring)
+        dtypes=("float64",),  # its functions allocate float64 outputs: see the docstring
+        description=ADAPTERS[0].description)
+    for (group, op), expression in EXPRESSIONS.items():
+        t.add(group, op, _function(group, op, expression, namespace))
+    return t
+
+
+def snippet(group: str, op: str, dtype: str, inputs_hex: list[list[str]]) -> str:
+    """A stand-alone program computing ``group.op`` at one point as the adapter does; it prints
+    one line, a JSON list of the output entries as hex strings (our layout)."""
+    if (group, op) not in EXPRESSIONS:
+        raise ValueError(f"rowan adapter does not offer {group}.{op}")
+    if dtype != "float64":
+        raise ValueError(f"rowan adapter computes in float64 only, not {dtype!r}")
+    lines = ["import json", "", "import numpy as np", IMPORTS, ""]
+    for i, values in enumerate(inputs_hex):
+        lines.append(f"x{i} = np.array([[float.fromhex(h) for h in {json.dumps(values)}]])")
+    lines.append(f"out = {EXPRESSIONS[(group, op)]}")
+    lines.append("print(json.dumps([float(v).hex() for v in np.asarray(out).ravel()]))")
+    return "\n".join(lines) + "\n"
