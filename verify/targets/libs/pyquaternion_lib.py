@@ -1,0 +1,160 @@
+"""pyquaternion (``from pyquaternion import Quaternion``): a wxyz quaternion class, one point
+per call.
+
+Environment: main. pyquaternion 0.9.9 is pure Python on numpy and runs with the main env's
+numpy 2.4.6. A ``Quaternion`` is one quaternion, so every op loops over the batch in Python
+(that is part of its speed).
+
+What is measured, op by op (``p`` is one row of the first input batch, ``v`` the same row of the
+second; every method named is in ``pyquaternion/quaternion.py``):
+
+SO3  exp              ``Quaternion(axis=p, angle=math.hypot(*p)).rotation_matrix``: the
+                      axis–angle constructor with the rotation vector itself as the axis and
+                      θ = ‖φ‖ computed by the caller with ``math.hypot`` (accurate within an
+                      ulp, no underflow), as transforms3d's adapter does. ``_from_axis_angle``
+                      raises ZeroDivisionError when ``np.dot(axis, axis) == 0`` (θ = 0, and
+                      every θ below 1.5e-162 where the square underflows), and normalises the
+                      axis only when ``abs(1 - ‖axis‖²) > 1e-12``: an axis whose length is
+                      within 5e-13 of 1 is used as it is
+     log              ``2 * Quaternion.log(q).vector`` with ``q = Quaternion(matrix=R)``,
+                      replaced by −q when its w < 0 (the trace method returns either sign):
+                      pyquaternion has no matrix → rotation-vector function; ``Quaternion.log``
+                      is the logarithm of the quaternion itself, whose vector part is φ/2 for
+                      the w ≥ 0 representative; the sign flip and the factor 2 are exact
+     to_quaternion    ``Quaternion(matrix=R).elements`` (``_from_matrix``'s trace method;
+                      its sign as returned; it first checks R Rᵀ ≈ I and det R ≈ 1 with
+                      rtol 1e-5, atol 1e-8)
+     from_quaternion  ``Quaternion(q).rotation_matrix`` (it normalises q in place when
+                      ``abs(1 − ‖q‖²) ≥ 1e-14``, then forms Q(q) Q̄(q)ᵀ)
+S3   exp              ``Quaternion.exp(Quaternion(vector=p / 2)).elements``: ``Quaternion.exp``
+                      is the quaternion exponential exp(w)(cos‖v‖, sin‖v‖ v/‖v‖) (its source),
+                      so the exponential of the pure quaternion (0, φ/2) is the unit quaternion
+                      of rotation vector φ, our S³ Exp; the factor ½ is exact except for
+                      subnormal components (an absolute change below 2⁻¹⁰⁷⁴)
+     log              ``2 * Quaternion.log(Quaternion(q)).vector``, q replaced by −q when
+                      w < 0: ``Quaternion.log`` is (log‖q‖, arccos(w/‖q‖) v/‖v‖), the other
+                      branch (angle 2·arccos(w) > π) for w < 0, while our S³ Log takes the
+                      w ≥ 0 representative; sign flip and factor 2 exact
+     compose          ``(Quaternion(p) * Quaternion(v)).elements`` (``__mul__``: the 4×4
+                      matrix Q(p) times v)
+     inverse          ``Quaternion(p).inverse.elements``: conj(q)/‖q‖²
+     act              ``Quaternion(p).rotate(v)``: q (0, v) q*, q normalised first when
+                      ``abs(1 − ‖q‖²) ≥ 1e-14``
+     adjoint          ``Quaternion(p).rotation_matrix``: R(q), the adjoint of S³ acting on
+                      rotation vectors
+
+Conventions: quaternions are [w, x, y, z] (``Quaternion(scalar=…, vector=…)`` stores
+``np.hstack((scalar, vector))``; ``.scalar`` is ``q[0]``, ``.vector`` ``q[1:4]``);
+``rotation_matrix`` acts on column vectors (it equals ``rotate`` of the unit vectors), ours.
+Only SO(3) (Exp, Log, quaternion conversions) and S³ are offered.
+
+A point where the library raises ZeroDivisionError (the axis–angle constructor's zero axis) is
+returned as a row of NaN, so the other points of the case are still measured; the harness
+counts it as a NaN failure. No other exception is caught.
+
+dtypes: float64 only: ``Quaternion`` converts every entry with ``float()``.
+
+Not offered: SO(3) compose, inverse, act of matrices (pyquaternion works on quaternions),
+Jacobians, SE(3).
+
+The adapter does no arithmetic: each op is the expression in ``EXPRESSIONS``, evaluated on each
+row, its output only reshaped. ``snippet`` prints the same expression as a program.
+"""
+
+from __future__ import annotations
+
+import json
+
+from verify.targets.libs import Adapter, LibraryNotInstalled, install_hint, version
+
+REQUIREMENT = "pyquaternion==0.9.9"
+FILES = "envs/main/pyquaternion.txt"
+
+ADAPTERS = [Adapter(
+    "pyquaternion", __name__, "target", "pyquaternion", env="main",
+    description="pyquaternion's Quaternion class: SO(3) exp/log/quaternion conversions, S³ "
+                "(wxyz), float64, one point per call",
+    homepage="https://kieranwynn.github.io/pyquaternion/")]
+
+IMPORTS = "from pyquaternion import Quaternion"
+
+_FROM_R = "(q := Quaternion(matrix=p.reshape(3, 3)))"
+
+# (group, op) -> the library calls on one row p (and v) of the input batches.
+EXPRESSIONS: dict[tuple[str, str], str] = {
+    ("SO3", "exp"): "Quaternion(axis=p, angle=math.hypot(*p)).rotation_matrix",
+    ("SO3", "log"): f"2 * Quaternion.log(q if {_FROM_R}.scalar >= 0 else -q).vector",
+    ("SO3", "to_quaternion"): "Quaternion(matrix=p.reshape(3, 3)).elements",
+    ("SO3", "from_quaternion"): "Quaternion(p).rotation_matrix",
+    ("S3", "exp"): "Quaternion.exp(Quaternion(vector=p / 2)).elements",
+    ("S3", "log"): "2 * Quaternion.log(Quaternion(p if p[0] >= 0 else -p)).vector",
+    ("S3", "compose"): "(Quaternion(p) * Quaternion(v)).elements",
+    ("S3", "inverse"): "Quaternion(p).inverse.elements",
+    ("S3", "act"): "Quaternion(p).rotate(v)",
+    ("S3", "adjoint"): "Quaternion(p).rotation_matrix",
+}
+
+
+def _namespace() -> dict:
+    try:
+        import math
+
+        import numpy as np
+        from pyquaternion import Quaternion
+    except ImportError as exc:
+        raise LibraryNotInstalled(
+            f"pyquaternion is not importable ({exc}); "
+            f"{install_hint(REQUIREMENT, files=FILES)}") from None
+    return {"np": np, "math": math, "Quaternion": Quaternion}
+
+
+def _function(group: str, op: str, expression: str, namespace: dict):
+    from reference.ops import output_size
+
+    np = namespace["np"]
+    m = output_size(group, op)  # the same in every convention for SO(3) and S³
+    code = compile(f"lambda p, v=None: {expression}", f"<pyquaternion {group}.{op}>", "eval")
+    f = eval(code, namespace)  # our fixed expressions above, never input
+
+    def row(*points):
+        try:
+            return np.asarray(f(*points), dtype=np.float64).ravel()
+        except ZeroDivisionError:  # the zero axis: see the docstring
+            return np.full(m, np.nan)
+
+    def call(*inputs):
+        rows = zip(*(np.asarray(x, dtype=np.float64) for x in inputs))
+        return np.array([row(*points) for points in rows]).reshape(len(inputs[0]), m)
+
+    return call
+
+
+def target():
+    from reference.conventions import Convention
+    from verify.targets.base import Target
+
+    namespace = _namespace()
+    t = Target(
+        "pyquaternion", version("pyquaternion") or "unknown",
+        convention=Convention(quaternion_order="wxyz"),  # q = hstack((scalar, vector))
+        dtypes=("float64",),  # every entry goes through float()
+        description=ADAPTERS[0].description)
+    for (group, op), expression in EXPRESSIONS.items():
+        t.add(group, op, _function(group, op, expression, namespace))
+    return t
+
+
+def snippet(group: str, op: str, dtype: str, inputs_hex: list[list[str]]) -> str:
+    """A stand-alone program computing ``group.op`` at one point as the adapter does; it prints
+    one line, a JSON list of the output entries as hex strings (our layout). Where the library
+    raises, so does the program."""
+    if (group, op) not in EXPRESSIONS:
+        raise ValueError(f"pyquaternion adapter does not offer {group}.{op}")
+    if dtype != "float64":
+        raise ValueError(f"pyquaternion adapter computes in float64 only, not {dtype!r}")
+    lines = ["import json", "import math", "", "import numpy as np", IMPORTS, ""]
+    for name, values in zip(("p", "v"), inputs_hex):
+        lines.append(f"{name} = np.array([float.fromhex(h) for h in {json.dumps(values)}])")
+    lines.append(f"out = {EXPRESSIONS[(group, op)]}")
+    lines.append("print(json.dumps([float(x).hex() for x in np.asarray(out).ravel()]))")
+    return "\n".join(lines) + "\n"
