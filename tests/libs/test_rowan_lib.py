@@ -101,6 +101,21 @@ def test_log_is_inaccurate_at_moderate_angles():
     assert error > 5000, f"error {error:.3g} eps, κ {kappa:.3g}"
 
 
+def test_from_matrix_returns_either_sign():
+    # from_matrix takes the eigenvector that np.linalg.eigh returns, of either sign: at generic
+    # points it is ±(the reference's w ≥ 0 quaternion), with w < 0 for a good part of them.
+    from verify.sampling.inputs import sample
+    from verify.sampling.sampleset import Case
+
+    s = sample(Case("SO3", "to_quaternion", "float64", CONVENTION), 64, 7)
+    R = s.inputs[0][np.flatnonzero(s.regimes == "medium")[:16]]
+    q_ref = evaluate("SO3", "to_quaternion", [R], CONVENTION).rounded
+    q = _run("SO3", "to_quaternion", [R])
+    sign = np.sign(np.sum(q * q_ref, axis=1))[:, None]
+    assert np.max(np.abs(q - sign * q_ref)) < 1e-14
+    assert 0 < np.sum(q[:, 0] < 0) < len(q)
+
+
 def test_snippet_rejects_what_the_adapter_does_not_offer():
     checks.check_snippet_rejects(
         rowan_lib.snippet, ("SO3", "exp"), [["0x0p+0"] * 3], ("S3", "exp"))

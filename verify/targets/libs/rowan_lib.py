@@ -38,10 +38,18 @@ represented as NumPy arrays ... with the real part first"; ``multiply`` takes ``
 the scalar part); ``to_matrix`` returns the matrix acting on column vectors (it equals
 ``rotate`` applied to the unit vectors), ours. Only SO(3) conversions and S³ are offered.
 
-Thresholds in the source: ``exp`` sets the vector part to 0 when ``np.isclose(‖v‖, 0)``, and
-``log`` when ``np.isclose(‖v‖, 0)``: ``np.isclose``'s default ``atol`` is 1e-8, so every
-rotation by θ ≤ 2e-8 comes back as the identity from Exp and as φ = 0 from Log
-(tests/libs/test_rowan_lib.py).
+Found (tests/libs/test_rowan_lib.py; figures from ``lieverify check rowan --budget quick``,
+errors against the reference):
+
+- ``exp`` sets the vector part to 0 where ``np.isclose(‖v‖, 0)``, whose default ``atol`` is
+  1e-8: S³ Exp of every rotation by θ ≤ 2e-8 is exactly the identity (3.4e7 eps in the small
+  regime; 2.2e7 eps at θ = 1e-8, κ < 2).
+- ``log`` does the same: S³ Log of those rotations is exactly 0, a 100 % error (4.5e15 eps in the
+  tiny and small regimes, 1.8e11 in the subnormal one).
+- ``log``'s angle arccos(w/‖q‖) loses 1/θ at moderate angles: 7.1e3 eps in the medium regime
+  (θ ≈ 0.03, κ < 300).
+- ``from_matrix`` returns w < 0 for about half the inputs (the sign ``eigh`` gives): correct up
+  to the double cover.
 
 dtypes: float64 only: ``exp``, ``log``, ``to_matrix`` and ``inverse`` allocate float64 arrays
 (``np.empty(shape)``, ``dtype=float``) whatever the input; a float32 case would measure float64.
