@@ -60,7 +60,8 @@ quick``, errors against the reference, κ its condition number at the point):
 - ``log3`` (and ``log6`` through it): for tr R > 3 − eps^(1/3) (θ < 2.5e-3) θ is taken as
   √(2(1 − cos θ)) = 2 sin(θ/2), whose error θ²/24 reaches θ/sin θ as θ⁴/72 (1500 eps at
   θ = 2.2e-3, κ 2); just below π, acos((tr R − 1)/2) near −1 and the factor θ/sin θ amplify
-  the trace's rounding (550 eps for SO(3), 3200 eps for SE(3) at θ ≈ 3.13, κ below 0.6).
+  the trace's rounding (550 eps for SO(3) at θ ≈ 3.11, 3200 eps for SE(3) at θ ≈ 3.13, κ below
+  0.6).
 
 Conventions (declared in ``target()``; every field checked by ``lieverify conformance
 pinocchio``): tangent [v; ω] (``Motion``: "linear" then "angular"), ``tangent_order=rho_phi``;
