@@ -14,6 +14,7 @@ page of a saved record (``render_record`` writes them, without figures).
 
 from __future__ import annotations
 
+import json
 import os
 import sys
 import time
@@ -166,6 +167,9 @@ def make_report(names, *, suite: str = "default", out: str | os.PathLike = "repo
                     "dtypes": list(dtypes) if dtypes else None, "n": n}
     rec = record.build(measured, found, suite=suite, budget=budget, seed=seed,
                        command=command, claims=verdicts, restrictions=restrictions, speed=sp)
+    # as it will be saved (strict JSON: null where not finite), so that the pages made now are
+    # the pages made from the saved record
+    rec = json.loads(record.dumps(rec))
     t = time.monotonic()
     rec["defects"] = (defects.measured_defects(rec, timeout=timeout, log=say)
                       if measure_defects else defects.defects(rec))

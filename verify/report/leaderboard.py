@@ -56,8 +56,8 @@ def matrix(record: dict) -> tuple[list[str], list[tuple[str, str]], dict]:
             c.failures += 1
             continue
         for r in e.get("regimes", []):
-            x = r.get("excess_max")
-            if isinstance(x, (int, float)) and not math.isnan(x):
+            x = _excess(r)
+            if x is not None:
                 c.excess = x if c.excess is None else max(c.excess, x)
             c.failures += r.get("failures", 0)
             c.non_principal += r.get("non_principal", 0)
@@ -72,11 +72,21 @@ def matrix(record: dict) -> tuple[list[str], list[tuple[str, str]], dict]:
 
 
 def worst_excess(record: dict) -> dict[str, float]:
-    """target → the worst finite excess over every regime it was measured in."""
+    """target → the worst excess over every regime it was measured in (inf where an error
+    overflowed)."""
     out: dict[str, float] = {}
     for e in record["accuracy"]:
         for r in e.get("regimes", []) or ():
-            x = r.get("excess_max")
-            if isinstance(x, (int, float)) and not math.isnan(x):
+            x = _excess(r)
+            if x is not None:
                 out[e["target"]] = max(out.get(e["target"], 0.0), float(x))
     return out
+
+
+def _excess(regime: dict) -> float | None:
+    """A regime's worst excess: inf where it overflowed (``infinite``; null in the JSON), None
+    where no point has one."""
+    if "excess" in regime.get("infinite", ()):
+        return math.inf
+    x = regime.get("excess_max")
+    return float(x) if isinstance(x, (int, float)) and not math.isnan(x) else None

@@ -113,6 +113,8 @@ def _fmt_excess(c: leaderboard.Cell) -> str:
         return "fail" if c.klass == "fail" else "0"
     if x == 0:
         return "0"
+    if not math.isfinite(x):  # an error that overflowed
+        return num(x)
     if x < 0.1 or x >= 1e4:
         pass
     elif x < 10:

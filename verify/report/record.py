@@ -236,7 +236,7 @@ def regime_entry(cr, s) -> dict:
     """One regime of one case: counts, statistics, marks and the worst input."""
     nw = s.stats["normwise"]
     ex = s.stats["excess"]
-    past = bool(math.isfinite(nw.max) and nw.max > THRESHOLD_EPS)
+    past = bool(nw.max > THRESHOLD_EPS)  # an infinite error (it overflowed) is past it too
     forced = bool(past and math.isfinite(ex.max) and ex.max <= THRESHOLD_EPS)
     cut = other_np = 0
     if cr.errors is not None:
@@ -258,6 +258,9 @@ def regime_entry(cr, s) -> dict:
         "past_threshold": past or s.failures > 0 or other_np > 0,
         "forced_by_conditioning": forced,
     }
+    infinite = sorted(m for m, st in s.stats.items() if math.isinf(st.max))
+    if infinite:  # their maxima are null in the JSON: an error overflowed, not "no value"
+        entry["infinite"] = infinite
     if worst is not None:
         # the input and its error; the reference and the output are in the findings
         entry["worst"] = {k: worst[k] for k in ("input", "condition", "forced_by_conditioning")
