@@ -54,16 +54,15 @@ def test_standard_run_gives_outputs_for_every_offered_case():
     offered = [cr for cr in run.cases if cr.result.skipped is None]
     assert {(cr.case.group, cr.case.op) for cr in offered} == set(pyquaternion_lib.EXPRESSIONS)
     for cr in offered:
+        if (cr.case.group, cr.case.op) == ("SO3", "exp"):
+            # the axis–angle constructor raises at the zero points (‖φ‖² is 0): the case
+            # fails as a whole, naming the exception
+            assert cr.result.error is not None and "ZeroDivisionError" in cr.result.error
+            continue
         assert cr.result.error is None, f"{cr.result.name}: {cr.result.error}"
         assert cr.outputs is not None, cr.result.name
         for s in cr.result.summaries:
-            # The only failures: SO(3) Exp's NaN where the axis-angle constructor raises
-            # ZeroDivisionError (‖φ‖² is 0: θ = 0, or it underflows).
-            if (cr.case.group, cr.case.op) == ("SO3", "exp") and s.regime in (
-                    "zero", "subnormal", "tiny"):
-                assert set(s.failure_reasons) <= {"nan"}, s.failure_reasons
-            else:
-                assert s.failures == 0, f"{cr.result.name} {s.regime}: {s.failure_reasons}"
+            assert s.failures == 0, f"{cr.result.name} {s.regime}: {s.failure_reasons}"
     assert_gate_and_report_agree(run, "pyquaternion")
 
 
@@ -77,12 +76,13 @@ def test_axis_angle_raises_where_the_squared_axis_length_is_zero():
     from pyquaternion import Quaternion
 
     # θ = 0 and θ = 1e-170 (‖φ‖² underflows to 0): SO(3) Exp is I and I + [φ]× to double
-    # precision; the constructor raises ZeroDivisionError, which the adapter returns as NaN.
+    # precision; the constructor raises ZeroDivisionError, and so does the adapter.
     for phi in ([0.0, 0.0, 0.0], [1e-170, 0.0, 0.0]):
         x = np.array([phi])
         truth = evaluate("SO3", "exp", [x], CONVENTION)
         assert np.all(np.isfinite(truth.rounded))
-        assert np.all(np.isnan(_run("SO3", "exp", [x])))
+        with pytest.raises(ZeroDivisionError, match="no length"):
+            _run("SO3", "exp", [x])
         with pytest.raises(ZeroDivisionError, match="no length"):
             Quaternion(axis=x[0], angle=float(np.hypot.reduce(x[0])))
     done = subprocess.run([sys.executable, "-c", _snippet("SO3", "exp", np.zeros((1, 3)))],

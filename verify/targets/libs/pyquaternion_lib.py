@@ -51,7 +51,7 @@ Only SO(3) (Exp, Log, quaternion conversions) and S³ are offered.
 Found (tests/libs/test_pyquaternion_lib.py; figures from ``lieverify check pyquaternion
 --budget quick``, errors against the reference):
 
-- SO(3) Exp raises ZeroDivisionError (NaN here) where ``np.dot(axis, axis)`` is 0: θ = 0 and
+- SO(3) Exp raises ZeroDivisionError where ``np.dot(axis, axis)`` is 0: θ = 0 and
   θ < 1.5e-162 (the zero and subnormal regimes, and the smallest tiny point).
 - SO(3) Exp of a rotation vector whose length is within 5e-13 of 1 keeps the length error (the
   axis is not normalised): 1400 eps at ‖φ‖ = 1 + 4.5e-13, κ 0.82. The sampled regimes rarely
@@ -60,9 +60,10 @@ Found (tests/libs/test_pyquaternion_lib.py; figures from ``lieverify check pyqua
   0 (4.5e15 eps in the tiny and small regimes, 2e11 in the subnormal one), and it loses 1/θ at
   moderate angles (7.1e3 eps for S³, 7.9e3 for SO(3) in the medium regime; θ ≈ 0.03, κ < 300).
 
-A point where the library raises ZeroDivisionError (the axis–angle constructor's zero axis) is
-returned as a row of NaN, so the other points of the case are still measured; the harness
-counts it as a NaN failure. No other exception is caught.
+An exception the library raises (the axis–angle constructor's zero axis) is not caught: the
+case fails as a whole, as with every other adapter, and the report isolates the input that
+fails alone (a NaN row would misstate what the library does, and its snippet would not
+reproduce it).
 
 dtypes: float64 only: ``Quaternion`` converts every entry with ``float()``.
 
@@ -129,10 +130,7 @@ def _function(group: str, op: str, expression: str, namespace: dict):
     f = eval(code, namespace)  # our fixed expressions above, never input
 
     def row(*points):
-        try:
-            return np.asarray(f(*points), dtype=np.float64).ravel()
-        except ZeroDivisionError:  # the zero axis: see the docstring
-            return np.full(m, np.nan)
+        return np.asarray(f(*points), dtype=np.float64).ravel()
 
     def call(*inputs):
         rows = zip(*(np.asarray(x, dtype=np.float64) for x in inputs))
