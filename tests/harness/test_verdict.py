@@ -2,13 +2,12 @@
 code, the same cells as the report's findings, strict JSON, baselines to adopt the gate."""
 
 import json
-from types import SimpleNamespace
 
 import pytest
+from verdict_agreement import assert_gate_and_report_agree
 
 from verify import jsonout, runner, verdict
 from verify.cli import main
-from verify.report import findings
 from verify.targets.specimens import BUILTIN_TARGETS
 
 # an S³-only quaternion library, written as the README describes targets: its acos-based Log
@@ -154,12 +153,8 @@ def test_gate_and_report_findings_fail_the_same_cells(cache, target):
     cells, on every built-in specimen (and exemplary: none)."""
     run_ = runner.run(target, budget="quick", dtypes=["float64"], cache_dir=cache,
                       progress=False)
+    assert_gate_and_report_agree(run_, target, kind="specimen")
     result = verdict.decide(run_, verdict.Bounds())
-    spec = SimpleNamespace(name=target, kind="specimen", role="target", adapter=None,
-                           driver=None)
-    measured = SimpleNamespace(spec=spec, run=run_, measured=True, extra={})
-    found = findings.target_findings(measured, budget="quick", seed=0)
-    assert result.failing_cells == {(f["case"], f["regime"]) for f in found}
     if target in ("careful", "exemplary"):
         assert result.passed, [c.message for c in result.failures]
     else:
