@@ -28,6 +28,7 @@ def _verdict(target, cache, *, group, op, budget="quick", **kw):
     ("bad-taylor-early", "SO3", "exp", {"small"}, {"zero", "tiny", "near_pi"}),
     ("bad-taylor-late", "SE3", "V", {"tiny", "small"}, {"near_pi", "beyond_pi"}),
     ("bad-dropped-term", "SE3", "V", {"small"}, {"zero", "tiny", "near_pi"}),
+    ("bad-v-is-r", "SE3", "V", {"tiny", "small"}, {"zero", "near_pi"}),
     ("bad-quat-log-sign", "S3", "log", {"near_pi"}, {"zero", "tiny", "small"}),
 ])
 def test_known_bad_specimens_fail_in_the_regime_they_break(cache, target, group, op, breaks,

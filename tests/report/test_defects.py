@@ -6,6 +6,7 @@ import json
 import math
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from verify.errors import UserError
@@ -16,7 +17,7 @@ COMMITTED = ROOT / "reports" / "report.json"
 SCHEMA = ROOT / "verify" / "schemas" / "report.schema.json"
 
 SPECIMENS = ["bad-log-acos", "bad-log-sin-div", "bad-taylor-early", "bad-taylor-late",
-             "bad-dropped-term", "bad-quat-log-sign"]
+             "bad-dropped-term", "bad-v-is-r", "bad-quat-log-sign"]
 
 
 @pytest.fixture(scope="module")
@@ -218,6 +219,18 @@ def test_dropped_term_switch_at_a_tenth(specimens):
     assert d["scaling"]["slope"] > 3
 
 
+def test_v_taken_as_r_is_a_wrong_first_order_term_up_to_its_switch(specimens):
+    d = _defect(specimens[1], "bad-v-is-r")
+    assert d["diagnosis"] == "truncated series"
+    assert "first order" in d["evidence"]
+    assert d["onset"]["side"] == "between"
+    assert _ulps_from(d["onset"]["theta_high"], 1e-3)  # switched(t, 1e-3, …) in known_bad
+    # ½θ/ε passes the bound of 4 ε at θ ≈ 8 ε ≈ 1.8e-15 (the input's own rounding aside)
+    assert 5e-16 < d["onset"]["theta"] < 5e-15
+    assert 0.8 <= d["scaling"]["slope"] <= 1.2
+    assert d["fix"]["exemplary_error_eps"] < defects.BOUND
+
+
 def test_taylor_late_nan_above_its_switch(specimens):
     d = _defect(specimens[1], "bad-taylor-late", cls="NaN", near_pi=False)
     assert d["diagnosis"] == "switch too late"
@@ -256,3 +269,57 @@ def test_issue_file_of_a_path_spec_target_stays_in_issues():
     (d,) = defects.defects(rec)
     assert d["id"] == "tests/x/targets.py:picky-1"
     assert d["issue_file"] == "issues/tests_x_targets.py_picky-1.md"
+
+
+# --- along |λ| and ‖ρ‖: a real library's λ switch ------------------------------------------------
+
+GTSAM_LAMBDA_SWITCH = math.sqrt(1e-9)
+"""gtsam's Similarity3::GetV takes its closed λ forms, β = (e^−λ − 1 + λ)/λ² and
+μ = (1 − λ + λ²/2 − e^−λ)/λ³, where λ² > 1e-9, and its λ series below."""
+
+
+@pytest.fixture(scope="module")
+def gtsam_sim3(committed):
+    pytest.importorskip("gtsam")
+    rec = copy.deepcopy(committed)
+    rec["findings"] = [f for f in rec["findings"]
+                       if f["target"] == "gtsam" and f["group"] == "Sim3"]
+    if not rec["findings"]:
+        pytest.skip("the committed report has no gtsam Sim(3) findings")
+    rec.pop("defects", None)
+    return rec, defects.measured_defects(rec)
+
+
+def test_gtsam_sim3_defects_bounded_by_lambda_are_read_from_lambda(gtsam_sim3):
+    rec, ds = gtsam_sim3
+    by_lambda = [d for d in ds if d["onset"]["side"] is None]
+    assert by_lambda, [d["onset"]["text"] for d in ds]
+    for d in by_lambda:
+        (lam,) = [a for a in d["onset"]["along"] if a["axis"] == "|λ|"]
+        # wrong from below the switch (where its series is short) up to where the
+        # cancelling closed form's ε/λ² falls under the bound
+        assert lam["side"] == "between"
+        assert 1e-12 < lam["low"] < GTSAM_LAMBDA_SWITCH < lam["high"] < 1.0
+        assert d["diagnosis"] == "switch too late", d["evidence"]
+        assert d["scaling"]["kind"] == "grows as |λ| shrinks" and d["scaling"]["slope"] < -0.5
+        assert "|λ|" in d["onset"]["text"] and "θ does not bound it" in d["evidence"]
+
+
+def test_secondary_directions_move_only_their_own_component(committed):
+    from reference.conventions import Convention
+
+    f = next((f for f in committed["findings"] if f["group"] == "Sim3"
+              and f["op"] == "exp" and f["reproducer"].get("input")), None)
+    if f is None:
+        pytest.skip("no Sim(3) Exp finding committed")
+    tau = [float.fromhex(h) for h in f["reproducer"]["input"][0]]
+    axes = {d.axis: d for d in defects.secondary_directions(f, Convention())}
+    assert set(axes) == {"|λ|", "‖ρ‖"}
+    (x,) = axes["|λ|"].inputs([0.25])
+    assert x[0].tolist() == tau[:6] + [math.copysign(0.25, tau[6])]
+    (y,) = axes["‖ρ‖"].inputs([2.0])
+    assert y[0, :3].tolist() == tau[:3] and y[0, 6] == tau[6]
+    assert math.isclose(float(np.linalg.norm(y[0, 3:6])), 2.0, rel_tol=1e-15)
+    # V and V⁻¹ do not depend on ρ; SO(3) has neither axis
+    assert [d.axis for d in defects.secondary_directions(f | {"op": "V"}, Convention())] \
+        == ["|λ|"]

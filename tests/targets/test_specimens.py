@@ -127,6 +127,8 @@ EXPECTATIONS = {
                                           bad(1e-7, 1e-4, 1e6), ok(0.6, 5.0)],
     ("bad-dropped-term", "SE3", "V"): [ok(0.0, 1e-4), bad(3e-3, 3e-2, 100.0), ok(0.2, 5.0)],
     ("bad-dropped-term", "SE3", "exp"): [ok(0.0, 1e-4), bad(3e-3, 3e-2, 100.0), ok(0.2, 5.0)],
+    # V − R = −½Φ + O(θ²): θ/2 relative, 2250 ε at θ = 1e-12
+    ("bad-v-is-r", "SE3", "V"): [ok(0.0, 1e-16), bad(1e-12, 5e-4, 1e3), ok(0.2, 5.0)],
 }
 
 

@@ -19,7 +19,10 @@ Exp of the reference Log of the input, scaled the same way — the target is cal
 worker at a geometric grid of θ, then every crossing of the bound (``BOUND``: excess error
 normwise / max(κ, 1) > 4 eps, or a non-finite output) is bisected in batches
 (``REFINE_POINTS`` points a round) down to a few ulps of θ. The onset reads "wrong below θ ≈ …",
-"above" or "between".
+"above" or "between". At the worst input's φ the same is done along |λ| (Sim(3)) and along the
+translation's scale ‖ρ‖ (``secondary_directions``), and the onset holds (``along``) each axis the
+defect starts or ends on; where θ does not bound it but |λ| does (``lead_axis``), the scaling
+and diagnosis are read along |λ|.
 
 **Scaling** (``fit_scaling``). The least-squares slope of log error against log θ over the wrong
 points: −k for a cancellation of order k, ≈ 0 for a dropped term or a returned 0 (flat near
@@ -90,13 +93,16 @@ DIAGNOSES = {
         "(slope −k for a cancellation of order k), with no series below",
     "switch too early":
         "the Taylor series is used up to a switch point where its truncation error already "
-        "exceeds the bound: wrong just below the switch, the error growing with θ",
+        "exceeds the bound: wrong just below the switch, the error growing with θ as the "
+        "first omitted term, θ^2k (slope ≥ 1.5), and within the bound at smaller θ",
     "switch too late":
         "the closed form is kept below the point where it cancels, before a switch to the "
         "series: wrong just above the switch, the error growing as θ shrinks",
     "truncated series":
-        "a series with too few terms (or a dropped term) used over the whole range: the error "
-        "grows with θ, or is flat",
+        "a series, or a shortcut standing for one, without a term it needs where it is used: "
+        "a first-order term dropped or wrong (V taken as I or as R) puts the error in θ itself "
+        "(slope ≈ 1, wrong down to θ ≈ eps), a constant one makes it flat; or too few terms "
+        "over the whole range",
     "acos/asin near ±1":
         "the angle recovered by acos or asin of a value near ±1, where its derivative is "
         "infinite: Log near θ = π (or 0)",
@@ -116,6 +122,10 @@ DIAGNOSES = {
 SATURATED = 1e-3 * 2.0**52
 """eps: an error this large (a thousandth of the value itself, in float64) has lost every digit
 the slope could be read from; such points are left out of the fit when others remain."""
+
+EARLY_SLOPE = 1.5
+"""A series truncated after its θ^(2k−2) term errs as θ^(2k), k ≥ 1: a slope of log error
+against log θ below this is a missing or wrong leading term instead."""
 
 UNDERFLOW_THETA = 1e-140
 """Below this θ, θ² (and θ³) underflow in float64: an output lost below it is flush-to-zero."""
@@ -270,6 +280,10 @@ class Direction:
     inputs: Callable[[np.ndarray], list[np.ndarray]]
     max_theta: float
     family: str = "wrong answer"
+    axis: str = "θ"
+    """What the parameter is: θ = ‖φ‖, or (``secondary_directions``) |λ| or ‖ρ‖ at the worst
+    input's φ; ``grid`` gives the values measured for an axis other than θ."""
+    grid: np.ndarray | None = None
 
 
 def direction(f: dict, convention) -> Direction | None:
@@ -321,6 +335,82 @@ def direction(f: dict, convention) -> Direction | None:
         return Direction(group, op, dtype, norm, elements,
                          2 * math.pi if group == "S3" else math.pi, class_family(f["class"]))
     return None
+
+
+LAMBDA_MAX = 20.0
+"""|λ| measured up to this (s = e^20 ≈ 5e8): past it s or 1/s leaves any scale a user has."""
+
+SCALE_SPAN = 1e16
+"""‖ρ‖ measured from the worst input's value ÷ this to × this."""
+
+AXIS_POINTS = 33
+
+
+def _translation_index(group: str, convention) -> list[int]:
+    from reference import ops as catalogue
+    from verify import metrics
+
+    n = catalogue.group(group).dof
+    rot = range(n)[metrics.tangent_rotation_slice(group, convention)]
+    return [i for i in range(n) if i not in rot and not (group == "Sim3" and i == 6)]
+
+
+def secondary_directions(f: dict, convention) -> list[Direction]:
+    """The other parameters a defect may start at, each at the worst input's φ: |λ| for
+    Sim(3) (its sign kept), and the translation's scale ‖ρ‖ for the groups with one where the
+    op's output depends on it (not V, V⁻¹). A tangent input is moved directly; a Log's element
+    is the reference Exp of its reference Log moved so."""
+    from reference import ops as catalogue
+    from reference.precise import evaluate
+
+    group, op, dtype = f["group"], f["op"], f["dtype"]
+    if group not in ("SE2", "SE3", "Sim3"):
+        return []
+    r = f.get("reproducer") or {}
+    kinds = catalogue.op(group, op).inputs
+    if not r.get("input") or len(kinds) != 1:
+        return []
+    if kinds[0] == "tangent":
+        tau, element = _hexes(r["input"][0]), False
+    elif op == "log" and r.get("expected_hi"):
+        hi = _hexes(r["expected_hi"])
+        tau, element = hi + _hexes(r.get("expected_lo") or ["0"] * hi.size), True
+    else:
+        return []
+    if not np.all(np.isfinite(tau)):
+        return []
+    dt = np.dtype(dtype)
+    fam = class_family(f["class"])
+    out = []
+
+    def make(axis, index, unit, value0, grid):
+        def inputs(values):
+            t = np.repeat(tau[None, :], len(values), axis=0)
+            t[:, index] = np.asarray(values)[:, None] * unit[None, :]
+            if element:
+                ref = evaluate(group, "exp", [t], convention, dtype=dtype)
+                return [np.asarray(ref.rounded, dt)]
+            return [t.astype(dt)]
+
+        g = np.unique(np.concatenate([grid, [value0]]))
+        return Direction(group, op, dtype, value0, inputs, float(g[-1]), fam, axis, g)
+
+    if group == "Sim3":
+        lam = float(tau[6])
+        sign = -1.0 if lam < 0 else 1.0
+        lo = 1e-300
+        grid = np.geomspace(lo, LAMBDA_MAX, AXIS_POINTS)
+        if 0 < abs(lam) <= LAMBDA_MAX:
+            out.append(make("|λ|", [6], np.array([sign]), abs(lam), grid))
+    trans = _translation_index(group, convention)
+    if op not in ("V", "V_inv") and trans:
+        rho = tau[trans]
+        norm = _norm(rho)
+        if norm > 0 and math.isfinite(norm):
+            grid = norm * np.geomspace(1 / SCALE_SPAN, SCALE_SPAN, AXIS_POINTS)
+            grid = grid[np.isfinite(grid) & (grid > 0) & (grid < 1e300)]
+            out.append(make("‖ρ‖", trans, rho / norm, norm, grid))
+    return out
 
 
 # --- measuring along the direction -------------------------------------------------------------
@@ -482,7 +572,8 @@ def _refine(client, d: Direction, convention, good: float, bad: float,
         else:
             pts = np.linspace(a, b, REFINE_POINTS + 2)[1:-1]
         pts = np.unique(pts)
-        known = kappa_bad if (kappa_bad is not None and b - a < NARROW * _scale(b)) else None
+        width = _scale(b) if d.axis == "θ" else b
+        known = kappa_bad if (kappa_bad is not None and b - a < NARROW * width) else None
         m = measure_along(client, d, pts, convention, kappa_seen=_kappa_seen(seen),
                           kappa_known=known)
         seen.append(m)
@@ -506,10 +597,25 @@ class Onset:
     side: str | None
     theta_high: float | None
     text: str
+    axis: str = "θ"
+    along: list = None  # Onsets along |λ| and ‖ρ‖ where the defect depends on them
 
     def to_dict(self) -> dict:
-        return {"theta": self.theta, "side": self.side, "theta_high": self.theta_high,
-                "text": self.text}
+        out = {"theta": self.theta, "side": self.side, "theta_high": self.theta_high,
+               "text": self.text}
+        if self.along:
+            out["along"] = [{"axis": o.axis, "low": o.theta, "side": o.side,
+                             "high": o.theta_high, "text": o.text} for o in self.along]
+        return out
+
+    def with_along(self, along: Sequence[Onset]) -> Onset:
+        """This θ onset with the other axes' where the defect starts or ends along them."""
+        kept = [o for o in along if o.side is not None]
+        if not kept:
+            return self
+        where = "at the worst input's θ, " + "; ".join(o.text for o in kept)
+        text = f"{self.text}; {where}" if self.text else where
+        return Onset(self.theta, self.side, self.theta_high, text, self.axis, kept)
 
 
 def _fmt(theta: float) -> str:
@@ -520,13 +626,15 @@ def _fmt(theta: float) -> str:
     return f"{theta:.2g}" if theta >= 0.1 else f"{theta:.1e}"
 
 
-def onset_text(side: str | None, theta: float | None, theta_high: float | None) -> str:
+def onset_text(side: str | None, theta: float | None, theta_high: float | None,
+               axis: str = "θ") -> str:
+    fmt = _fmt if axis == "θ" else (lambda v: f"{v:.2g}")
     if side == "below":
-        return f"wrong below θ ≈ {_fmt(theta)}"
+        return f"wrong below {axis} ≈ {fmt(theta)}"
     if side == "above":
-        return f"wrong above θ ≈ {_fmt(theta)}"
+        return f"wrong above {axis} ≈ {fmt(theta)}"
     if side == "between":
-        return f"wrong between θ ≈ {_fmt(theta)} and {_fmt(theta_high)}"
+        return f"wrong between {axis} ≈ {fmt(theta)} and {fmt(theta_high)}"
     return ""
 
 
@@ -548,14 +656,16 @@ def bad_run(bad: np.ndarray, at: int) -> tuple[int, int]:
 
 def measure_onset(client, d: Direction, regimes: Sequence[str], convention
                   ) -> tuple[Onset, list[Measure]]:
-    """The θ range where the target is wrong along ``d``, bisected to a few ulps."""
-    grid = theta_grid(regimes, d.max_theta, d.theta0)
+    """The θ range where the target is wrong along ``d`` (or the range of ``d.axis``),
+    bisected to a few ulps."""
+    grid = theta_grid(regimes, d.max_theta, d.theta0) if d.grid is None else d.grid
     m = measure_along(client, d, grid, convention)
     seen = [m]
     bad = np.flatnonzero(m.bad)
+    ax, fmt = d.axis, (_fmt if d.axis == "θ" else (lambda v: f"{v:.2g}"))
     if bad.size == 0:
         return Onset(None, None, None, "within the bound everywhere along the reproducer's "
-                     f"direction (θ from {_fmt(grid[0])} to {_fmt(grid[-1])})"), seen
+                     f"direction ({ax} from {fmt(grid[0])} to {fmt(grid[-1])})", ax), seen
     first, last = bad_run(m.bad, int(np.argmin(np.abs(grid - d.theta0))))
     low = high = None
     if first > 0:
@@ -565,15 +675,32 @@ def measure_onset(client, d: Direction, regimes: Sequence[str], convention
         _, high = _refine(client, d, convention, float(grid[last + 1]), float(grid[last]),
                           seen)
     if low is None and high is None:
-        return Onset(None, None, None, f"wrong over the whole range measured (θ from "
-                     f"{_fmt(grid[0])} to {_fmt(grid[-1])})"), seen
+        return Onset(None, None, None, f"wrong over the whole range measured ({ax} from "
+                     f"{fmt(grid[0])} to {fmt(grid[-1])})", ax), seen
     if low is None:
         side, theta, theta_high = "below", high, None
     elif high is None:
         side, theta, theta_high = "above", low, None
     else:
         side, theta, theta_high = "between", low, high
-    return Onset(theta, side, theta_high, onset_text(side, theta, theta_high)), seen
+    return Onset(theta, side, theta_high, onset_text(side, theta, theta_high, ax), ax), seen
+
+
+def measure_along_axes(client, f: dict, convention, log=None
+                       ) -> list[tuple[Onset, list[Measure], float]]:
+    """The onsets along |λ| and ‖ρ‖ at the worst input's φ (``secondary_directions``), each
+    bisected as θ's, with its measures and the worst input's value on the axis; an axis the
+    defect does not depend on over the range measured (wrong, or right, everywhere along it)
+    gives an Onset without a side."""
+    out = []
+    for d in secondary_directions(f, convention):
+        try:
+            onset, seen = measure_onset(client, d, (), convention)
+            out.append((onset, seen, d.theta0))
+        except Exception as exc:  # the θ onset stands without it
+            if log:
+                log(f"defects: {f['target']} {d.group}.{d.op} along {d.axis}: {exc}")
+    return out
 
 
 def regime_onset(regimes: Sequence[str]) -> Onset:
@@ -628,9 +755,10 @@ def _peak_side(theta: np.ndarray, err: np.ndarray, keep: np.ndarray) -> np.ndarr
     return theta <= peak if below else theta >= peak
 
 
-def fit_scaling(measures: Sequence[Measure], cls: str, onset: Onset | None = None) -> Scaling:
-    """Slope of log error against log θ over the wrong points measured inside the onset's
-    range."""
+def fit_scaling(measures: Sequence[Measure], cls: str, onset: Onset | None = None,
+                axis: str = "θ") -> Scaling:
+    """Slope of log error against log θ (or log of ``axis``) over the wrong points measured
+    inside the onset's range."""
     if class_family(cls) == "non-principal":
         return Scaling("non-principal", None)
     if class_family(cls) == "failure":
@@ -653,7 +781,7 @@ def fit_scaling(measures: Sequence[Measure], cls: str, onset: Onset | None = Non
     x, y = np.log(th[keep]), np.log(err[keep])
     # near a pole, the distance to it is the variable that matters
     pole = next((p for p in (math.pi, 2 * math.pi)
-                 if np.all(np.abs(th[keep] - p) < 0.5)), None)
+                 if axis == "θ" and np.all(np.abs(th[keep] - p) < 0.5)), None)
     if pole is not None:
         x = np.log(np.abs(th[keep] - pole) + 1e-300)
     if np.ptp(x) < 1e-9:
@@ -662,9 +790,9 @@ def fit_scaling(measures: Sequence[Measure], cls: str, onset: Onset | None = Non
     if abs(slope) < 0.3:
         kind = "flat"
     elif slope < 0:
-        kind = f"grows as {'the distance to the pole' if pole else 'θ'} shrinks"
+        kind = f"grows as {'the distance to the pole' if pole else axis} shrinks"
     else:
-        kind = f"grows with {'the distance to the pole' if pole else 'θ'}"
+        kind = f"grows with {'the distance to the pole' if pole else axis}"
     return Scaling(kind, round(slope, 2))
 
 
@@ -688,17 +816,27 @@ def angle_share(f: dict, convention) -> float | None:
 
 
 def diagnose(cls: str, op: str, regimes: Sequence[str], onset: Onset, scaling: Scaling,
-             theta: float | None = None, angle: float | None = None) -> tuple[str, str]:
+             theta: float | None = None, angle: float | None = None,
+             lead: tuple[Onset, Scaling, float] | None = None) -> tuple[str, str]:
     """A class of ``DIAGNOSES`` and the evidence for it: ``theta`` the worst input's θ,
-    ``angle`` its ``angle_share`` (Log)."""
+    ``angle`` its ``angle_share`` (Log). ``lead``: where θ does not bound the defect but
+    another axis does (|λ|: a λ coefficient's own switch), that axis's onset, scaling and the
+    worst input's value on it, which the diagnosis is then read from."""
     fam = class_family(cls)
     regs = [r for r in REGIME_ORDER if r in regimes]
     evidence = [f"class {cls}", f"regimes {', '.join(regs) if regs else 'the whole case'}"]
     if theta is not None:
         evidence.append(f"worst at θ = {_fmt(theta)}")
+    if lead is not None:
+        onset, scaling, theta = lead
+        evidence.append(f"θ does not bound it ({onset.axis} does); worst at {onset.axis} = "
+                        f"{theta:.2g}")
+        regs = [r for r in regs if regime_position(r) is not None
+                and regime_position(r) < REGIME_ORDER.index("near_pi")] or ["small"]
+    var = onset.axis
     if scaling.slope is not None:
         evidence.append(f"slope {scaling.slope:+.2f} of log error vs log "
-                        f"{'θ' if 'pole' not in scaling.kind else 'distance to the pole'}")
+                        f"{var if 'pole' not in scaling.kind else 'distance to the pole'}")
     if onset.text and onset.side:
         evidence.append(onset.text)
     if angle is not None:
@@ -724,11 +862,13 @@ def diagnose(cls: str, op: str, regimes: Sequence[str], onset: Onset, scaling: S
     if theta is None and pos:
         theta = REGIME_SPAN[REGIME_ORDER[max(pos)]][0]
     past_pi = onset.side is None or (onset.theta or 0) > math.pi - 1e-2
-    if theta is not None and theta >= SMALL_SIDE and past_pi:
+    if lead is not None:
+        pass  # a λ series' switch: read from the slope below
+    elif theta is not None and theta >= SMALL_SIDE and past_pi:
         if math.pi + 1e-2 < theta < 2 * math.pi - 1e-2 and op != "log":
             return done("missing branch past π")
         return done(near_pole())
-    if theta is not None and theta >= SMALL_SIDE and (onset.theta or 0) < SMALL_SIDE:
+    elif theta is not None and theta >= SMALL_SIDE and (onset.theta or 0) < SMALL_SIDE:
         # the worst point lies near π but the target is wrong from small θ on: one fault
         # over the whole range, read from the slope below
         pass
@@ -752,8 +892,13 @@ def diagnose(cls: str, op: str, regimes: Sequence[str], onset: Onset, scaling: S
             return done("acos/asin near ±1")
         return done("switch too late" if onset.side == "between" else
                     "catastrophic cancellation")
+    if slope >= EARLY_SLOPE and onset.side == "between":
+        return done("switch too early")
     if slope >= 0.3:
-        return done("switch too early" if onset.side == "between" else "truncated series")
+        # an error of first order in θ from the smallest θ on: not a series truncated at
+        # θ^2k too early but one whose leading term is wrong or missing
+        evidence.append(f"the error is of first order in {var}: a term of the series is "
+                        "missing or wrong, not truncated late")
     return done("truncated series")
 
 
@@ -938,9 +1083,22 @@ def title(fs: Sequence[dict], diagnosis: str) -> str:
     return f"{group} {ops} ({dtypes}), {where}: {diagnosis}"
 
 
+def lead_axis(onset: Onset | None, along: Sequence[tuple[Onset, list[Measure], float]],
+              cls: str) -> tuple[Onset, Scaling, float] | None:
+    """Where θ does not bound the defect (wrong over the whole θ range measured) but |λ| does,
+    |λ|'s onset, its scaling and the worst input's |λ|: the diagnosis is read from them."""
+    if onset is None or onset.side is not None:
+        return None
+    for o, seen, value in along:
+        if o.axis == "|λ|" and o.side is not None:
+            return o, fit_scaling(seen, cls, o, axis=o.axis), value
+    return None
+
+
 def build_defect(record: dict, findings: Sequence[dict], members: Sequence[int], *,
                  onset: Onset | None = None, scaling: Scaling | None = None,
-                 exemplary_eps: float | None = None) -> dict:
+                 exemplary_eps: float | None = None,
+                 lead: tuple[Onset, Scaling, float] | None = None) -> dict:
     fs = [findings[i] for i in members]
     worst = findings[worst_finding(findings, members)]
     regs = _regimes(fs)
@@ -948,7 +1106,7 @@ def build_defect(record: dict, findings: Sequence[dict], members: Sequence[int],
     scaling = scaling or fit_scaling([], worst["class"])
     conv = _convention(record, worst["target"])
     diagnosis, evidence = diagnose(worst["class"], worst["op"], regs, onset, scaling,
-                                   reproducer_theta(worst), angle_share(worst, conv))
+                                   reproducer_theta(worst), angle_share(worst, conv), lead)
     ops = [f["op"] for f in fs]
     fix = fix_text(diagnosis, worst["group"], ops, worst["dtype"])
     cases = list(dict.fromkeys(f["case"] for f in fs))
@@ -1060,9 +1218,13 @@ def measured_defects(record: dict, *, timeout: float = 30.0, log=None) -> list[d
             for k, d in todo:
                 regs = _regimes([found[i] for i in groups[k]])
                 try:
-                    measured[k] = measure_onset(client, d, regs, conv)
+                    onset, seen = measure_onset(client, d, regs, conv)
                 except Exception as exc:
                     say(f"defects: {target} {d.group}.{d.op}: onset not measured ({exc})")
+                    continue
+                w = worst_finding(found, groups[k])
+                along = measure_along_axes(client, found[w], conv, say)
+                measured[k] = (onset.with_along([a[0] for a in along]), seen, along)
         finally:
             client.close()
     onsets = [measured[k][0] if k in measured else None for k in range(len(groups))]
@@ -1082,8 +1244,11 @@ def measured_defects(record: dict, *, timeout: float = 30.0, log=None) -> list[d
             if m is None:
                 ks = [of_group[i] for i in members if of_group[i] in measured]
                 m = measured.get(ks[0]) if ks else None
-            onset, seen = m if m is not None else (None, [])
+            onset, seen, along = m if m is not None else (None, [], [])
             scaling = fit_scaling(seen, found[w]["class"], onset) if m is not None else None
+            lead = lead_axis(onset, along, found[w]["class"])
+            if lead is not None:
+                scaling = lead[1]
             ex = None
             if exemplary is not None:
                 try:
@@ -1092,7 +1257,7 @@ def measured_defects(record: dict, *, timeout: float = 30.0, log=None) -> list[d
                 except Exception as exc:
                     say(f"defects: exemplary at {found[w]['case']}: {exc}")
             out.append(build_defect(record, found, members, onset=onset, scaling=scaling,
-                                    exemplary_eps=ex))
+                                    exemplary_eps=ex, lead=lead))
     finally:
         if exemplary is not None:
             exemplary.close()

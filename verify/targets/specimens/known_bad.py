@@ -20,6 +20,9 @@
     BΦ² is below rounding.
 ``bad-dropped-term``  SE(3) V and exp with the C series missing its θ² term (C = 1/6 + θ⁴/5040
     − …) below θ = 0.1: an error θ²/120 · Φ² ≈ θ⁴/120, visible for 1e-3 ≲ θ < 0.1.
+``bad-v-is-r``  SE(3) V taken as R below θ = 1e-3 (B ← A = sin θ/θ, C ← B = (1 − cos θ)/θ², a
+    shortcut a library may take for "V ≈ R near 0"): V − R = −½Φ + O(θ²), an error of first
+    order, ≈ θ/2 relative, wrong from θ ≈ 2e-15 up to the switch.
 ``bad-quat-log-sign``  S³ log 2 atan2(‖v‖, w)/‖v‖ · v without replacing q by −q when w < 0:
     for w < 0 it returns the non-principal vector, ‖φ‖ ∈ (π, 2π], instead of the principal one
     (a valid logarithm of the quaternion but not of the principal branch the ops define). Only
@@ -113,8 +116,15 @@ dropped_term = c.build(
                            c.c_closed),
 )
 
+v_is_r = c.build(
+    "bad-v-is-r", "SE3 V taken as R below θ = 1e-3: a first-order error θ/2",
+    [("SE3", "V")],
+    b=lambda t: c.switched(t, 1e-3, c.A_SERIES, c.b_closed),
+    c=lambda t: c.switched(t, 1e-3, c.B_SERIES, c.c_closed),
+)
+
 quat_log_sign = c.build("bad-quat-log-sign", "S3 log ignoring the sign of w: non-principal "
                         "for w < 0", [("S3", "log")], s3_log=_s3_log_unsigned)
 
 TARGETS = (log_acos, log_sin_div, no_zero_guard, taylor_early, taylor_late, dropped_term,
-           quat_log_sign)
+           v_is_r, quat_log_sign)
