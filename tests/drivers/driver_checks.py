@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import struct
 import subprocess
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -120,7 +121,26 @@ def check_so3_inverse_moves_every_bit_pattern(name, seed, n):
         assert np.array_equal(res.output.view(uint), want)
 
 
-def check_malformed_calls(binary, unsupported, id_says, ping_says, extra=()):
+@dataclass(frozen=True)
+class Probe:
+    """A one-input op a driver offers, one point of it and its output, exact by construction:
+    the good call of ``check_malformed_calls`` and ``check_unknown_fields_and_end_of_input``."""
+
+    group: str
+    op: str
+    point: tuple[float, ...]
+    output: tuple[float, ...]
+
+    def input(self):
+        return np.array([self.point])
+
+
+IDENTITY = tuple(np.eye(3).ravel().tolist())
+SO3_INVERSE = Probe("SO3", "inverse", IDENTITY, IDENTITY)
+"""The default probe: the transpose of the identity."""
+
+
+def check_malformed_calls(binary, unsupported, id_says, ping_says, extra=(), probe=SO3_INVERSE):
     """Malformed calls each get an error reply (``bad_request``, or ``unsupported`` for an op
     the driver does not offer) and the driver keeps serving: the good call after them gets its
     result, and nothing after a shutdown is answered.
@@ -128,25 +148,28 @@ def check_malformed_calls(binary, unsupported, id_says, ping_says, extra=()):
     ``unsupported``: (group, op, input size, what its error says) of an op not offered;
     ``id_says``, ``ping_says``: what the errors for the id "three" and for an unknown message
     type say; ``extra``: (message, what its error says) for further malformed calls, with ids
-    9, 10, …. Returns the good call's result header."""
-    R = np.eye(3).reshape(1, 9)
-    group, op, size, unsupported_says = unsupported
+    9, 10, …; ``probe``: the op the calls are made to (SO(3) inverse unless the driver lacks
+    it). Returns the good call's result header."""
+    R = probe.input()
+    g, o, size = probe.group, probe.op, R.shape[1]
+    wrong = 3 if size != 3 else 9
+    group, op, size_unsupported, unsupported_says = unsupported
     bad = [
-        (call(1, "SO3", "inverse", "float64", [R], sizes=[3]),
-         ["'sizes' = [3]; SO3.inverse takes [9]"]),
-        (call(2, "SO3", "inverse", "float64", [R], n=2),
-         ["payload has 72 bytes; n = 2", "need 144"]),
-        (call("three", "SO3", "inverse", "float64", [R]), [id_says]),
-        (call(4, group, op, "float64", [np.zeros((1, size))]), [unsupported_says]),
-        (call(5, "SO3", "inverse", "float16", [R]), ["'dtype' = \"float16\""]),
-        (call(6, "SO3", "inverse", "float64", [R], n=-1),
+        (call(1, g, o, "float64", [R], sizes=[wrong]),
+         [f"'sizes' = [{wrong}]; {g}.{o} takes [{size}]"]),
+        (call(2, g, o, "float64", [R], n=2),
+         [f"payload has {8 * size} bytes; n = 2", f"need {16 * size}"]),
+        (call("three", g, o, "float64", [R]), [id_says]),
+        (call(4, group, op, "float64", [np.zeros((1, size_unsupported))]), [unsupported_says]),
+        (call(5, g, o, "float16", [R]), ["'dtype' = \"float16\""]),
+        (call(6, g, o, "float64", [R], n=-1),
          ["'n' must be a non-negative integer, got -1"]),
-        (call(7, "SO3", None, "float64", [R]), ["'group' and 'op'"]),
+        (call(7, g, None, "float64", [R]), ["'group' and 'op'"]),
         (encode({"type": "ping", "id": 8}), [ping_says]),
         *((message, [says]) for message, says in extra),
     ]
     good_id = len(bad) + 1
-    good = call(good_id, "SO3", "inverse", "float64", [R])
+    good = call(good_id, g, o, "float64", [R])
     messages = [m for m, _ in bad] + [good, encode({"type": "shutdown"}),
                                       good]  # after shutdown: never answered
     status, replies, _ = session(binary, b"".join(messages))
@@ -167,8 +190,8 @@ def check_malformed_calls(binary, unsupported, id_says, ping_says, extra=()):
         for part in says:
             assert part in message, f"{part!r} not in {message!r}"
     header, payload = answers[-1]
-    assert (header["n"], header["m"], header["dtype"]) == (1, 9, "float64")
-    assert np.frombuffer(payload, "<f8").tolist() == np.eye(3).ravel().tolist()
+    assert (header["n"], header["m"], header["dtype"]) == (1, len(probe.output), "float64")
+    assert np.frombuffer(payload, "<f8").tolist() == list(probe.output)
     return header
 
 
@@ -183,12 +206,13 @@ def check_not_frames_are_fatal(binaries, data, says):
         assert says in replies[1][0]["message"], name
 
 
-def check_unknown_fields_and_end_of_input(binary, **fields):
-    """A call with the unknown header ``fields`` is answered as if they were not there, and
-    end of input before any call is a clean exit after the hello."""
-    R = np.eye(3).reshape(1, 9)
-    status, replies, _ = session(binary, call(1, "SO3", "inverse", "float64", [R], **fields))
+def check_unknown_fields_and_end_of_input(binary, *, probe=SO3_INVERSE, **fields):
+    """A call (to ``probe``'s op) with the unknown header ``fields`` is answered as if they
+    were not there, and end of input before any call is a clean exit after the hello."""
+    status, replies, _ = session(binary, call(1, probe.group, probe.op, "float64",
+                                              [probe.input()], **fields))
     assert status == 0
     assert [h["type"] for h, _ in replies] == ["hello", "result"]
+    assert np.frombuffer(replies[1][1], "<f8").tolist() == list(probe.output)
     status, replies, _ = session(binary, b"")  # no call at all
     assert status == 0 and [h["type"] for h, _ in replies] == ["hello"]

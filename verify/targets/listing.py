@@ -57,9 +57,11 @@ def listing() -> list[dict]:
 
 
 def _driver_version(build: dict) -> str | None:
-    """The driver's library version from its build record (Eigen, sophus_lie/nalgebra)."""
+    """The driver's library version from its build record (Eigen, Ceres, sophus_lie/nalgebra)."""
     if build.get("eigen"):
         return f"Eigen {build['eigen']}"
+    if build.get("ceres"):
+        return f"Ceres {build['ceres']}"
     return str(build["crates"]) if build.get("crates") else None
 
 
