@@ -29,6 +29,7 @@ from reference.precise import evaluate
 from verify import bounds, gate, runner
 from verify.drivers import go_targets
 from verify.drivers.go_targets import CONVENTION, ops_of, snippet
+from verify.report import issues
 from verify.targets.libs.conformance import check_conventions
 from verify.worker.client import WorkerClient
 
@@ -108,6 +109,7 @@ def test_handshake_declares_the_target_its_build_and_its_ops(built):
                                 check=True).stdout.strip()
     assert built.build["go"] == go_version
     assert built.build["gonum"] == _pinned()
+    assert built.build["library"] == f"gonum {_pinned()}"
     assert "-trimpath=true" in built.build["settings"]
     assert "CGO_ENABLED=0" in built.build["settings"]
 
@@ -397,3 +399,45 @@ def test_snippets_reproduce_the_drivers_outputs_bit_for_bit(built, tmp_path):
         bits = [int(w, 16) for w in words[1::2]]
         assert bits == got.view(np.uint64).tolist(), stem
     assert printed["s3_log_near_minus_one"][0::2] == ["+Inf", "-Inf", "NaN"]
+
+
+def _regression_test(group, op, inputs, regime):
+    """The report's Go regression test (verify.report.issues) for a finding at ``inputs``, the
+    expected value the reference's."""
+    want = _reference(group, op, inputs)[0]
+    rep = {"expected_hi": [float(v).hex() for v in want], "condition": 1.0}
+    case = f"{group}.{op}.float64"
+    record = {"targets": [{"name": NAME, "driver": {"language": "Go"}}],
+              "findings": [{"reproducer": rep, "case": case, "regime": regime,
+                            "dtype": "float64"}]}
+    source = snippet(NAME, group, op, "float64", [[float(v).hex() for v in a[0]]
+                                                  for a in inputs])
+    defect = {"snippet": source, "reproducer": rep, "findings": [0], "cases": [case],
+              "regimes": [regime], "target": NAME}
+    return issues.regression_test(record, defect)
+
+
+def test_the_reports_go_regression_test_fails_on_the_defect_and_passes_where_gonum_is_right(
+        built, tmp_path):
+    """`go test` on the bug report's regression test: the Inf/NaN Log near −1 fails it, an
+    accurate S³ Exp passes it (both expected values from the reference)."""
+    module = tmp_path / "regression"
+    module.mkdir()
+    for name in ("go.mod", "go.sum"):
+        shutil.copy(GO_DIR / name, module / name)
+    cases = {"defect": ("S3", "log", [np.array([[-1.0, 1e-308, -1e-308, 0.0]])], "near_pi"),
+             "accurate": ("S3", "exp", [np.array([[0.3, -1.2, 0.7]])], "medium")}
+    for stem, (group, op, inputs, regime) in cases.items():
+        lang, source = _regression_test(group, op, inputs, regime)
+        assert lang == "go" and "func main()" not in source and '"fmt"' not in source
+        (module / stem).mkdir()
+        (module / stem / "main_test.go").write_text(source)
+    env = dict(os.environ, GOPROXY="off", **GO_ENV)
+    proc = subprocess.run([_go(), "test", "-vet=off", "-trimpath", "-buildvcs=false", "./defect",
+                           "./accurate"], cwd=module, env=env, capture_output=True, text=True,
+                          timeout=600)
+    out = proc.stdout + proc.stderr
+    assert proc.returncode == 1, out
+    assert re.search(r"^ok\s+\S+/accurate", out, re.MULTILINE), out
+    assert re.search(r"^FAIL\s+\S+/defect", out, re.MULTILINE), out
+    assert "output 0 is +Inf" in out

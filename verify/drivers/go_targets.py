@@ -118,7 +118,10 @@ def _build() -> dict:
         return {**declared, "go": f"unreadable build record {path}: {exc}"}
     if not isinstance(built, dict):
         return {**declared, "go": f"unreadable build record {path}: not a JSON object"}
-    return {**declared, **{k: str(v) for k, v in built.items()}}
+    record = {**declared, **{k: str(v) for k, v in built.items()}}
+    if "gonum" in record:
+        record["library"] = f"gonum {record['gonum']}"  # what `lieverify targets` lists
+    return record
 
 
 DRIVERS = [Driver("gonum", "Go", "gonum", description=DESCRIPTION, build=_build())]

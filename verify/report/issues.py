@@ -4,7 +4,8 @@ Each holds the title, the versions (the target's and its library's, from the rec
 snippet in the library's own API, the value the certified reference gives, the value the library
 returned, the error in eps, the θ range affected, the suggested fix, the lieverify command that
 reruns the case, and a regression test for the library's own suite — pytest for a Python
-library, a plain-assert C++ program for a C++ driver, a ``#[test]`` for a Rust one — that holds
+library, a plain-assert C++ program for a C++ driver, a ``#[test]`` for a Rust one, a
+``func Test…`` for a Go one — that holds
 the certified expected value with the tolerance the finding is judged by
 (``BOUND`` · max(κ, 1) eps, normwise): the library's present output fails it, and a fix that
 reaches the exemplary implementation's error passes it.
@@ -156,6 +157,57 @@ def rust_test(defect: dict, source: str, dtype: str) -> str:
     return body + check
 
 
+def go_test(defect: dict, source: str, dtype: str) -> str:
+    """The Go snippet turned into a ``main_test.go`` (``go test``): its printing loop replaced
+    by the check against the certified reference."""
+    r = defect["reproducer"]
+    want = r.get("expected_hi") or []
+    loop = "\tfor _, v := range out {"
+    if "func main() {" not in source or loop not in source:
+        return ""
+    name = "".join(w.capitalize() for w in _name(defect).split("_"))
+    body = source[: source.index(loop)]
+    body = body.replace('import (\n\t"fmt"\n\t"math"\n', 'import (\n\t"math"\n\t"testing"\n')
+    body = body.replace("func main() {",
+                        f"func Test{name}MatchesCertifiedReference(t *testing.T) {{")
+    bits = "".join(f"\t\tmath.Float64frombits({_bits(h)}),\n" for h in want)
+    tol = repr(tolerance(defect, dtype))
+    check = f'''\t// certified reference (lieverify), rounded to float64; normwise tolerance
+\twant := []float64{{
+{bits}\t}}
+\tif len(out) != len(want) {{
+\t\tt.Fatalf("%d outputs, want %d", len(out), len(want))
+\t}}
+\t// norms scaled by their largest entry: no underflow
+\tnorm := func(v []float64) float64 {{
+\t\tm := 0.0
+\t\tfor _, x := range v {{
+\t\t\tm = math.Max(m, math.Abs(x))
+\t\t}}
+\t\tif m == 0 {{
+\t\t\treturn 0
+\t\t}}
+\t\ts := 0.0
+\t\tfor _, x := range v {{
+\t\t\ts += (x / m) * (x / m)
+\t\t}}
+\t\treturn m * math.Sqrt(s)
+\t}}
+\td := make([]float64, len(out))
+\tfor i := range out {{
+\t\tif math.IsNaN(out[i]) || math.IsInf(out[i], 0) {{
+\t\t\tt.Fatalf("output %d is %v", i, out[i])
+\t\t}}
+\t\td[i] = out[i] - want[i]
+\t}}
+\tif e := norm(d) / math.Max(norm(want), 0x1p-1022); e > {tol} {{
+\t\tt.Fatalf("relative error %g above %g: got %v, want %v", e, {tol}, out, want)
+\t}}
+}}
+'''
+    return body + check
+
+
 def _bits(h: str) -> str:
     import struct
 
@@ -178,6 +230,8 @@ def regression_test(record: dict, defect: dict) -> tuple[str, str]:
         return "cpp", cpp_test(defect, source, dtype)
     if "rust" in lang:
         return "rust", rust_test(defect, source, dtype)
+    if lang == "go":
+        return "go", go_test(defect, source, dtype)
     return "", ""
 
 

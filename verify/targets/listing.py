@@ -57,7 +57,10 @@ def listing() -> list[dict]:
 
 
 def _driver_version(build: dict) -> str | None:
-    """The driver's library version from its build record (Eigen, sophus_lie/nalgebra)."""
+    """The driver's library version from its build record (Eigen, sophus_lie/nalgebra, or a
+    record's ``library``: "name version")."""
+    if build.get("library"):
+        return str(build["library"])
     if build.get("eigen"):
         return f"Eigen {build['eigen']}"
     return str(build["crates"]) if build.get("crates") else None
