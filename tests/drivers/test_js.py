@@ -33,11 +33,9 @@ ROOT = Path(__file__).resolve().parents[2]
 JS_DIR = ROOT / "verify" / "drivers" / "js"
 NAMES = ("gl-matrix", "three")
 CONVENTION = Convention(quaternion_order="xyzw")
-_SO3 = {("SO3", o) for o in ("to_quaternion", "from_quaternion", "compose", "inverse", "act")}
-OFFERED = {
-    "gl-matrix": _SO3 | {("S3", o) for o in ("exp", "log", "compose", "inverse", "act")},
-    "three": _SO3 | {("S3", o) for o in ("compose", "inverse", "act")},
-}
+_COMMON = ({("SO3", o) for o in ("to_quaternion", "from_quaternion", "compose", "inverse", "act")}
+           | {(g, o) for g in ("SE3", "S3") for o in ("compose", "inverse", "act")})
+OFFERED = {"gl-matrix": _COMMON | {("S3", "exp"), ("S3", "log")}, "three": _COMMON}
 DTYPES = {"gl-matrix": ("float64", "float32"), "three": ("float64",)}
 
 
@@ -208,6 +206,23 @@ def test_float32_is_refused_by_three(built):
     assert "does not support float32 for SO3.inverse (supports float64)" in header["message"]
 
 
+def test_a_singular_matrix_that_mat4_invert_refuses_is_an_exception_naming_it(built):
+    """mat4.invert returns null for a zero determinant and leaves its output as it was; the
+    driver raises that, so no stale output is returned, and keeps serving."""
+    X = np.eye(4).reshape(1, 16)
+    messages = [call(1, "SE3", "inverse", "float64", [np.vstack([X, np.zeros((1, 16))])]),
+                call(2, "SE3", "inverse", "float64", [X])]
+    status, replies, _ = session(built["gl-matrix"].path, b"".join(messages))
+    assert status == 0
+    (error, _), (result, payload) = replies[1:]
+    assert (error["type"], error["id"], error["kind"]) == ("error", 1, "exception")
+    assert error["message"] == ("SE3.inverse raised Error: mat4.invert returned null "
+                                "(determinant 0)")
+    assert "k_glm_se3_inverse" in error["traceback"]
+    assert result["type"] == "result"
+    assert np.frombuffer(payload, "<f8").tolist() == np.eye(4).ravel().tolist()
+
+
 def test_an_empty_batch_is_answered(built):
     status, replies, _ = session(built["gl-matrix"].path,
                                  call(1, "S3", "exp", "float32", [np.zeros((0, 3))]))
@@ -343,6 +358,7 @@ def test_snippets_reproduce_the_drivers_outputs_bit_for_bit(built, tmp_path):
     dtypes, run under node, print what the driver returned, bit for bit."""
     R = _reference("SO3", "exp", [np.array([[0.4, -1.1, 2.9]])])
     q = _reference("S3", "exp", [np.array([[0.4, -1.1, 2.9]])])
+    X = _reference("SE3", "exp", [np.array([[0.4, -1.1, 2.9, 3.0, -0.25, 7.5]])])
     cases = {
         "glm_s3_log": ("gl-matrix", "S3", "log", "float64", [np.array([[1e-200, 0, 0, 1.0]])]),
         "glm_s3_exp_f32": ("gl-matrix", "S3", "exp", "float32",
@@ -353,6 +369,8 @@ def test_snippets_reproduce_the_drivers_outputs_bit_for_bit(built, tmp_path):
         "three_to_quaternion": ("three", "SO3", "to_quaternion", "float64", [R]),
         "three_compose": ("three", "SO3", "compose", "float64", [R, R.T.reshape(1, 9).copy()]),
         "three_s3_act": ("three", "S3", "act", "float64", [q, np.array([[1.0, -2.0, 0.5]])]),
+        "glm_se3_inverse_f32": ("gl-matrix", "SE3", "inverse", "float32", [X.astype("float32")]),
+        "three_se3_compose": ("three", "SE3", "compose", "float64", [X, X]),
     }
     for stem, (name, group, op, dtype, inputs) in cases.items():
         got = _call(name, group, op, inputs, dtype)[0]
@@ -361,4 +379,4 @@ def test_snippets_reproduce_the_drivers_outputs_bit_for_bit(built, tmp_path):
         bits = [int(w, 16) for w in words[1::2]]
         uint = np.uint64 if dtype == "float64" else np.uint32
         assert bits == got.view(uint).tolist(), stem
-    assert got.tolist() != [0.0, 0.0, 0.0]
+    assert len(set(got.tolist())) > 3  # a matrix with entries in every place

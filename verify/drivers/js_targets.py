@@ -7,22 +7,26 @@ either way and rounds on storing into its arrays. Offered: S³ exp (``quat.exp``
 quaternion (φ/2, 0)), log (2 ``quat.ln(q)``'s vector part, q → −q where w < 0), compose
 (``quat.multiply``), inverse (``quat.invert``), act (``vec3.transformQuat``); SO(3)
 to_quaternion (``quat.fromMat3``, negated where w < 0), from_quaternion (``mat3.fromQuat``),
-compose (``mat3.multiply``), inverse (``mat3.transpose``), act (``vec3.transformMat3``).
+compose (``mat3.multiply``), inverse (``mat3.transpose``), act (``vec3.transformMat3``);
+SE(3) compose (``mat4.multiply``), inverse (``mat4.invert``, the general inverse by cofactors; a
+zero determinant, where it returns null, is raised), act (``vec3.transformMat4``).
 
 ``three`` serves three.js 0.188.0 in float64 (JS numbers; there is no float32 path): SO(3)
 to_quaternion (``Quaternion.setFromRotationMatrix`` of the Matrix4 embedding, negated where
 w < 0), from_quaternion (``Matrix4.makeRotationFromQuaternion``, its 3×3 block), compose /
-inverse / act (``Matrix3.multiply`` / ``transpose``, ``Vector3.applyMatrix3``); S³ compose
-(``Quaternion.multiply``), inverse (``Quaternion.invert``, the conjugate), act
+inverse / act (``Matrix3.multiply`` / ``transpose``, ``Vector3.applyMatrix3``); SE(3) compose /
+inverse / act (``Matrix4.multiply`` / ``invert``, the general inverse, ``Vector3.applyMatrix4``);
+S³ compose (``Quaternion.multiply``), inverse (``Quaternion.invert``, the conjugate), act
 (``Vector3.applyQuaternion``).
 
-Conventions, declared in the handshake (``quaternion_order = xyzw``, the rest not applicable to
-these ops): gl-matrix stores a quat as [x, y, z, w] (``quat.js``: "Quaternion in the format
+Conventions, declared in the handshake (``quaternion_order = xyzw``, ``rotation_form = matrix``:
+SE(3) elements are 4×4 matrices; the tangent order and the Sim(3) form do not apply to these
+ops): gl-matrix stores a quat as [x, y, z, w] (``quat.js``: "Quaternion in the format
 XYZW", ``quat.fromValues(x, y, z, w)``), three.js's ``Quaternion.toArray`` / ``fromArray`` use
-[x, y, z, w] (``src/math/Quaternion.js``). Both store 3×3 matrices column-major (gl-matrix's
-``mat3.fromValues(m00, m01, …)`` "component in column 0, row 1"; three's ``Matrix3.elements``,
-"stored in column-major order"), so the driver moves a row-major matrix's bits into
-column-major order and back; a permutation, no arithmetic.
+[x, y, z, w] (``src/math/Quaternion.js``). Both store matrices column-major (gl-matrix's
+``mat3.fromValues(m00, m01, …)`` "component in column 0, row 1", likewise mat4; three's
+``Matrix3.elements`` "in column-major order", likewise Matrix4), so the driver moves a row-major
+matrix's bits into column-major order and back; a permutation, no arithmetic.
 
 Not offered (no catalogue op they map onto without the driver's own arithmetic; they wait for
 the axis–angle ops): gl-matrix ``quat.setAxisAngle`` / ``getAxisAngle``, three.js
@@ -58,16 +62,18 @@ DESCRIPTIONS = {
     "gl-matrix": "gl-matrix 3.4.4 (Node), float32 (Float32Array, its default) and float64 "
                  "(setMatrixArrayType(Float64Array)): S3 quat.exp/ln/multiply/invert, "
                  "vec3.transformQuat; SO3 quat.fromMat3, mat3.fromQuat/multiply/transpose, "
-                 "vec3.transformMat3",
+                 "vec3.transformMat3; SE3 mat4.multiply/invert, vec3.transformMat4",
     "three": "three.js 0.188.0 (Node), float64: Quaternion.setFromRotationMatrix, "
              "Matrix4.makeRotationFromQuaternion, Matrix3 multiply/transpose, "
-             "Vector3.applyMatrix3; Quaternion multiply/invert, Vector3.applyQuaternion",
+             "Vector3.applyMatrix3; Matrix4 multiply/invert, Vector3.applyMatrix4; "
+             "Quaternion multiply/invert, Vector3.applyQuaternion",
 }
 DTYPES = {"gl-matrix": ("float64", "float32"), "three": ("float64",)}
 _PREFIX = {"k_glm_": "gl-matrix", "k_three_": "three"}
-_SIZES = {"vec3": 3, "quat": 4, "mat3": 9}
-# a 3×3 matrix's row-major index k is at column-major index _MAT3[k] (and back: a transpose)
-_MAT3 = (0, 3, 6, 1, 4, 7, 2, 5, 8)
+_SIZES = {"vec3": 3, "quat": 4, "mat3": 9, "mat4": 16}
+# a d×d matrix's row-major index k is at column-major index _PERM[kind][k] (and back: a
+# transpose is its own inverse)
+_PERM = {f"mat{d}": tuple((k % d) * d + k // d for k in range(d * d)) for d in (3, 4)}
 
 
 def _build(name: str) -> dict:
@@ -164,7 +170,7 @@ def snippet(target_name: str, group: str, op: str, dtype: str,
     lines = [f"// {target_name}: {group}.{op} in {dtype}, as {PACKAGE}/driver.mjs calls it.",
              f"// npm install {target_name}@{VERSIONS[target_name]} && node repro.mjs"]
     if target_name == "gl-matrix":
-        lines.append("import { glMatrix, mat3, quat, vec3 } from 'gl-matrix';")
+        lines.append("import { glMatrix, mat3, mat4, quat, vec3 } from 'gl-matrix';")
         lines += ["", "glMatrix.setMatrixArrayType(Float64Array);" if f64 else
                   "glMatrix.setMatrixArrayType(Float32Array);  // gl-matrix's default"]
         array = "glMatrix.ARRAY_TYPE"
@@ -179,10 +185,9 @@ def snippet(target_name: str, group: str, op: str, dtype: str,
         if len(values) != _SIZES[kind]:
             raise ValueError(f"{group}.{op} input {k} has {_SIZES[kind]} values, "
                              f"got {len(values)}")
-        order = [_MAT3.index(j) for j in range(9)] if kind == "mat3" else range(len(values))
+        order = _PERM.get(kind, range(len(values)))
         items = [(str(values[j]), _bits(str(values[j]), dtype)) for j in order]
-        note = (" (a 3x3 matrix, column-major as the library stores it)" if kind == "mat3"
-                else "")
+        note = (" (column-major, as the library stores it)" if kind in _PERM else "")
         lines.append(f"// input {k}: {kind}{note}")
         body = "\n".join(f"  0x{b:0{width}x}{'n' if f64 else ''},  // {h}" for h, b in items)
         lines += [f"const in{k} = exact(\n{body}\n);"]
@@ -190,7 +195,7 @@ def snippet(target_name: str, group: str, op: str, dtype: str,
     lines += ["", *kernel_source(kernel).splitlines(), ""]
     lines.append(f"const out = new {array}({_SIZES[output]});")
     lines.append(f"{kernel}({', '.join(names)}, out);")
-    order = list(_MAT3) if output == "mat3" else list(range(_SIZES[output]))
+    order = list(_PERM.get(output, range(_SIZES[output])))
     lines += [f"const bits = new {uint}(out.buffer);",
               f"for (const i of {order}) {{  // the entries, row-major",
               f"  console.log(`${{out[i]}}  0x${{bits[i].toString(16).padStart({width}, '0')}}`);",

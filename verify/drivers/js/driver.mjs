@@ -5,8 +5,8 @@
 // Layout: the harness sends matrices row-major and quaternions in the declared order
 // (quaternion_order xyzw, the order both libraries store them in). The driver moves bits only:
 // it copies each input's bytes (as 32- or 64-bit integers, so no value is converted, NaN
-// payloads included) into the library's own storage order, column-major for 3×3 matrices
-// (gl-matrix's mat3 and three's Matrix3.elements are column-major), hands the kernel typed-array
+// payloads included) into the library's own storage order, column-major for matrices
+// (gl-matrix's mat3/mat4 and three's Matrix3/Matrix4.elements), hands the kernel typed-array
 // views of them, and moves the kernel's outputs back the same way. Everything between is the
 // kernel: the library calls a user makes, shown in full in each `function k_...` below (the
 // reproducers, verify/drivers/js_targets.py, copy these functions verbatim).
@@ -30,7 +30,7 @@ const HERE = new URL('.', import.meta.url);
 // Kernels. Arguments: the inputs (typed-array views, in the library's storage order), then
 // `out`, an array of the current ARRAY_TYPE (gl-matrix) or a Float64Array (three) to fill.
 
-let glMatrix, mat3, quat, vec3, THREE;
+let glMatrix, mat3, mat4, quat, vec3, THREE;
 
 // S³ Exp: gl-matrix has no rotation-vector constructor besides setAxisAngle (which needs an
 // axis and an angle); quat.exp is the quaternion exponential exp(w)(cos‖v‖, sin‖v‖ v/‖v‖), so
@@ -90,6 +90,21 @@ function k_glm_so3_act(m, p, out) {
   vec3.transformMat3(out, p, m);
 }
 
+// SE(3) as mat4 (column-major 4×4): mat4.multiply; mat4.invert, the general inverse by
+// cofactors (it returns null, leaving `out` as it was, for a zero determinant: that is raised);
+// vec3.transformMat4, which divides by w = m[3]x + m[7]y + m[11]z + m[15], exactly 1 here.
+function k_glm_se3_compose(a, b, out) {
+  mat4.multiply(out, a, b);
+}
+
+function k_glm_se3_inverse(m, out) {
+  if (mat4.invert(out, m) === null) throw new Error('mat4.invert returned null (determinant 0)');
+}
+
+function k_glm_se3_act(m, p, out) {
+  vec3.transformMat4(out, p, m);
+}
+
 // three.js: Quaternion.setFromRotationMatrix takes a Matrix4 (it reads the upper 3×3), so the
 // rotation is embedded with setFromMatrix3 (exact: copies, zeros and a one). Negated where
 // w < 0, as for gl-matrix.
@@ -118,6 +133,20 @@ function k_three_so3_act(m, p, out) {
   new THREE.Vector3().fromArray(p).applyMatrix3(new THREE.Matrix3().fromArray(m)).toArray(out);
 }
 
+// SE(3) as Matrix4: multiply, invert (the general inverse by cofactors; the zero matrix for a
+// zero determinant), Vector3.applyMatrix4 (it multiplies by 1 / w, w exactly 1 here).
+function k_three_se3_compose(a, b, out) {
+  new THREE.Matrix4().fromArray(a).multiply(new THREE.Matrix4().fromArray(b)).toArray(out);
+}
+
+function k_three_se3_inverse(m, out) {
+  new THREE.Matrix4().fromArray(m).invert().toArray(out);
+}
+
+function k_three_se3_act(m, p, out) {
+  new THREE.Vector3().fromArray(p).applyMatrix4(new THREE.Matrix4().fromArray(m)).toArray(out);
+}
+
 function k_three_s3_compose(a, b, out) {
   new THREE.Quaternion().fromArray(a).multiply(new THREE.Quaternion().fromArray(b)).toArray(out);
 }
@@ -133,11 +162,11 @@ function k_three_s3_act(q, p, out) {
     .toArray(out);
 }
 
-// Value kinds: how many floats, and whether the harness's row-major layout is permuted into
-// the library's column-major one.
-const KIND = { vec3: [3, false], quat: [4, false], mat3: [9, true] };
-// Row-major index → column-major index of a 3×3 matrix (a transpose: its own inverse).
-const MAT3_PERM = [0, 3, 6, 1, 4, 7, 2, 5, 8];
+// Value kinds: how many floats, and where the harness's entry k goes in the library's storage
+// (null: nowhere else). Matrices: row-major index → column-major index, a transpose (its own
+// inverse, so the same table moves outputs back).
+const transpose = (d) => Array.from({ length: d * d }, (_, k) => (k % d) * d + Math.floor(k / d));
+const KIND = { vec3: [3, null], quat: [4, null], mat3: [9, transpose(3)], mat4: [16, transpose(4)] };
 
 const op = (group, name, inputs, output, kernel) => ({ group, name, inputs, output, kernel });
 
@@ -151,9 +180,10 @@ const TARGETS = {
       '2 quat.ln(q).xyz with q -> -q where w < 0, compose = quat.multiply, inverse = ' +
       'quat.invert, act = vec3.transformQuat; SO3 to_quaternion = quat.fromMat3 negated where ' +
       'w < 0, from_quaternion = mat3.fromQuat, compose = mat3.multiply, inverse = ' +
-      'mat3.transpose, act = vec3.transformMat3. Quaternions xyzw, mat3 column-major.',
+      'mat3.transpose, act = vec3.transformMat3; SE3 compose = mat4.multiply, inverse = ' +
+      'mat4.invert, act = vec3.transformMat4. Quaternions xyzw, mat3/mat4 column-major.',
     load: async () => {
-      ({ glMatrix, mat3, quat, vec3 } = await import('gl-matrix'));
+      ({ glMatrix, mat3, mat4, quat, vec3 } = await import('gl-matrix'));
     },
     arrayType: (dtype) => {
       glMatrix.setMatrixArrayType(dtype === 'float64' ? Float64Array : Float32Array);
@@ -170,6 +200,9 @@ const TARGETS = {
       op('SO3', 'compose', ['mat3', 'mat3'], 'mat3', k_glm_so3_compose),
       op('SO3', 'inverse', ['mat3'], 'mat3', k_glm_so3_inverse),
       op('SO3', 'act', ['mat3', 'vec3'], 'vec3', k_glm_so3_act),
+      op('SE3', 'compose', ['mat4', 'mat4'], 'mat4', k_glm_se3_compose),
+      op('SE3', 'inverse', ['mat4'], 'mat4', k_glm_se3_inverse),
+      op('SE3', 'act', ['mat4', 'vec3'], 'vec3', k_glm_se3_act),
     ],
   },
   three: {
@@ -180,8 +213,9 @@ const TARGETS = {
       '= Quaternion.setFromRotationMatrix(Matrix4.setFromMatrix3(R)) negated where w < 0, ' +
       'from_quaternion = Matrix4.makeRotationFromQuaternion (upper 3x3), compose/inverse/act = ' +
       'Matrix3.multiply/transpose, Vector3.applyMatrix3; S3 compose = Quaternion.multiply, ' +
-      'inverse = Quaternion.invert (the conjugate), act = Vector3.applyQuaternion. ' +
-      'Quaternions xyzw, Matrix3.elements column-major.',
+      'inverse = Quaternion.invert (the conjugate), act = Vector3.applyQuaternion; SE3 ' +
+      'compose/inverse/act = Matrix4.multiply/invert, Vector3.applyMatrix4. Quaternions ' +
+      'xyzw, Matrix3/Matrix4.elements column-major.',
     load: async () => {
       THREE = await import('three');
     },
@@ -192,6 +226,9 @@ const TARGETS = {
       op('SO3', 'compose', ['mat3', 'mat3'], 'mat3', k_three_so3_compose),
       op('SO3', 'inverse', ['mat3'], 'mat3', k_three_so3_inverse),
       op('SO3', 'act', ['mat3', 'vec3'], 'vec3', k_three_so3_act),
+      op('SE3', 'compose', ['mat4', 'mat4'], 'mat4', k_three_se3_compose),
+      op('SE3', 'inverse', ['mat4'], 'mat4', k_three_se3_inverse),
+      op('SE3', 'act', ['mat4', 'vec3'], 'vec3', k_three_se3_act),
       op('S3', 'compose', ['quat', 'quat'], 'quat', k_three_s3_compose),
       op('S3', 'inverse', ['quat'], 'quat', k_three_s3_inverse),
       op('S3', 'act', ['quat', 'vec3'], 'vec3', k_three_s3_act),
@@ -481,19 +518,19 @@ function runOp(target, o, dtype, n, payload) {
   const inputs = [];
   let offset = 0;
   for (const kind of o.inputs) {
-    const [size, permute] = KIND[kind];
+    const [size, perm] = KIND[kind];
     const src = new Bits(payload.buffer.slice(payload.byteOffset + offset,
                                               payload.byteOffset + offset + n * size * itemsize));
     offset += n * size * itemsize;
-    const dst = permute ? new Bits(n * size) : src;
-    if (permute) {
+    const dst = perm ? new Bits(n * size) : src;
+    if (perm) {
       for (let i = 0; i < n; i++) {
-        for (let k = 0; k < size; k++) dst[i * size + MAT3_PERM[k]] = src[i * size + k];
+        for (let k = 0; k < size; k++) dst[i * size + perm[k]] = src[i * size + k];
       }
     }
     inputs.push([new Float(dst.buffer), size]);
   }
-  const [outSize, outPermute] = KIND[o.output];
+  const [outSize, outPerm] = KIND[o.output];
   const result = new Bits(n * outSize);
   const out = new Stored(outSize);
   const outBits = new Bits(out.buffer);
@@ -507,7 +544,7 @@ function runOp(target, o, dtype, n, payload) {
     }
     o.kernel(...args);
     for (let k = 0; k < outSize; k++) {
-      result[i * outSize + (outPermute ? MAT3_PERM[k] : k)] = outBits[k];
+      result[i * outSize + (outPerm ? outPerm[k] : k)] = outBits[k];
     }
   }
   const seconds = Number(process.hrtime.bigint() - start) * 1e-9;
