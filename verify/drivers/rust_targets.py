@@ -6,12 +6,25 @@ compose, inverse, act, V and V⁻¹, quaternion conversions) and the S³ operati
 maps exactly (log, act, adjoint); the crate has no Sim(3). ``nalgebra`` serves nalgebra 0.35.0 in
 f32 and f64: Rotation2/Rotation3/UnitQuaternion exp and log through ``from_scaled_axis`` and
 ``scaled_axis``, the quaternion conversions, products, inverses, actions, and Isometry2/3 and
-Similarity3 compose, inverse and act.
+Similarity3 compose, inverse and act. ``glam`` serves glam 0.34.4 in f32 (``Quat``, ``Mat3``:
+its SSE2 code on x86_64) and f64 (``DQuat``, ``DMat3``): the S³ exp and log through
+``from_scaled_axis`` and ``to_scaled_axis``, ``mul_quat``, ``inverse``, ``mul_vec3``, and the
+SO(3) conversions ``Quat::from_mat3`` and ``Mat3::from_quat``, and SO(3) compose, inverse and
+act on the matrices (``mul_mat3``, ``transpose``: the group's inverse formula, ``mul_vec3``);
+glam has no matrix Exp or Log and no rigid motions with an Exp, so nothing else maps onto the
+catalogue.
 
 Conventions, declared in each driver's handshake: sophus-rs uses tangents [ω, υ] (rotation first,
 ``phi_rho``), quaternions (w, x, y, z) and SE(3) elements as its parameters [q, t]
 (``rotation_form = quaternion``); nalgebra uses quaternions as it stores them, (x, y, z, w), SE(3)
-as [q, t] (Isometry3) and Sim(3) as [q, t, s] meaning [sR t; 0 1] (Similarity3).
+as [q, t] (Isometry3) and Sim(3) as [q, t, s] meaning [sR t; 0 1] (Similarity3); glam uses
+quaternions as it stores them, (x, y, z, w) (``Quat::from_xyzw``, ``to_array``: "[x, y, z, w]"),
+and its column-major matrices cross as their columns (``Mat3::from_cols``), so the flat arrays
+stay row-major. glam's ``to_scaled_axis`` is 2 atan2(|v|, w) along v/|v| without taking the
+w ≥ 0 representative (for w < 0 it returns the rotation vector of length in (π, 2π], the
+principal one plus 2π along its axis: a valid Log the metrics flag ``OTHER_BRANCH``), and
+``from_mat3`` returns w of either sign (compared with the closer of ±q, flagged ``SIGN_FLIP``);
+there is no convention field for either, and neither is an error.
 
 ``build`` is what the binary baked in (rustc, profile, locked crate versions), read from
 ``verify/drivers/build/<name>.json`` that ``make drivers`` writes. ``snippet`` turns a worst input
@@ -38,12 +51,16 @@ DESCRIPTIONS = {
     "nalgebra": "nalgebra 0.35.0, f32 and f64: Rotation2/Rotation3/UnitQuaternion "
                 "from_scaled_axis / scaled_axis, quaternion conversions, Isometry2/Isometry3/"
                 "Similarity3 compose, inverse, act",
+    "glam": "glam 0.34.4, f32 (Quat, Mat3; SSE2) and f64 (DQuat, DMat3): S3 from_scaled_axis / "
+            "to_scaled_axis, mul_quat, inverse, mul_vec3; Quat::from_mat3, Mat3::from_quat; "
+            "Mat3 mul_mat3 / transpose / mul_vec3",
 }
 
 # What a cargo.toml for a reproducer depends on (the driver's pins).
 _DEPENDENCIES = {
     "sophus-rs": ['sophus_lie = "=0.15.0"', 'sophus_autodiff = "=0.15.0"'],
     "nalgebra": ['nalgebra = "=0.35.0"'],
+    "glam": ['glam = "=0.34.4"'],
 }
 
 
@@ -186,7 +203,30 @@ _NALGEBRA_OPS: dict[tuple[str, str], tuple[list[tuple[str, str, int]], str]] = {
                       "row_major(&x.transform_point(&p).coords)"),
 }
 
-_OPS = {"sophus-rs": _sophus_ops(), "nalgebra": _NALGEBRA_OPS}
+_G_QUAT = "let {0} = Q::from_xyzw({0}_in[0], {0}_in[1], {0}_in[2], {0}_in[3]);  // (x, y, z, w)"
+_G_VEC3 = "let {0} = V::new({0}_in[0], {0}_in[1], {0}_in[2]);"
+_G_MAT3 = ("let {0} = M::from_cols(  // the row-major input's columns\n"
+           "    V::new({0}_in[0], {0}_in[3], {0}_in[6]),\n"
+           "    V::new({0}_in[1], {0}_in[4], {0}_in[7]),\n"
+           "    V::new({0}_in[2], {0}_in[5], {0}_in[8]),\n);")
+
+_GLAM_OPS: dict[tuple[str, str], tuple[list[tuple[str, str, int]], str]] = {
+    ("S3", "exp"): ([("phi", _G_VEC3, 0)],
+                    "Q::from_scaled_axis(phi).to_array().to_vec()  // (x, y, z, w)"),
+    ("S3", "log"): ([("q", _G_QUAT, 0)], "vec3(q.to_scaled_axis())"),
+    ("S3", "compose"): ([("a", _G_QUAT, 0), ("b", _G_QUAT, 0)],
+                        "a.mul_quat(b).to_array().to_vec()  // (x, y, z, w)"),
+    ("S3", "inverse"): ([("q", _G_QUAT, 0)], "q.inverse().to_array().to_vec()  // (x, y, z, w)"),
+    ("S3", "act"): ([("q", _G_QUAT, 0), ("p", _G_VEC3, 0)], "vec3(q.mul_vec3(p))"),
+    ("SO3", "to_quaternion"): ([("r", _G_MAT3, 0)],
+                               "Q::from_mat3(&r).to_array().to_vec()  // (x, y, z, w)"),
+    ("SO3", "from_quaternion"): ([("q", _G_QUAT, 0)], "row_major(&M::from_quat(q))"),
+    ("SO3", "compose"): ([("a", _G_MAT3, 0), ("b", _G_MAT3, 0)], "row_major(&a.mul_mat3(&b))"),
+    ("SO3", "inverse"): ([("r", _G_MAT3, 0)], "row_major(&r.transpose())"),
+    ("SO3", "act"): ([("r", _G_MAT3, 0), ("p", _G_VEC3, 0)], "vec3(r.mul_vec3(p))"),
+}
+
+_OPS = {"sophus-rs": _sophus_ops(), "nalgebra": _NALGEBRA_OPS, "glam": _GLAM_OPS}
 
 _PRELUDE = {
     "sophus-rs": [
@@ -214,7 +254,29 @@ _PRELUDE = {
         "    (0..R).flat_map(|i| (0..C).map(move |j| m[(i, j)])).collect()",
         "}",
     ],
+    "glam": [
+        "#![allow(unused_imports)]",
+        "use glam::{{ctypes}};",
+        "",
+        "type T = {ctype};",
+        "type Q = {Q};",
+        "type M = {M};",
+        "type V = {V};",
+        "",
+        "/// glam's matrices are column-major: entry (i, j) is column j's i-th component.",
+        "fn row_major(m: &M) -> Vec<T> {",
+        "    (0..3).flat_map(|i| (0..3).map(move |j| m.col(j)[i])).collect()",
+        "}",
+        "",
+        "fn vec3(v: V) -> Vec<T> {",
+        "    vec![v.x, v.y, v.z]",
+        "}",
+    ],
 }
+
+# glam's type names per dtype.
+_GLAM_TYPES = {"float64": {"Q": "DQuat", "M": "DMat3", "V": "DVec3"},
+               "float32": {"Q": "Quat", "M": "Mat3", "V": "Vec3"}}
 
 
 def _literal(text: str, dtype: str) -> str:
@@ -263,7 +325,12 @@ def snippet(target_name: str, group: str, op: str, dtype: str,
         "// Cargo.toml [dependencies]: " + ", ".join(_DEPENDENCIES[target_name]),
         "// cargo run --release",
     ]
-    lines += [ln.replace("{ctype}", ctype) for ln in _PRELUDE[target_name]]
+    names_of = _GLAM_TYPES[dtype] if target_name == "glam" else {}
+    for ln in _PRELUDE[target_name]:
+        ln = ln.replace("{ctypes}", ", ".join(names_of.values())).replace("{ctype}", ctype)
+        for alias, glam_name in names_of.items():
+            ln = ln.replace("{" + alias + "}", glam_name)
+        lines.append(ln)
     lines += ["", "fn main() {"]
     for (name, decl, size), values in zip(names, inputs_hex):
         items = ",\n        ".join(_literal(str(v), dtype) for v in values)

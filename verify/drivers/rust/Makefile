@@ -1,6 +1,7 @@
 # The Rust drivers (src/protocol.rs, src/bin/*.rs), one binary per crate, into ../build/:
 #   sophus-rs  sophus_lie 0.15.0 (f64)
 #   nalgebra   nalgebra 0.35.0 (f32 and f64)
+#   glam       glam 0.34.4 (f32 and f64)
 # `cargo build --release --locked` (the versions pinned in Cargo.lock, fetched from crates.io on
 # the first build) into ../build/cargo-target; the binaries are copied to ../build/<name>, and
 # each one's rustc, profile and crate versions (baked in by build.rs, printed by the binary's
@@ -15,7 +16,7 @@ BUILD   := ../build
 TARGET  := $(abspath $(BUILD))/cargo-target
 CARGO   ?= $(or $(shell command -v cargo 2>/dev/null),$(wildcard $(HOME)/.cargo/bin/cargo))
 SOURCES := Cargo.toml Cargo.lock Makefile build.rs $(wildcard src/*.rs src/bin/*.rs)
-NAMES   := sophus-rs nalgebra
+NAMES   := sophus-rs nalgebra glam
 OUTPUTS := $(foreach n,$(NAMES),$(BUILD)/$(n) $(BUILD)/$(n).json)
 
 .PHONY: all clean test

@@ -19,6 +19,26 @@ fn locked_versions(lock: &str, name: &str) -> Vec<String> {
     found
 }
 
+/// The version of `name` in this package's own dependency list in Cargo.lock: written
+/// "name version" there when the lock holds several versions of the crate, else just "name".
+fn direct_version(lock: &str, package: &str, name: &str) -> String {
+    let start = lock.find(&format!("name = \"{package}\"\n"));
+    let Some(start) = start else {
+        return String::new();
+    };
+    let block = lock[start..].split("\n\n").next().unwrap_or("");
+    for line in block.lines() {
+        let entry = line.trim().trim_end_matches(',').trim_matches('"');
+        if entry == name {
+            return locked_versions(lock, name).pop().unwrap_or_default();
+        }
+        if let Some(v) = entry.strip_prefix(&format!("{name} ")) {
+            return v.split(' ').next().unwrap_or("").to_string();
+        }
+    }
+    String::new()
+}
+
 fn main() {
     println!("cargo:rerun-if-changed=Cargo.lock");
     println!("cargo:rerun-if-changed=build.rs");
@@ -42,6 +62,10 @@ fn main() {
             locked_versions(&lock, name).join(" and ")
         );
     }
+    println!(
+        "cargo:rustc-env=LVWP_GLAM={}",
+        direct_version(&lock, "lieverify-rust-drivers", "glam")
+    );
     println!(
         "cargo:rustc-env=LVWP_PROFILE={} opt-level={} debug={}",
         std::env::var("PROFILE").unwrap_or_default(),

@@ -614,6 +614,9 @@ pub const SOPHUS_LIE: &str = env!("LVWP_SOPHUS_LIE");
 pub const SOPHUS_AUTODIFF: &str = env!("LVWP_SOPHUS_AUTODIFF");
 /// "0.33.3 and 0.35.0": sophus_lie's own nalgebra, and the one the nalgebra driver uses.
 pub const NALGEBRA: &str = env!("LVWP_NALGEBRA");
+/// The glam this package depends on (Cargo.lock also pins the glam versions nalgebra could
+/// convert to; this is the one in the package's own dependency list).
+pub const GLAM: &str = env!("LVWP_GLAM");
 
 /// The driver's entry point: `--build-info` prints the build record as JSON; no arguments
 /// serves the protocol on stdin/stdout.
