@@ -1,5 +1,5 @@
-"""The Rust drivers (verify/drivers/rust: sophus-rs and nalgebra) end to end through the worker
-protocol.
+"""The Rust drivers (verify/drivers/rust: sophus-rs, nalgebra and glam) end to end through the
+worker protocol.
 
 The binaries are built by `make drivers`; the fixture runs the package's own Makefile
 (incremental: a no-op when they are built) and skips, saying why, only when no Rust toolchain is
@@ -34,12 +34,14 @@ from verify.worker.client import WorkerClient
 
 ROOT = Path(__file__).resolve().parents[2]
 RUST_DIR = ROOT / "verify" / "drivers" / "rust"
-NAMES = ("sophus-rs", "nalgebra")
+NAMES = ("sophus-rs", "nalgebra", "glam")
+CRATES = {"sophus-rs": "sophus_lie", "nalgebra": "nalgebra", "glam": "glam"}
 CONVENTIONS = {
     "sophus-rs": Convention(tangent_order="phi_rho", quaternion_order="wxyz",
                             rotation_form="quaternion"),
     "nalgebra": Convention(quaternion_order="xyzw", sim3_matrix="sR_t_1",
                            rotation_form="quaternion"),
+    "glam": Convention(quaternion_order="xyzw"),
 }
 _COMMON = ("exp", "log", "jl", "jr", "jl_inv", "jr_inv", "adjoint", "compose", "inverse", "act")
 OFFERED = {
@@ -51,8 +53,11 @@ OFFERED = {
     | {("SO3", o) for o in ("exp", "log", "compose", "inverse", "act", "to_quaternion",
                             "from_quaternion")}
     | {("S3", o) for o in ("exp", "log", "compose", "inverse", "act")},
+    "glam": {("S3", o) for o in ("exp", "log", "compose", "inverse", "act")}
+    | {("SO3", o) for o in ("to_quaternion", "from_quaternion", "compose", "inverse", "act")},
 }
-DTYPES = {"sophus-rs": ("float64",), "nalgebra": ("float64", "float32")}
+DTYPES = {"sophus-rs": ("float64",), "nalgebra": ("float64", "float32"),
+          "glam": ("float64", "float32")}
 
 
 def _cargo() -> str | None:
@@ -85,6 +90,16 @@ def _locked(crate: str) -> list[str]:
     return re.findall(rf'name = "{crate}"\nversion = "([^"]+)"', text)
 
 
+def _own(crate: str) -> str:
+    """The version of ``crate`` the package itself depends on, from its dependency list in
+    Cargo.lock ("glam 0.34.4" there, as the lock also holds the glams nalgebra converts to)."""
+    text = (RUST_DIR / "Cargo.lock").read_text()
+    block = text.split('name = "lieverify-rust-drivers"\n', 1)[1].split("\n\n", 1)[0]
+    named = re.search(rf'"{crate}(?: ([^"]+))?"', block)
+    assert named, f"{crate} is not a dependency of the package"
+    return named.group(1) or _locked(crate)[-1]
+
+
 def _reference(group, op, inputs, name, dtype="float64"):
     return evaluate(group, op, inputs, CONVENTIONS[name], dtype=dtype).rounded
 
@@ -98,11 +113,11 @@ def _relerr(got, want):
 
 @pytest.mark.parametrize("name", NAMES)
 def test_handshake_declares_the_target_its_build_and_its_ops(built, name):
-    crate = "sophus_lie" if name == "sophus-rs" else "nalgebra"
+    crate = CRATES[name]
     with WorkerClient.for_target(name) as client:
         info = client.info
         assert info.name == name
-        assert info.version == _locked(crate)[-1]
+        assert info.version == _own(crate)
         assert info.convention == CONVENTIONS[name]
         assert info.dtypes == DTYPES[name]
         assert set(info.ops) == OFFERED[name]
@@ -114,7 +129,7 @@ def test_handshake_declares_the_target_its_build_and_its_ops(built, name):
     rustc = subprocess.run([str(Path(_cargo()).with_name("rustc")), "--version"],
                            capture_output=True, text=True, check=True).stdout.strip()
     assert built[name].build["rustc"] == rustc
-    assert f"{crate} {_locked(crate)[-1]}" in built[name].build["crates"]
+    assert f"{crate} {_own(crate)}" in built[name].build["crates"]
     assert "opt-level=3" in built[name].build["profile"]
 
 
@@ -143,10 +158,29 @@ def test_standard_run_has_outputs_for_every_offered_case(built, cache, name):
 # ----------------------------------------------------------------------------------------------
 # Transport: inputs reach the crate and outputs leave it bit for bit
 
-def test_nalgebra_moves_every_bit_pattern_unchanged(built):
-    """Rotation3::inverse is a transpose: every bit pattern, NaN payloads and subnormals
-    included, must come back moved, never converted, in both dtypes."""
-    checks.check_so3_inverse_moves_every_bit_pattern("nalgebra", seed=5, n=6)
+@pytest.mark.parametrize("name", ["nalgebra", "glam"])
+def test_so3_inverse_moves_every_bit_pattern_unchanged(built, name):
+    """Rotation3::inverse and glam's Mat3::transpose are transposes: every bit pattern, NaN
+    payloads and subnormals included, must come back moved, never converted, in both dtypes
+    (for glam this also checks the row-major ↔ column-major copies)."""
+    checks.check_so3_inverse_moves_every_bit_pattern(name, seed=5, n=6)
+
+
+def test_glam_quaternion_inverse_flips_exactly_the_vector_sign_bits(built):
+    """glam's inverse is the conjugate (−x, −y, −z, w) (an XOR of the sign bits in the SSE2
+    Quat): from any bit patterns, NaN payloads and subnormals included, the driver must return
+    the same bits with the sign bits of x, y, z flipped, in both dtypes."""
+    rng = np.random.default_rng(11)
+    for dtype, uint, sign in (("float64", np.uint64, 1 << 63), ("float32", np.uint32, 1 << 31)):
+        bits = rng.integers(0, np.iinfo(uint).max, size=(6, 4), dtype=uint, endpoint=True)
+        nan = 0x7FF0000000000001 if uint is np.uint64 else 0x7F800001
+        bits[0] = np.array([1, nan, 0, nan], dtype=uint)
+        with WorkerClient.for_target("glam") as client:
+            res = client.call("S3", "inverse", [bits.view(dtype)], dtype)
+        assert res.ok, res.failure
+        want = bits.copy()
+        want[:, :3] ^= uint(sign)
+        assert np.array_equal(res.output.view(uint), want)
 
 
 def test_sophus_so2_inverse_negates_exactly(built):
@@ -303,6 +337,65 @@ def test_finding_nalgebra_unit_quaternion_scaled_axis_underflows_to_zero(built, 
     assert np.all(got == 0)
 
 
+def _glam(group, op, inputs, dtype="float64"):
+    with WorkerClient.for_target("glam") as client:
+        res = client.call(group, op, inputs, dtype)
+    assert res.ok, res.failure
+    return res.output
+
+
+@pytest.mark.parametrize("dtype, v", [("float64", 5e-9), ("float64", 1e-15),
+                                      ("float32", 5e-9), ("float32", 1e-20)])
+def test_finding_glam_to_scaled_axis_is_zero_below_a_vector_part_of_1e_8(built, dtype, v):
+    """Quat/DQuat::to_scaled_axis goes through to_axis_angle, which returns (X, 0) when
+    |v| < 1e-8 (one EPSILON for both f32 and f64): the Log of a rotation by any θ < 2e-8 is
+    the zero vector, a relative error of 1, though 2v/w is the answer to the last bit."""
+    q = np.array([[v, -v, 0.0, 1.0]], dtype=dtype)  # (x, y, z, w); |v| = 1.41 v < 1e-8
+    want = _reference("S3", "log", [q], "glam", dtype)
+    assert want[0, 0] > 0 and want[0, 1] < 0
+    assert np.all(_glam("S3", "log", [q], dtype) == 0)
+
+
+@pytest.mark.parametrize("dtype", ["float64", "float32"])
+def test_glam_to_scaled_axis_is_accurate_just_above_its_switch(built, dtype):
+    """Just above |v| = 1e-8 the atan2 route is right to an eps or so: the switch, not the
+    formula, is what loses the small rotations."""
+    q = np.array([[2e-8, -2e-8, 1e-8, 1.0]], dtype=dtype)
+    want = _reference("S3", "log", [q], "glam", dtype)
+    got = _glam("S3", "log", [q], dtype)
+    assert _relerr(got.astype(float), want.astype(float)) < 4 * np.finfo(dtype).eps
+
+
+@pytest.mark.parametrize("dtype, tol", [("float64", 1e-14), ("float32", 1e-5)])
+def test_finding_glam_to_scaled_axis_is_not_the_principal_log_for_w_below_0(built, dtype, tol):
+    """to_scaled_axis takes the angle 2 atan2(|v|, w) with the sign of w as it comes, so for a
+    quaternion with w < 0 (−q for q = Exp(φ), the same rotation) it returns φ − 2πφ/θ, of
+    length 2π − θ > π: a valid Log, but not the principal one (‖φ‖ ≤ π, the catalogue's w ≥ 0
+    representative); the gate counts such outputs as non-principal."""
+    phi = np.array([[0.3, -0.4, 1.2]])  # θ = 1.3
+    q = -_reference("S3", "exp", [phi], "glam")  # w = −cos(0.65) < 0
+    q = q.astype(dtype)
+    want = _reference("S3", "log", [q], "glam", dtype).astype(float)
+    theta = np.linalg.norm(want)
+    assert abs(theta - 1.3) < 1e-5 and q[0, 3] < 0
+    got = _glam("S3", "log", [q], dtype).astype(float)
+    assert np.linalg.norm(got) > np.pi
+    assert _relerr(got, want * (1 - 2 * np.pi / theta)) < tol
+
+
+def test_glam_from_mat3_returns_either_sign_of_w(built):
+    """Quat::from_mat3 (DirectXMath's branches on the diagonal) does not normalise the sign:
+    for a rotation by 3 rad about (1, 2, −3)/√14 the x branch gives w < 0, the negative of the
+    catalogue's w ≥ 0 quaternion (the same rotation; compared with ±q and flagged SIGN_FLIP,
+    not an error), to a few eps."""
+    axis = np.array([1.0, 2.0, -3.0]) / np.sqrt(14.0)
+    R = _reference("SO3", "exp", [3.0 * axis[None, :]], "glam")
+    want = _reference("SO3", "to_quaternion", [R], "glam")
+    assert want[0, 3] > 0
+    got = _glam("SO3", "to_quaternion", [R])
+    assert got[0, 3] < 0 and _relerr(got, -want) < 8 * np.finfo(float).eps
+
+
 def _sophus(group, op, x):
     x = np.atleast_2d(np.asarray(x, dtype=float))
     with WorkerClient.for_target("sophus-rs") as client:
@@ -378,6 +471,18 @@ def test_gate_fails_nalgebra_so3_log_in_the_small_regimes_and_passes_its_s3_log_
     assert {("S3", "small"), ("S3", "medium"), ("S3", "near_pi")} <= passed - failed
 
 
+def test_gate_fails_glam_s3_log_below_1e_8_and_past_w_0_and_passes_it_elsewhere(built, cache):
+    run_ = runner.run("glam", budget="quick", groups=["S3"], ops=["log"],
+                      dtypes=["float64", "float32"], cache_dir=cache, progress=False)
+    verdict = gate.judge(run_.results, bounds.Bounds(default=4))
+    failed = {(c.case, c.regime) for c in verdict.failures}
+    passed = {(c.case, c.regime) for c in verdict.checks if c.passed and c.kind == "bound"}
+    for dtype in ("float64", "float32"):
+        case = f"S3.log.{dtype}"
+        assert {(case, "tiny"), (case, "near_pi")} <= failed
+        assert (case, "medium") in passed - failed
+
+
 # ----------------------------------------------------------------------------------------------
 # Reproducers
 
@@ -425,9 +530,15 @@ def _run_snippets(tmp_path: Path, sources: dict[str, str]) -> dict[str, list[str
             for stem in sources}
 
 
+def _glam_R(theta):
+    axis = np.array([[1.0, 2.0, -3.0]]) / np.sqrt(14.0)
+    return _reference("SO3", "exp", [theta * axis], "glam")
+
+
 def test_snippets_reproduce_the_drivers_outputs_bit_for_bit(built, tmp_path):
-    """The reproducers of the nalgebra findings, and of a sophus-rs Log, compiled against the
-    locked crates and run, print what the driver returned, bit for bit."""
+    """The reproducers of the nalgebra and glam findings, of other glam ops in both dtypes
+    (the row-major ↔ column-major copies included), and of a sophus-rs Log, compiled against
+    the locked crates and run, print what the driver returned, bit for bit."""
     cases = {
         "nalgebra_so3_log": ("nalgebra", "SO3", "log", "float64",
                              [_reference("SO3", "exp", [np.array([[0.0, 0.0, 1e-9]])],
@@ -437,6 +548,17 @@ def test_snippets_reproduce_the_drivers_outputs_bit_for_bit(built, tmp_path):
         "sophus_se3_log": ("sophus-rs", "SE3", "log", "float64",
                            [_reference("SE3", "exp", [np.array([[0.5, -1.0, 2.5, 1.0, 2.0,
                                                                  3.0]])], "sophus-rs")]),
+        "glam_s3_log": ("glam", "S3", "log", "float64", [np.array([[5e-9, -5e-9, 0.0, 1.0]])]),
+        "glam_s3_log_f32": ("glam", "S3", "log", "float32",
+                            [-_reference("S3", "exp", [np.array([[0.3, -0.4, 1.2]])], "glam")
+                             .astype("float32")]),
+        "glam_so3_to_quaternion": ("glam", "SO3", "to_quaternion", "float64", [_glam_R(3.0)]),
+        "glam_so3_from_quaternion_f32": ("glam", "SO3", "from_quaternion", "float32",
+                                         [np.array([[0.48, -0.6, 0.64, 0.0]], "float32")]),
+        "glam_s3_act_f32": ("glam", "S3", "act", "float32",
+                            [np.array([[0.5, 0.5, -0.5, 0.5]], "float32"),
+                             np.array([[1.5, -2.25, 3.0]], "float32")]),
+        "glam_so3_compose": ("glam", "SO3", "compose", "float64", [_glam_R(1.0), _glam_R(2.5)]),
     }
     sources, expected = {}, {}
     for stem, (name, group, op, dtype, inputs) in cases.items():
