@@ -380,3 +380,43 @@ def test_snippets_reproduce_the_drivers_outputs_bit_for_bit(built, tmp_path):
         uint = np.uint64 if dtype == "float64" else np.uint32
         assert bits == got.view(uint).tolist(), stem
     assert len(set(got.tolist())) > 3  # a matrix with entries in every place
+
+
+def _regression_test(name, group, op, inputs, regime):
+    """The report's Node regression test (verify.report.issues) for a finding at ``inputs``,
+    the expected value the reference's."""
+    from verify.report import issues
+
+    want = _reference(group, op, inputs)[0]
+    rep = {"expected_hi": [float(v).hex() for v in want], "condition": 1.0}
+    case = f"{group}.{op}.float64"
+    record = {"targets": [{"name": name, "driver": {"language": "JavaScript"}}],
+              "findings": [{"reproducer": rep, "case": case, "regime": regime,
+                            "dtype": "float64"}]}
+    source = snippet(name, group, op, "float64", [[float(v).hex() for v in a[0]]
+                                                  for a in inputs])
+    defect = {"snippet": source, "reproducer": rep, "findings": [0], "cases": [case],
+              "regimes": [regime], "target": name}
+    return issues.regression_test(record, defect)
+
+
+def test_the_reports_node_regression_test_fails_on_the_defect_and_passes_where_right(
+        built, tmp_path):
+    """`node --test` on the bug report's regression test: quat.ln's zero Log of a tiny
+    rotation fails it, an accurate S³ Exp passes it (expected values from the reference)."""
+    cases = {"defect": ("S3", "log", [np.array([[1e-200, -3e-201, 0.0, 1.0]])], "tiny"),
+             "accurate": ("S3", "exp", [np.array([[0.3, -1.2, 0.7]])], "medium")}
+    status = {}
+    for stem, (group, op, inputs, regime) in cases.items():
+        lang, source = _regression_test("gl-matrix", group, op, inputs, regime)
+        assert lang == "javascript" and "console.log" not in source
+        where = tmp_path / stem
+        where.mkdir()
+        (where / "node_modules").symlink_to(JS_DIR / "node_modules", target_is_directory=True)
+        (where / "repro.test.mjs").write_text(source)
+        proc = subprocess.run(["node", "--test", "repro.test.mjs"], cwd=where,
+                              capture_output=True, text=True, timeout=60)
+        status[stem] = (proc.returncode, proc.stdout + proc.stderr)
+    assert status["accurate"][0] == 0, status["accurate"][1]
+    assert status["defect"][0] == 1, status["defect"][1]
+    assert "relative error 1 above" in status["defect"][1]

@@ -201,7 +201,8 @@ def _finding_blocks(i: int, f: dict) -> list:
             flags = sn.get("build", {}).get("flags", "")
             out.append(d.Para(f"The same call in {lang}, as the driver makes it"
                               + (f" (built with `{flags}`)" if flags else "") + ":"))
-            fence = {"C++": "cpp", "Rust": "rust", "Go": "go"}.get(lang, "")
+            fence = {"C++": "cpp", "Rust": "rust", "Go": "go",
+                     "JavaScript": "javascript"}.get(lang, "")
             out.append(d.Code(sn["source"], fence))
         elif sn.get("error"):
             out.append(d.Para(f"No snippet: {sn['error']}."))

@@ -208,6 +208,41 @@ def go_test(defect: dict, source: str, dtype: str) -> str:
     return body + check
 
 
+def js_test(defect: dict, source: str, dtype: str) -> str:
+    """The Node snippet turned into a ``node --test`` file: its printing loop replaced by the
+    check against the certified reference, entries in the snippet's row-major order."""
+    r = defect["reproducer"]
+    want = r.get("expected_hi") or []
+    m = re.search(r"\nconst bits = new \w+\(out\.buffer\);\nfor \(const i of (\[[^\]]*\])\)",
+                  source)
+    first_import = source.find("\nimport ")
+    if m is None or first_import < 0:
+        return ""
+    name = _name(defect).replace("_", " ")
+    body = source[: m.start()]
+    body = (body[:first_import] + "\nimport assert from 'node:assert/strict';"
+            "\nimport test from 'node:test';" + body[first_import:])
+    bits = ", ".join(f"{_bits(h)}n" for h in want)
+    tol = repr(tolerance(defect, dtype))
+    check = f"""
+test('{name} matches the certified reference', () => {{
+  // certified reference (lieverify), rounded to float64; tolerance relative, normwise
+  const want = Array.from(new Float64Array(new BigUint64Array([{bits}]).buffer));
+  const got = Array.from({m.group(1)}, (i) => out[i]);
+  assert.equal(got.length, want.length);
+  assert.ok(got.every(Number.isFinite), `not finite: ${{got}}`);
+  // norms scaled by their largest entry: no underflow
+  const norm = (v) => {{
+    const top = Math.max(...v.map(Math.abs));
+    return top === 0 ? 0 : top * Math.sqrt(v.reduce((a, x) => a + (x / top) ** 2, 0));
+  }};
+  const e = norm(got.map((g, i) => g - want[i])) / Math.max(norm(want), 2 ** -1022);
+  assert.ok(e <= {tol}, `relative error ${{e}} above {tol}: got ${{got}}, want ${{want}}`);
+}});
+"""
+    return body + check
+
+
 def _bits(h: str) -> str:
     import struct
 
@@ -232,6 +267,8 @@ def regression_test(record: dict, defect: dict) -> tuple[str, str]:
         return "rust", rust_test(defect, source, dtype)
     if lang == "go":
         return "go", go_test(defect, source, dtype)
+    if lang == "javascript":
+        return "javascript", js_test(defect, source, dtype)
     return "", ""
 
 
