@@ -216,3 +216,22 @@ def check_unknown_fields_and_end_of_input(binary, *, probe=SO3_INVERSE, **fields
     assert np.frombuffer(replies[1][1], "<f8").tolist() == list(probe.output)
     status, replies, _ = session(binary, b"")  # no call at all
     assert status == 0 and [h["type"] for h, _ in replies] == ["hello"]
+
+
+ODD_FIELDS = {"extra": {"nested": [1, {"a": None}]},
+              "note": "caf\u00e9 \\\"q\\\" \ud83d\ude00", "big": 1e308, "small": -1.5e-300}
+"""Unknown header fields of every JSON kind (escapes, a surrogate pair, extreme numbers): a
+driver must skip them."""
+
+
+def check_build_info_and_usage(binary: Path, name: str):
+    """``--build-info`` prints exactly the build record ``make`` wrote; an unknown option is
+    a usage error (exit status 2, nothing on stdout)."""
+    import json
+
+    info = subprocess.run([str(binary), "--build-info"], capture_output=True, text=True,
+                          timeout=30, check=True).stdout
+    assert json.loads(info) == json.loads((binary.parent / f"{name}.json").read_text())
+    usage = subprocess.run([str(binary), "--bogus"], capture_output=True, text=True,
+                           timeout=30)
+    assert usage.returncode == 2 and "usage:" in usage.stderr and usage.stdout == ""

@@ -118,7 +118,7 @@ def test_a_stream_that_is_not_frames_gets_a_fatal_message_and_exit_status_3(buil
 
 def test_unknown_header_fields_are_ignored_and_end_of_input_is_a_clean_exit(built):
     checks.check_unknown_fields_and_end_of_input(
-        built["eigen-O2"].path, extra={"nested": [1, {"a": None}]}, note="caf\u00e9 \\\"q\\\"")
+        built["eigen-O2"].path, **checks.ODD_FIELDS)
 
 
 def _verdict(name, cache, dtype="float64"):

@@ -10,7 +10,6 @@ a bit pattern), never from the driver.
 
 from __future__ import annotations
 
-import json
 import os
 import re
 import shutil
@@ -249,20 +248,12 @@ def test_a_stream_that_is_not_frames_gets_a_fatal_message_and_exit_status_3(buil
 
 def test_unknown_fields_are_ignored_and_end_of_input_is_a_clean_exit(built):
     for name in NAMES:
-        checks.check_unknown_fields_and_end_of_input(
-            built[name].path, extra={"nested": [1, {"a": None}]},
-            note="caf\u00e9 \\\"q\\\" \ud83d\ude00", big=1e308, small=-1.5e-300)
+        checks.check_unknown_fields_and_end_of_input(built[name].path, **checks.ODD_FIELDS)
 
 
 def test_command_line_build_info_and_usage(built):
     for name in NAMES:
-        info = subprocess.run([str(built[name].path), "--build-info"], capture_output=True,
-                              text=True, timeout=30, check=True).stdout
-        assert json.loads(info) == json.loads((built[name].path.parent / f"{name}.json")
-                                              .read_text())
-        usage = subprocess.run([str(built[name].path), "--bogus"], capture_output=True,
-                               text=True, timeout=30)
-        assert usage.returncode == 2 and "usage:" in usage.stderr and usage.stdout == ""
+        checks.check_build_info_and_usage(built[name].path, name)
 
 
 def test_build_is_incremental(built):

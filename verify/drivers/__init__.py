@@ -50,6 +50,25 @@ class Driver:
         return [str(self.path), *self.args]
 
 
+def build_record(name: str, declared: dict, tool: str) -> dict:
+    """What the report prints of driver ``name``'s build: ``declared`` (language, flags,
+    sources) with what the built binary wrote to ``build/<name>.json`` over it; while it is
+    not built or its record is unreadable, ``tool`` (the compiler's key: "compiler", "rustc",
+    "go", "node") says so."""
+    import json
+
+    path = BUILD / f"{name}.json"
+    try:
+        built = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        return {**declared, tool: f"not built ({driver_hint()})"}
+    except (OSError, ValueError) as exc:
+        return {**declared, tool: f"unreadable build record {path}: {exc}"}
+    if not isinstance(built, dict):
+        return {**declared, tool: f"unreadable build record {path}: not a JSON object"}
+    return {**declared, **{k: str(v) for k, v in built.items()}}
+
+
 def drivers() -> dict[str, Driver]:
     """Every driver declared by a ``*_targets`` module of this package, by target name."""
     found: dict[str, Driver] = {}

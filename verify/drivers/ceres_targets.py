@@ -18,11 +18,8 @@ input into a C++ program that calls rotation.h exactly as the driver does.
 
 from __future__ import annotations
 
-import json
-
-from verify.drivers import BUILD, Driver
-from verify.drivers.eigen_targets import _literal
-from verify.hints import driver_hint
+from verify.drivers import Driver, build_record
+from verify.drivers.eigen_targets import checked_op, cpp_program
 
 SOURCE = "verify/drivers/ceres/driver.cpp"
 HEADER = "/usr/include/ceres/rotation.h"
@@ -78,16 +75,7 @@ DESCRIPTION = ("Ceres Solver 2.1 ceres/rotation.h, -O2, f32 and f64: AngleAxisTo
 def _build() -> dict:
     declared = {"language": "C++17", "flags": FLAGS, "libs": LIBS, "source": SOURCE,
                 "make": "make -C verify/drivers/ceres"}
-    path = BUILD / "ceres.json"
-    try:
-        built = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        return {**declared, "compiler": f"not built ({driver_hint()})"}
-    except (OSError, ValueError) as exc:
-        return {**declared, "compiler": f"unreadable build record {path}: {exc}"}
-    if not isinstance(built, dict):
-        return {**declared, "compiler": f"unreadable build record {path}: not a JSON object"}
-    return {**declared, **{k: str(v) for k, v in built.items()}}
+    return build_record("ceres", declared, "compiler")
 
 
 DRIVERS = [Driver("ceres", "C++", "ceres", description=DESCRIPTION, build=_build())]
@@ -134,47 +122,10 @@ def snippet(target_name: str, group: str, op: str, dtype: str, inputs_hex) -> st
     it prints the output's entries in hex, row-major, one per line."""
     if target_name != "ceres":
         raise KeyError(f"{target_name!r} is not a Ceres driver target (known: ceres)")
-    if (group, op) not in _OPS:
-        raise KeyError(f"the Ceres driver does not offer {group}.{op}")
-    if dtype not in ("float64", "float32"):
-        raise ValueError(f"dtype {dtype!r}; expected float64 or float32")
-    sizes, output, body = _OPS[(group, op)]
-    if len(inputs_hex) != len(sizes):
-        raise ValueError(f"{group}.{op} takes {len(sizes)} input(s), got {len(inputs_hex)}")
-    for k, (values, size) in enumerate(zip(inputs_hex, sizes)):
-        if len(values) != size:
-            raise ValueError(f"{group}.{op} input {k} has {size} values, got {len(values)}")
-    ctype = "double" if dtype == "float64" else "float"
-    lines = [
-        f"// {target_name}: {group}.{op} in {dtype}, Ceres Solver 2.1 ceres/rotation.h, as "
-        f"{SOURCE} calls it.",
-        f"// g++ {FLAGS} repro.cpp -o repro {LIBS} && ./repro",
-        "#include <ceres/rotation.h>",
-        "#include <cstdio>",
-        "#include <limits>",
-        "",
-        f"using T = {ctype};",
-        *_HELPERS.splitlines(),
-        "",
-        f"// {group}.{op}: in[k] points at input k, out at the {output} output values",
-        "__attribute__((noinline)) void kernel(const T* const* in, T* out) {",
-        *("    " + ln for ln in body.splitlines()),
-        "}",
-        "",
-        "int main() {",
-        "    // the inputs, read through volatile so that the compiler cannot fold the call",
-    ]
-    for k, values in enumerate(inputs_hex):
-        items = ", ".join(_literal(str(v), ctype) for v in values)
-        lines += [f"    static volatile T exact{k}[{len(values)}] = {{{items}}};",
-                  f"    T in{k}[{len(values)}];",
-                  f"    for (int i = 0; i < {len(values)}; ++i) in{k}[i] = exact{k}[i];"]
-    lines += [
-        f"    const T* in[{len(sizes)}] = {{{', '.join(f'in{k}' for k in range(len(sizes)))}}};",
-        f"    T out[{output}];",
-        "    kernel(in, out);",
-        f"    for (int i = 0; i < {output}; ++i)",
-        "        std::printf(\"%a\\n\", static_cast<double>(out[i]));",
-        "}",
-    ]
-    return "\n".join(lines) + "\n"
+    sizes, output, body = checked_op(_OPS, "Ceres", group, op, dtype, inputs_hex)
+    head = [f"// {target_name}: {group}.{op} in {dtype}, Ceres Solver 2.1 ceres/rotation.h, "
+            f"as {SOURCE} calls it.",
+            f"// g++ {FLAGS} repro.cpp -o repro {LIBS} && ./repro",
+            "#include <ceres/rotation.h>", "#include <cstdio>", "#include <limits>"]
+    return cpp_program(head, _HELPERS, f"{group}.{op}", dtype, sizes, output, body,
+                       inputs_hex)

@@ -11,11 +11,9 @@ holds them (or the declared flags while the driver is not built).
 
 from __future__ import annotations
 
-import json
 import math
 
-from verify.drivers import BUILD, Driver
-from verify.hints import driver_hint
+from verify.drivers import Driver, build_record
 
 SOURCE = "verify/drivers/eigen/driver.cpp"
 STD = "-std=c++17"
@@ -32,16 +30,7 @@ VARIANTS = {
 def _build(name: str, flags: str) -> dict:
     declared = {"language": "C++17", "flags": f"{STD} {flags}", "source": SOURCE,
                 "make": "make -C verify/drivers/eigen"}
-    path = BUILD / f"{name}.json"
-    try:
-        built = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        return {**declared, "compiler": f"not built ({driver_hint()})"}
-    except (OSError, ValueError) as exc:
-        return {**declared, "compiler": f"unreadable build record {path}: {exc}"}
-    if not isinstance(built, dict):
-        return {**declared, "compiler": f"unreadable build record {path}: not a JSON object"}
-    return {**declared, **{k: str(v) for k, v in built.items()}}
+    return build_record(name, declared, "compiler")
 
 
 DRIVERS = [
@@ -126,39 +115,35 @@ def _literal(text: str, ctype: str) -> str:
     return value.hex()  # a C++17 hexadecimal floating literal, exact in T for T's own values
 
 
-def snippet(target_name: str, group: str, op: str, dtype: str, inputs_hex) -> str:
-    """C++17 source reproducing ``group.op`` of the Eigen driver ``target_name`` on the exact
-    input ``inputs_hex`` (one list of hex floats per input, as the runner's reproducers hold
-    them); it prints the output's entries in hex, row-major, one per line."""
-    if target_name not in VARIANTS:
-        raise KeyError(f"{target_name!r} is not an Eigen driver target "
-                       f"(known: {', '.join(VARIANTS)})")
-    if (group, op) not in _OPS:
-        raise KeyError(f"the Eigen driver does not offer {group}.{op}")
+def checked_op(ops: dict, driver: str, group: str, op: str, dtype: str, inputs_hex):
+    """(sizes, output size, kernel body) of ``group.op`` in a C++ driver's table ``ops``, the
+    dtype and the inputs' counts checked."""
+    if (group, op) not in ops:
+        raise KeyError(f"the {driver} driver does not offer {group}.{op}")
     if dtype not in ("float64", "float32"):
         raise ValueError(f"dtype {dtype!r}; expected float64 or float32")
-    sizes, output, body = _OPS[(group, op)]
+    sizes, output, body = ops[(group, op)]
     if len(inputs_hex) != len(sizes):
         raise ValueError(f"{group}.{op} takes {len(sizes)} input(s), got {len(inputs_hex)}")
     for k, (values, size) in enumerate(zip(inputs_hex, sizes)):
         if len(values) != size:
             raise ValueError(f"{group}.{op} input {k} has {size} values, got {len(values)}")
-    if target_name == "eigen-broken" and (group, op) == ("SO3", "log"):
-        body = _BROKEN_LOG
+    return sizes, output, body
+
+
+def cpp_program(head: list[str], helpers: str, group: str, dtype: str, sizes, output: int,
+                body: str, inputs_hex) -> str:
+    """A C++17 reproducer: ``head`` (comment and #include lines), ``helpers``, the op's
+    ``body`` in a noinline ``kernel(in, out)``, and a ``main`` that reads the exact inputs
+    through volatile (so the call cannot be folded) and prints each output entry in hex."""
     ctype = "double" if dtype == "float64" else "float"
-    flags = f"{STD} {VARIANTS[target_name][0]}".replace(" -DLIEVERIFY_BROKEN", "")
     lines = [
-        f"// {target_name}: {group}.{op} in {dtype}, Eigen 3.4, as {SOURCE} calls it.",
-        f"// g++ {flags} -I/usr/include/eigen3 repro.cpp -o repro && ./repro",
-        "#include <Eigen/Geometry>",
-        "#include <cmath>",
-        "#include <cstdio>",
-        "#include <limits>",
+        *head,
         "",
         f"using T = {ctype};",
-        *_HELPERS.splitlines(),
+        *helpers.splitlines(),
         "",
-        f"// {group}.{op}: in[k] points at input k, out at the {output} output values",
+        f"// {group}: in[k] points at input k, out at the {output} output values",
         "__attribute__((noinline)) void kernel(const T* const* in, T* out) {",
         *("    " + ln for ln in body.splitlines()),
         "}",
@@ -180,3 +165,22 @@ def snippet(target_name: str, group: str, op: str, dtype: str, inputs_hex) -> st
         "}",
     ]
     return "\n".join(lines) + "\n"
+
+
+def snippet(target_name: str, group: str, op: str, dtype: str, inputs_hex) -> str:
+    """C++17 source reproducing ``group.op`` of the Eigen driver ``target_name`` on the exact
+    input ``inputs_hex`` (one list of hex floats per input, as the runner's reproducers hold
+    them); it prints the output's entries in hex, row-major, one per line."""
+    if target_name not in VARIANTS:
+        raise KeyError(f"{target_name!r} is not an Eigen driver target "
+                       f"(known: {', '.join(VARIANTS)})")
+    sizes, output, body = checked_op(_OPS, "Eigen", group, op, dtype, inputs_hex)
+    if target_name == "eigen-broken" and (group, op) == ("SO3", "log"):
+        body = _BROKEN_LOG
+    flags = f"{STD} {VARIANTS[target_name][0]}".replace(" -DLIEVERIFY_BROKEN", "")
+    head = [f"// {target_name}: {group}.{op} in {dtype}, Eigen 3.4, as {SOURCE} calls it.",
+            f"// g++ {flags} -I/usr/include/eigen3 repro.cpp -o repro && ./repro",
+            "#include <Eigen/Geometry>", "#include <cmath>", "#include <cstdio>",
+            "#include <limits>"]
+    return cpp_program(head, _HELPERS, f"{group}.{op}", dtype, sizes, output, body,
+                       inputs_hex)

@@ -24,15 +24,13 @@ into a Go program that calls gonum exactly as the driver does and prints the out
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Sequence
 
 import numpy as np
 
 from reference.conventions import Convention
-from verify.drivers import BUILD, Driver
-from verify.hints import driver_hint
+from verify.drivers import Driver, build_record
 
 PACKAGE = "verify/drivers/go"
 GO_BUILD = "go build -mod=readonly -trimpath -buildvcs=false (GOTOOLCHAIN=local, CGO_ENABLED=0)"
@@ -109,16 +107,7 @@ _DECLARE = {
 def _build() -> dict:
     declared = {"language": "Go", "package": PACKAGE, "go build": GO_BUILD,
                 "make": f"make -C {PACKAGE}"}
-    path = BUILD / "gonum.json"
-    try:
-        built = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        return {**declared, "go": f"not built ({driver_hint()})"}
-    except (OSError, ValueError) as exc:
-        return {**declared, "go": f"unreadable build record {path}: {exc}"}
-    if not isinstance(built, dict):
-        return {**declared, "go": f"unreadable build record {path}: not a JSON object"}
-    record = {**declared, **{k: str(v) for k, v in built.items()}}
+    record = build_record("gonum", declared, "go")
     if "gonum" in record:
         record["library"] = f"gonum {record['gonum']}"  # what `lieverify targets` lists
     return record

@@ -41,7 +41,6 @@ copied out of ``driver.mjs``, and prints the output's entries with their bits.
 
 from __future__ import annotations
 
-import json
 import math
 import re
 import struct
@@ -50,8 +49,7 @@ from pathlib import Path
 
 import numpy as np
 
-from verify.drivers import BUILD, Driver
-from verify.hints import driver_hint
+from verify.drivers import Driver, build_record
 
 PACKAGE = "verify/drivers/js"
 SOURCE = Path(__file__).resolve().parent / "js" / "driver.mjs"
@@ -79,16 +77,7 @@ _PERM = {f"mat{d}": tuple((k % d) * d + k // d for k in range(d * d)) for d in (
 def _build(name: str) -> dict:
     declared = {"language": "JavaScript (Node)", "package": PACKAGE, "install": INSTALL,
                 "make": f"make -C {PACKAGE}"}
-    path = BUILD / f"{name}.json"
-    try:
-        built = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        return {**declared, "node": f"not built ({driver_hint()})"}
-    except (OSError, ValueError) as exc:
-        return {**declared, "node": f"unreadable build record {path}: {exc}"}
-    if not isinstance(built, dict):
-        return {**declared, "node": f"unreadable build record {path}: not a JSON object"}
-    return {**declared, **{k: str(v) for k, v in built.items()}}
+    return build_record(name, declared, "node")
 
 
 DRIVERS = [

@@ -33,14 +33,12 @@ into a Rust program that calls the crate exactly as the driver does and prints t
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Sequence
 
 import numpy as np
 
-from verify.drivers import BUILD, Driver
-from verify.hints import driver_hint
+from verify.drivers import Driver, build_record
 
 PACKAGE = "verify/drivers/rust"
 CARGO = "cargo build --release --locked"
@@ -67,16 +65,7 @@ _DEPENDENCIES = {
 def _build(name: str) -> dict:
     declared = {"language": "Rust", "package": PACKAGE, "cargo": CARGO,
                 "make": f"make -C {PACKAGE}"}
-    path = BUILD / f"{name}.json"
-    try:
-        built = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        return {**declared, "rustc": f"not built ({driver_hint()})"}
-    except (OSError, ValueError) as exc:
-        return {**declared, "rustc": f"unreadable build record {path}: {exc}"}
-    if not isinstance(built, dict):
-        return {**declared, "rustc": f"unreadable build record {path}: not a JSON object"}
-    return {**declared, **{k: str(v) for k, v in built.items()}}
+    return build_record(name, declared, "rustc")
 
 
 DRIVERS = [

@@ -107,15 +107,7 @@ lvwp::Op op(const char* group, const char* name, std::vector<int> inputs, int ou
 #define LIEVERIFY_OP(group, name, kernel, inputs, output) \
     op(group, name, inputs, output, &kernel<double>, &kernel<float>)
 
-std::string compiler() {
-#if defined(__clang__)
-    return std::string("clang++ ") + __clang_version__;
-#elif defined(__GNUC__)
-    return std::string("g++ ") + __VERSION__;
-#else
-    return "unknown C++ compiler";
-#endif
-}
+using lvwp::compiler;
 
 std::string ceres_version() { return CERES_VERSION_STRING; }
 
@@ -153,18 +145,9 @@ lvwp::Target ceres_target() {
 }  // namespace
 
 int main(int argc, char** argv) {
-    if (argc == 2 && std::strcmp(argv[1], "--build-info") == 0) {
-        lvwp::Json info = lvwp::Json::object();
-        info.add("compiler", lvwp::Json::of(compiler()))
-            .add("flags", lvwp::Json::of(LIEVERIFY_FLAGS))
-            .add("ceres", lvwp::Json::of(ceres_version()));
-        std::printf("%s\n", lvwp::dump(info).c_str());
-        return 0;
-    }
-    if (argc != 1) {
-        std::fprintf(stderr, "usage: %s [--build-info]\nServe the %s target over stdin/stdout; "
-                             "see verify/worker/PROTOCOL.md.\n", argv[0], LIEVERIFY_NAME);
-        return 2;
-    }
-    return lvwp::serve(ceres_target());
+    lvwp::Json info = lvwp::Json::object();
+    info.add("compiler", lvwp::Json::of(compiler()))
+        .add("flags", lvwp::Json::of(LIEVERIFY_FLAGS))
+        .add("ceres", lvwp::Json::of(ceres_version()));
+    return lvwp::run(argc, argv, LIEVERIFY_NAME, info, ceres_target);
 }

@@ -152,15 +152,7 @@ lvwp::Op op(const char* group, const char* name, std::vector<int> inputs, int ou
 #define LIEVERIFY_OP(group, name, kernel, inputs, output) \
     op(group, name, inputs, output, &kernel<double>, &kernel<float>)
 
-std::string compiler() {
-#if defined(__clang__)
-    return std::string("clang++ ") + __clang_version__;
-#elif defined(__GNUC__)
-    return std::string("g++ ") + __VERSION__;
-#else
-    return "unknown C++ compiler";
-#endif
-}
+using lvwp::compiler;
 
 std::string eigen_version() {
     return std::to_string(EIGEN_WORLD_VERSION) + "." + std::to_string(EIGEN_MAJOR_VERSION) +
@@ -214,18 +206,9 @@ lvwp::Target eigen_target() {
 }  // namespace
 
 int main(int argc, char** argv) {
-    if (argc == 2 && std::strcmp(argv[1], "--build-info") == 0) {
-        lvwp::Json info = lvwp::Json::object();
-        info.add("compiler", lvwp::Json::of(compiler()))
-            .add("flags", lvwp::Json::of(LIEVERIFY_FLAGS))
-            .add("eigen", lvwp::Json::of(eigen_version()));
-        std::printf("%s\n", lvwp::dump(info).c_str());
-        return 0;
-    }
-    if (argc != 1) {
-        std::fprintf(stderr, "usage: %s [--build-info]\nServe the %s target over stdin/stdout; "
-                             "see verify/worker/PROTOCOL.md.\n", argv[0], LIEVERIFY_NAME);
-        return 2;
-    }
-    return lvwp::serve(eigen_target());
+    lvwp::Json info = lvwp::Json::object();
+    info.add("compiler", lvwp::Json::of(compiler()))
+        .add("flags", lvwp::Json::of(LIEVERIFY_FLAGS))
+        .add("eigen", lvwp::Json::of(eigen_version()));
+    return lvwp::run(argc, argv, LIEVERIFY_NAME, info, eigen_target);
 }

@@ -712,4 +712,33 @@ inline int serve(const Target& t) {
     }
 }
 
+// The compiler that built the driver, for its build record.
+inline std::string compiler() {
+#if defined(__clang__)
+    return std::string("clang++ ") + __clang_version__;
+#elif defined(__GNUC__)
+    return std::string("g++ ") + __VERSION__;
+#else
+    return "unknown C++ compiler";
+#endif
+}
+
+// A driver's command line: `--build-info` prints `info` (the build record `make` writes to
+// build/<name>.json) and exits 0; no argument serves `make_target()`; anything else is a
+// usage error, exit status 2.
+template <class MakeTarget>
+inline int run(int argc, char** argv, const char* name, const Json& info,
+               MakeTarget make_target) {
+    if (argc == 2 && std::strcmp(argv[1], "--build-info") == 0) {
+        std::printf("%s\n", dump(info).c_str());
+        return 0;
+    }
+    if (argc != 1) {
+        std::fprintf(stderr, "usage: %s [--build-info]\nServe the %s target over stdin/stdout; "
+                             "see verify/worker/PROTOCOL.md.\n", argv[0], name);
+        return 2;
+    }
+    return serve(make_target());
+}
+
 }  // namespace lvwp
