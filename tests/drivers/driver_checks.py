@@ -88,14 +88,22 @@ def built_drivers(names):
     return found
 
 
-def check_standard_run(name, cache, offered, dtypes):
-    """A standard run of target ``name`` has outputs of its dtype for every case of
-    ``offered`` in each of ``dtypes``; the run, for the caller's checks of what it skipped."""
-    run_ = runner.run(name, budget="standard", n=16, cache_dir=cache, progress=False)
+def check_standard_run(name, cache, offered, dtypes, n=16, refused=()):
+    """A standard run of target ``name`` (``n`` points a regime) has outputs of its dtype for
+    every case of ``offered`` in each of ``dtypes``; the run, for the caller's checks of what it
+    skipped. ``refused``: (group, dtype, what the error says) of cases the library may refuse
+    by a documented precondition of its own (such a case either has outputs or fails saying
+    that)."""
+    run_ = runner.run(name, budget="standard", n=n, cache_dir=cache, progress=False)
     ran = [c for c in run_.cases if not c.result.skipped]
     assert {(c.case.group, c.case.op) for c in ran} == offered
     assert {c.case.dtype for c in ran} == set(dtypes)
+    allowed = {(group, dtype): says for group, dtype, says in refused}
     for c in ran:
+        says = allowed.get((c.case.group, c.case.dtype))
+        if c.result.error is not None and says is not None:
+            assert says in c.result.error, f"{c.case.key()}: {c.result.error}"
+            continue
         assert c.result.error is None, f"{c.case.key()}: {c.result.error}"
         assert c.outputs is not None and c.outputs.shape[0] == len(c.samples)
         assert c.outputs.dtype == np.dtype(c.case.dtype)

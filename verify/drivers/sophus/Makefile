@@ -1,0 +1,76 @@
+# The Sophus and manif drivers, built with -O2 into ../build/ (the two binaries in parallel
+# under make -j):
+#   sophus-cpp  sophus.cpp: Sophus 1.24.6 (C++, header-only)
+#   manif       manif.cpp:  manif 0.0.5+de52f8b (header-only)
+# Both speak the worker protocol through ../eigen/protocol.hpp (included, not copied) and need
+# Eigen 3.3+ (Debian's libeigen3-dev, installed here only when its headers are missing).
+#
+# No package registry here serves either library, and GitHub cannot be reached, so the headers
+# are found, in this order: SOPHUS_DIR / MANIF_DIR (environment or make variable: the folder
+# holding sophus/, the folder holding include/ and external/tl/), then the pinned copies in
+# ../shared/vendor/ beside the repository (for a git worktree, also beside its main checkout).
+# When neither is there the target is skipped, not failed: ../build/<name>.skip says why, and
+# the tests and the report say it too. Each binary's compiler, flags and versions go into
+# ../build/<name>.json (from the binary itself, `--build-info`). Incremental.
+
+BUILD     ?= ../build
+ROOT      := $(abspath ../../..)
+EIGEN_INC ?= /usr/include/eigen3
+CXX       ?= g++
+STD       := -std=c++17
+FLAGS     := $(STD) -O2
+WARN      := -Wall -Wextra -Wno-array-bounds  # g++ 12 false positives inside Eigen (packet loads)
+PROTOCOL  := ../eigen/protocol.hpp
+
+# ../shared/vendor beside the repository, and beside the main checkout of a worktree.
+COMMON    := $(shell git -C $(ROOT) rev-parse --path-format=absolute --git-common-dir 2>/dev/null)
+VENDORS   := $(ROOT)/../shared/vendor $(if $(COMMON),$(abspath $(COMMON)/../../shared/vendor))
+find       = $(patsubst %/$(2),%,$(firstword $(wildcard $(addsuffix /$(1)/$(2),$(VENDORS)))))
+
+SOPHUS_DIR ?= $(call find,sophus-1.24.6,sophus/so3.hpp)
+MANIF_DIR  ?= $(call find,manif-0.0.5+de52f8b,include/manif/SO3.h)
+SOPHUS_VERSION := $(or $(strip $(shell cat $(SOPHUS_DIR)/SOPHUS_VERSION 2>/dev/null)),unknown)
+NOT_HERE  := cannot be cloned either (GitHub is not reachable from here)
+
+.PHONY: all clean
+all: sophus-cpp
+
+# Debian's packages, installed quietly as root (or through sudo) when missing.
+APT := DEBIAN_FRONTEND=noninteractive apt-get -qq -y --no-install-recommends
+$(EIGEN_INC)/Eigen/Geometry:
+	@command -v $(CXX) >/dev/null 2>&1 && pkgs=libeigen3-dev || pkgs="libeigen3-dev g++"; \
+	if [ "$$(id -u)" = 0 ]; then sudo=; elif command -v sudo >/dev/null 2>&1; then sudo="sudo -n"; \
+	else echo "sophus/manif drivers: $@ is missing and this user cannot install $$pkgs (need root)"; exit 1; fi; \
+	echo "sophus/manif drivers: installing $$pkgs"; \
+	$$sudo env $(APT) install $$pkgs >/dev/null 2>&1 || \
+	{ $$sudo apt-get -qq update >/dev/null && $$sudo env $(APT) install $$pkgs >/dev/null; }; \
+	test -f $@ || { echo "sophus/manif drivers: $@ still missing after installing $$pkgs"; exit 1; }
+
+$(BUILD):
+	mkdir -p $@
+
+# ---------------------------------------------------------------------------------------------
+ifneq ($(wildcard $(SOPHUS_DIR)/sophus/so3.hpp),)
+sophus-cpp: $(BUILD)/sophus-cpp $(BUILD)/sophus-cpp.json
+$(BUILD)/sophus-cpp: sophus.cpp $(PROTOCOL) Makefile | $(EIGEN_INC)/Eigen/Geometry $(BUILD)
+	$(CXX) $(FLAGS) $(WARN) -I../eigen -isystem $(SOPHUS_DIR) -isystem $(EIGEN_INC) \
+	  -DLIEVERIFY_FLAGS='"$(FLAGS)"' -DLIEVERIFY_SOPHUS_VERSION='"$(SOPHUS_VERSION)"' \
+	  -o $@.tmp sophus.cpp
+	mv -f $@.tmp $@
+	rm -f $(BUILD)/sophus-cpp.skip
+else
+sophus-cpp: | $(BUILD)
+	@echo "Sophus 1.24.6's headers not found: SOPHUS_DIR is not set (or holds no sophus/so3.hpp) and $(firstword $(VENDORS))/sophus-1.24.6 is not there; no package registry here serves Sophus and it $(NOT_HERE)" > $(BUILD)/sophus-cpp.skip
+	@echo "sophus-cpp skipped: $$(cat $(BUILD)/sophus-cpp.skip)"
+endif
+
+$(BUILD)/%.json: $(BUILD)/%
+	$< --build-info > $@.tmp
+	mv -f $@.tmp $@
+
+clean:
+	rm -f $(foreach n,sophus-cpp manif,$(BUILD)/$(n) $(BUILD)/$(n).json $(BUILD)/$(n).skip)
+
+# `make print-SOPHUS_DIR`: where the headers were found (the snippet tests compile against them).
+print-%:
+	@echo '$($*)'
