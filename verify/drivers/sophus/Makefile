@@ -30,10 +30,14 @@ find       = $(patsubst %/$(2),%,$(firstword $(wildcard $(addsuffix /$(1)/$(2),$
 SOPHUS_DIR ?= $(call find,sophus-1.24.6,sophus/so3.hpp)
 MANIF_DIR  ?= $(call find,manif-0.0.5+de52f8b,include/manif/SO3.h)
 SOPHUS_VERSION := $(or $(strip $(shell cat $(SOPHUS_DIR)/SOPHUS_VERSION 2>/dev/null)),unknown)
+# manif's version: its tag and the pinned commit (the vendor folder's name), else the folder's.
+MANIF_VERSION := $(or $(patsubst manif-%,%,$(filter manif-%,$(notdir $(abspath $(MANIF_DIR))))),unknown)
 NOT_HERE  := cannot be cloned either (GitHub is not reachable from here)
 
 .PHONY: all clean
-all: sophus-cpp
+.SUFFIXES:
+%: %.cpp  # no built-in rule: `make manif` means the driver, not a compile of manif.cpp here
+all: sophus-cpp manif
 
 # Debian's packages, installed quietly as root (or through sudo) when missing.
 APT := DEBIAN_FRONTEND=noninteractive apt-get -qq -y --no-install-recommends
@@ -62,6 +66,20 @@ else
 sophus-cpp: | $(BUILD)
 	@echo "Sophus 1.24.6's headers not found: SOPHUS_DIR is not set (or holds no sophus/so3.hpp) and $(firstword $(VENDORS))/sophus-1.24.6 is not there; no package registry here serves Sophus and it $(NOT_HERE)" > $(BUILD)/sophus-cpp.skip
 	@echo "sophus-cpp skipped: $$(cat $(BUILD)/sophus-cpp.skip)"
+endif
+
+ifneq ($(wildcard $(MANIF_DIR)/include/manif/SO3.h),)
+manif: $(BUILD)/manif $(BUILD)/manif.json
+$(BUILD)/manif: manif.cpp $(PROTOCOL) Makefile | $(EIGEN_INC)/Eigen/Geometry $(BUILD)
+	$(CXX) $(FLAGS) $(WARN) -I../eigen -isystem $(MANIF_DIR)/include \
+	  -isystem $(MANIF_DIR)/external/tl -isystem $(EIGEN_INC) -DLIEVERIFY_FLAGS='"$(FLAGS)"' \
+	  -DLIEVERIFY_MANIF_VERSION='"$(MANIF_VERSION)"' -o $@.tmp manif.cpp
+	mv -f $@.tmp $@
+	rm -f $(BUILD)/manif.skip
+else
+manif: | $(BUILD)
+	@echo "manif's headers not found: MANIF_DIR is not set (or holds no include/manif/SO3.h) and $(firstword $(VENDORS))/manif-0.0.5+de52f8b is not there; no package registry here serves manif and it $(NOT_HERE)" > $(BUILD)/manif.skip
+	@echo "manif skipped: $$(cat $(BUILD)/manif.skip)"
 endif
 
 $(BUILD)/%.json: $(BUILD)/%
