@@ -24,7 +24,7 @@ PROTOCOL  := ../eigen/protocol.hpp
 
 # ../shared/vendor beside the repository, and beside the main checkout of a worktree.
 COMMON    := $(shell git -C $(ROOT) rev-parse --path-format=absolute --git-common-dir 2>/dev/null)
-VENDORS   := $(ROOT)/../shared/vendor $(if $(COMMON),$(abspath $(COMMON)/../../shared/vendor))
+VENDORS   := $(abspath $(ROOT)/../shared/vendor) $(if $(COMMON),$(abspath $(COMMON)/../../shared/vendor))
 find       = $(patsubst %/$(2),%,$(firstword $(wildcard $(addsuffix /$(1)/$(2),$(VENDORS)))))
 
 SOPHUS_DIR ?= $(call find,sophus-1.24.6,sophus/so3.hpp)
@@ -64,7 +64,7 @@ $(BUILD)/sophus-cpp: sophus.cpp $(PROTOCOL) Makefile | $(EIGEN_INC)/Eigen/Geomet
 	rm -f $(BUILD)/sophus-cpp.skip
 else
 sophus-cpp: | $(BUILD)
-	@echo "Sophus 1.24.6's headers not found: SOPHUS_DIR is not set (or holds no sophus/so3.hpp) and $(firstword $(VENDORS))/sophus-1.24.6 is not there; no package registry here serves Sophus and it $(NOT_HERE)" > $(BUILD)/sophus-cpp.skip
+	@echo "Sophus 1.24.6's headers not found: SOPHUS_DIR is not set (or holds no sophus/so3.hpp) and no sophus-1.24.6 is in $(or $(VENDORS),../shared/vendor); no package registry here serves Sophus and it $(NOT_HERE)" > $(BUILD)/sophus-cpp.skip
 	@echo "sophus-cpp skipped: $$(cat $(BUILD)/sophus-cpp.skip)"
 endif
 
@@ -78,7 +78,7 @@ $(BUILD)/manif: manif.cpp $(PROTOCOL) Makefile | $(EIGEN_INC)/Eigen/Geometry $(B
 	rm -f $(BUILD)/manif.skip
 else
 manif: | $(BUILD)
-	@echo "manif's headers not found: MANIF_DIR is not set (or holds no include/manif/SO3.h) and $(firstword $(VENDORS))/manif-0.0.5+de52f8b is not there; no package registry here serves manif and it $(NOT_HERE)" > $(BUILD)/manif.skip
+	@echo "manif's headers not found: MANIF_DIR is not set (or holds no include/manif/SO3.h) and no manif-0.0.5+de52f8b is in $(or $(VENDORS),../shared/vendor); no package registry here serves manif and it $(NOT_HERE)" > $(BUILD)/manif.skip
 	@echo "manif skipped: $$(cat $(BUILD)/manif.skip)"
 endif
 
