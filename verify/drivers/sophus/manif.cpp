@@ -3,9 +3,11 @@
 // verify/worker/PROTOCOL.md).
 //
 // Conventions exposed (the handshake declares them; the header lines are manif's):
-//   - tangent_order rho_phi: SE(2) [x, y, θ] (impl/se2/SE2Tangent_base.h: x(), y(), angle() are
-//     coeffs 0, 1, 2), SE(3) [ρ; θ] (impl/se3/SE3Tangent_base.h: lin() is head<3>, ang() is
-//     tail<3>; hat() puts coeffs 3..5 in the skew block, 0..2 in the last column).
+//   - tangent_order rho_phi: SE(2) [x, y, θ] (impl/se2/SE2Tangent_base.h:110-115: hat() puts
+//     angle() in the skew block, x(), y() in the last column; :386-402: x(), y(), angle() are
+//     coeffs x, y, z), SE(3) [ρ; θ] (impl/se3/SE3Tangent_base.h:168-175: hat() puts coeffs
+//     3..5 in the skew block, 0..2 in the last column; :327-348: lin() is head<3>, ang()
+//     tail<3>).
 //   - elements as matrices (rotation_form matrix), row-major as the harness sends them:
 //     SO2/SO3 rotation(), SE2/SE3 transform() out; in, SO2(real, imag) and SE2(x, y, real,
 //     imag) take the matrix entries as they are, SO3(Eigen::Quaternion(R)) and

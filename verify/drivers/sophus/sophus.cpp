@@ -3,13 +3,13 @@
 // verify/worker/PROTOCOL.md).
 //
 // Conventions exposed (the handshake declares them; the header lines are Sophus 1.24.6's):
-//   - tangent_order rho_phi: SE(2) [a1, a2, θ] (se2.hpp: hat() puts a[2] in the rotation block,
-//     head<2> in the translation column), SE(3) [υ, ω] (se3.hpp: log() fills head<3> = V⁻¹ t and
-//     tail<3> = ω; leftJacobian() reads head<3> as υ, tail<3> as ω), Sim(3) [ν, ω, σ]
-//     (sim3.hpp: hat() puts head<3> in the translation column, tail<4> through RxSO3::hat, which
-//     is [ω^ + σ I], rxso3.hpp).
-//   - sim3_matrix sR_t_1: Sim3::matrix() is [sR t; 0 1] (sim3.hpp: "| s*R t |, | o 1 |"), s =
-//     exp(σ).
+//   - tangent_order rho_phi: SE(2) [a1, a2, θ] (se2.hpp:682-688: hat() puts a[2] in the
+//     rotation block, head<2> in the translation column), SE(3) [υ, ω] (se3.hpp:237-253: log()
+//     fills head<3> = V⁻¹ t and tail<3> = ω; se3.hpp:597-600: leftJacobian() reads head<3> as
+//     υ, tail<3> as ω), Sim(3) [ν, ω, σ] (sim3.hpp:691-697: hat() puts head<3> in the
+//     translation column, tail<4> through RxSO3::hat, which is ω^ + σ I, rxso3.hpp:726-733).
+//   - sim3_matrix sR_t_1: Sim3::matrix() is [sR t; 0 1] (sim3.hpp:168-178: "| s*R t |,
+//     | o 1 |"), s = exp(σ).
 //   - elements as their matrix() (rotation_form matrix), row-major as the harness sends them;
 //     an element is built from it by the group's matrix constructor (SO2(Matrix2),
 //     SE2(Matrix3), SO3(Matrix3), SE3(Matrix4), Sim3(Matrix4)), which checks orthogonality
