@@ -1,0 +1,60 @@
+# The Java driver (src/main/java/org/lieverify/driver/Driver.java) for Apache Commons Math,
+# into ../build/:
+#   commons-math   org.apache.commons:commons-math3 at the version pom.xml pins (float64)
+# Built by Maven (`mvn -q -B package`; every plugin version is pinned in pom.xml too): the
+# first build downloads the library and the plugins from Maven Central into the local Maven
+# repository (~/.m2); later builds run offline (`mvn -o`) and go online again only when that
+# fails (a pin changed). target/commons-math-driver.jar names target/lib/commons-math3-*.jar
+# in its manifest Class-Path. The launcher ../build/commons-math is a shell script that execs
+# the java found here on that jar (found relative to the launcher, so the checkout may move);
+# ../build/commons-math.json holds the JVM's and the library's versions (from `--build-info`)
+# for the report. Incremental: nothing is rebuilt, and mvn is not even run, when nothing
+# changed. Without java and mvn this installs Debian's openjdk-17-jdk-headless and maven when
+# run as root (or through sudo); otherwise it prints why and builds nothing, and the driver's
+# tests skip saying so.
+
+BUILD   := ../build
+JAVA    ?= $(shell command -v java 2>/dev/null)
+MVN     ?= $(shell command -v mvn 2>/dev/null)
+SOURCES := pom.xml Makefile $(shell find src -name '*.java' 2>/dev/null)
+JAR     := target/commons-math-driver.jar
+OUTPUTS := $(BUILD)/commons-math $(BUILD)/commons-math.json
+APT     := DEBIAN_FRONTEND=noninteractive apt-get -qq -y --no-install-recommends
+JVMOPTS := -XX:+UseSerialGC -XX:TieredStopAtLevel=1 -Xshare:auto
+
+.PHONY: all clean
+ifeq ($(and $(JAVA),$(MVN)),)
+all:
+	@if [ "$$(id -u)" = 0 ]; then sudo=; elif command -v sudo >/dev/null 2>&1; then sudo="sudo -n"; \
+	else echo "java driver: java/mvn not found and this user cannot install them (need root); not built."; exit 0; fi; \
+	echo "java driver: installing openjdk-17-jdk-headless maven"; \
+	{ $$sudo env $(APT) install openjdk-17-jdk-headless maven >/dev/null 2>&1 || \
+	  { $$sudo apt-get -qq update >/dev/null && $$sudo env $(APT) install openjdk-17-jdk-headless maven >/dev/null; }; } && \
+	command -v java >/dev/null && command -v mvn >/dev/null && $(MAKE) --no-print-directory all || \
+	echo "java driver: could not install java and maven; not built."
+else
+all: $(OUTPUTS)
+
+$(JAR): $(SOURCES)
+	$(MVN) -q -B -o package 2>/dev/null || $(MVN) -q -B package
+	@touch $@
+
+$(BUILD):
+	mkdir -p $@
+
+$(BUILD)/commons-math: $(JAR) | $(BUILD)
+	@printf '%s\n' '#!/bin/sh' \
+	  '# lieverify commons-math driver (written by verify/drivers/java/Makefile)' \
+	  'here=$$(cd "$$(dirname "$$0")" && pwd)' \
+	  'exec $(JAVA) $(JVMOPTS) -jar "$$here/../java/$(JAR)" "$$@"' > $@.tmp
+	@chmod +x $@.tmp
+	mv -f $@.tmp $@
+
+$(BUILD)/commons-math.json: $(BUILD)/commons-math
+	$< --build-info > $@.tmp
+	mv -f $@.tmp $@
+endif
+
+clean:
+	rm -f $(OUTPUTS)
+	rm -rf target

@@ -1,0 +1,207 @@
+"""The Java driver (``verify/drivers/java``): Apache Commons Math 3.6.1 (``commons-math3``,
+pinned in ``pom.xml``, built by Maven), float64 only (Java doubles; the library has no float
+path).
+
+``commons-math`` serves ``org.apache.commons.math3.geometry.euclidean.threed.Rotation``: SO(3)
+to_quaternion (the matrix constructor ``new Rotation(double[][] m, 1e-10)``: its iterative
+orthogonality correction, then ``mat2quat``), SO(3) from_quaternion and S³ adjoint
+(``new Rotation(q0, q1, q2, q3, true).getMatrix()``: needsNormalization = true, as the
+catalogue's R(q/‖q‖)), S³ compose (``applyTo(Rotation)``, i.e. ``compose(r,
+VECTOR_OPERATOR)``), inverse (``revert()``) and act (``applyTo(Vector3D)``); and, from
+``org.apache.commons.math3.linear``, SO(3) compose / inverse / act by
+``Array2DRowRealMatrix.multiply`` / ``transpose`` / ``operate``. ``OPS`` below is the mapping,
+as data, read from ``Driver.java`` itself; the kernels there are what the driver runs.
+
+Conventions (declared in the driver's hello; ``CONVENTION`` and ``QUATERNION_SENSE`` here):
+``Rotation(q0, q1, q2, q3, …)`` puts the scalar part first ("We put the scalar part as the
+first component", its Javadoc), so quaternion_order = wxyz, and ``getMatrix()`` is the matrix
+acting on column vectors as ``applyTo(Vector3D)`` does (both in ``Rotation.java``: row 0 of
+getMatrix is (2(q0²+q1²)−1, 2(q1q2+q0q3), 2(q1q3−q0q2)), the x of applyTo the same sum). But
+for one rotation its quaternion is the conjugate of Hamilton's, the catalogue's:
+``getMatrix()[0][1] = 2 (q1 q2 + q0 q3)`` where Hamilton's R(q)[0][1] = 2 (x y − w z), and the
+axis–angle constructor with ``VECTOR_OPERATOR`` sets (q1, q2, q3) = −sin(θ/2) u. Its product
+(``composeInternal``: r ⊗ this in Hamilton's formula) is therefore the conjugate one:
+conj(q) ⊗ conj(p) = conj(p ⊗ q). So the driver negates the vector part of each quaternion going
+into Commons Math and of each coming out (``QUATERNION_SENSE``): sign flips, exact; matrices
+are passed as they are (``double[][]`` rows, row-major). ``revert()`` is (−q0, q1, q2, q3),
+the inverse rotation as −q̄: the driver negates it whole, so S³ inverse is sign flips only (it
+tests that bits pass). ``to_quaternion``'s output is negated where q0 < 0 (``mat2quat``'s
+branches other than trace > −0.19 may give q0 < 0; the catalogue's is w ≥ 0). The matrix
+constructor's threshold is 1e-10 (``THRESHOLD``), the value of the example in Rotation's class
+Javadoc; for a rotation rounded to float64 the correction's squared Frobenius norm is ~1e-32,
+so one step of the correction is taken for any threshold above that.
+
+Not offered (no catalogue op they map onto without the driver's own arithmetic; they wait for
+the axis–angle ops): ``new Rotation(Vector3D axis, double angle, RotationConvention)``,
+``getAxis(RotationConvention)``, ``getAngle()`` (S³/SO(3) exp and log would need the driver to
+take φ's norm and direction, or multiply the angle into the axis). Commons Math 3.6.1 has no
+quaternion exp or log (``complex.Quaternion`` has none), nor SE(3).
+
+``build`` is what ``make drivers`` recorded (the JVM and the library version) in
+``verify/drivers/build/commons-math.json``. ``snippet`` turns a worst input into a Java program
+(``Repro.java``) that calls Commons Math exactly as the driver does: it carries the driver's
+kernel method, copied out of ``Driver.java``, and prints each output entry with its bits.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import re
+import struct
+from collections.abc import Sequence
+from pathlib import Path
+
+from reference import ops as catalogue
+from reference.conventions import Convention
+from verify.drivers import BUILD, Driver
+from verify.hints import driver_hint
+
+PACKAGE = "verify/drivers/java"
+SOURCE = (Path(__file__).resolve().parent / "java" / "src" / "main" / "java" / "org"
+          / "lieverify" / "driver" / "Driver.java")
+POM = Path(__file__).resolve().parent / "java" / "pom.xml"
+NAME = "commons-math"
+INSTALL = "mvn -q -B package (commons-math3 and every plugin pinned by pom.xml)"
+
+CONVENTION = Convention(quaternion_order="wxyz")
+"""Rotation(q0, q1, q2, q3): the scalar part first; matrices are double[][] rows."""
+
+QUATERNION_SENSE = "conjugate"
+"""Commons Math's quaternion of a rotation is the conjugate of Hamilton's (the catalogue's):
+the driver negates (q1, q2, q3) on the way in and out."""
+
+THRESHOLD = 1.0e-10
+"""The matrix constructor's convergence threshold (Rotation's Javadoc example)."""
+
+DESCRIPTION = ("Apache Commons Math 3.6.1 (Java), float64: geometry.euclidean.threed.Rotation "
+               "SO3 to_quaternion (new Rotation(double[][], 1e-10)), from_quaternion and S3 "
+               "adjoint (getMatrix()), S3 compose (applyTo(Rotation)), inverse (revert()), act "
+               "(applyTo(Vector3D)); SO3 compose/inverse/act (linear.Array2DRowRealMatrix "
+               "multiply/transpose/operate)")
+
+_OP = re.compile(r'op\("(\w+)", "(\w+)", [^;]*?in -> (k_\w+)\(', re.S)
+
+
+def _source() -> str:
+    return SOURCE.read_text(encoding="utf-8")
+
+
+def pinned_version() -> str:
+    """The commons-math3 version pom.xml pins."""
+    m = re.search(r"<commons-math3\.version>([^<]+)</commons-math3\.version>",
+                  POM.read_text(encoding="utf-8"))
+    if m is None:
+        raise RuntimeError(f"{POM} pins no commons-math3.version")
+    return m.group(1)
+
+
+def _build() -> dict:
+    declared = {"language": "Java", "package": PACKAGE, "install": INSTALL,
+                "make": f"make -C {PACKAGE}"}
+    path = BUILD / f"{NAME}.json"
+    try:
+        built = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        return {**declared, "java": f"not built ({driver_hint()})"}
+    except (OSError, ValueError) as exc:
+        return {**declared, "java": f"unreadable build record {path}: {exc}"}
+    if not isinstance(built, dict):
+        return {**declared, "java": f"unreadable build record {path}: not a JSON object"}
+    return {**declared, **{k: str(v) for k, v in built.items()}}
+
+
+DRIVERS = [Driver(NAME, "Java", NAME, description=DESCRIPTION, build=_build())]
+
+
+def _table() -> dict[tuple[str, str], str]:
+    """(group, op) → the kernel method of Driver.java serving it."""
+    return {(g, o): k for g, o, k in _OP.findall(_source())}
+
+
+OPS = _table()
+"""(group, op) → the kernel method in Driver.java (its comment says which Commons Math call)."""
+
+
+def ops_of(target_name: str) -> list[tuple[str, str]]:
+    """The (group, op) pairs ``snippet`` can write for the Java driver target."""
+    if target_name != NAME:
+        raise KeyError(f"{target_name!r} is not a Java driver target (known: {NAME})")
+    return list(_table())
+
+
+def kernel_source(name: str) -> str:
+    """The method ``name`` of Driver.java with the comment lines right above it."""
+    lines = _source().splitlines()
+    start = next((i for i, ln in enumerate(lines)
+                  if ln.startswith(f"  static double[] {name}(")), None)
+    if start is None:
+        raise KeyError(f"{SOURCE} has no method {name}")
+    end = next(i for i in range(start, len(lines)) if lines[i] == "  }")
+    first = start
+    while first > 0 and lines[first - 1].startswith("  //"):
+        first -= 1
+    return "\n".join(lines[first:end + 1])
+
+
+def _literal(text: str) -> str:
+    """A Java expression for the exact double of the hex float ``text`` (Python's float.hex),
+    by its bit pattern, with the hex float as a comment."""
+    value = float.fromhex(text) if text not in ("inf", "-inf", "nan") else float(text)
+    bits = struct.unpack("<Q", struct.pack("<d", value))[0]
+    shown = value.hex() if math.isfinite(value) else text
+    return f"Double.longBitsToDouble(0x{bits:016x}L) /* {shown} */"
+
+
+def snippet(target_name: str, group: str, op: str, dtype: str,
+            inputs_hex: Sequence[Sequence[str]]) -> str:
+    """Java source (``Repro.java``, compiled against commons-math3's jar) reproducing
+    ``group.op`` of the Java driver on the exact input ``inputs_hex`` (one list of hex floats
+    per input, row-major as the runner's reproducers hold them); it prints the output's
+    entries, one a line, each as Java prints the double and as its bits."""
+    if target_name != NAME:
+        raise KeyError(f"{target_name!r} is not a Java driver target (known: {NAME})")
+    table = _table()
+    if (group, op) not in table:
+        raise KeyError(f"the {NAME} driver does not offer {group}.{op}")
+    if dtype != "float64":
+        raise ValueError(f"Commons Math offers float64 only, not {dtype!r}")
+    sizes = catalogue.input_sizes(group, op, CONVENTION)
+    if len(inputs_hex) != len(sizes):
+        raise ValueError(f"{group}.{op} takes {len(sizes)} input(s), got {len(inputs_hex)}")
+    kernel = table[(group, op)]
+    version = pinned_version()
+    lines = [
+        f"// Apache Commons Math {version}: {group}.{op} in float64, as {PACKAGE} calls it",
+        "// (the kernel below is copied from its Driver.java). Quaternions (w, x, y, z) are",
+        "// Hamilton's; Rotation's quaternion is their conjugate, hence the sign flips.",
+        f"// javac -cp commons-math3-{version}.jar Repro.java && "
+        f"java -cp commons-math3-{version}.jar:. Repro",
+        "import org.apache.commons.math3.geometry.euclidean.threed.Rotation;",
+        "import org.apache.commons.math3.geometry.euclidean.threed.Vector3D;",
+        "import org.apache.commons.math3.linear.Array2DRowRealMatrix;",
+        "",
+        "public final class Repro {",
+        kernel_source(kernel),
+        "",
+        "  public static void main(String[] args) {",
+    ]
+    names = []
+    for k, (size, values) in enumerate(zip(sizes, inputs_hex)):
+        if len(values) != size:
+            raise ValueError(f"{group}.{op} input {k} has {len(values)} values, "
+                             f"expected {size}")
+        items = "".join(f"        {_literal(str(v))},\n" for v in values)
+        lines.append(f"    double[] in{k} = {{\n{items}    }};")
+        names.append(f"in{k}")
+    lines += [
+        f"    double[] out = {kernel}({', '.join(names)});",
+        "    for (double v : out) {",
+        '      System.out.println(v + "  " + String.format("0x%016x", '
+        "Double.doubleToRawLongBits(v)));",
+        "    }",
+        "  }",
+        "}",
+        "",
+    ]
+    return "\n".join(lines)
