@@ -202,7 +202,7 @@ def _finding_blocks(i: int, f: dict) -> list:
             out.append(d.Para(f"The same call in {lang}, as the driver makes it"
                               + (f" (built with `{flags}`)" if flags else "") + ":"))
             fence = {"C++": "cpp", "Rust": "rust", "Go": "go",
-                     "JavaScript": "javascript"}.get(lang, "")
+                     "JavaScript": "javascript", "Java": "java"}.get(lang, "")
             out.append(d.Code(sn["source"], fence))
         elif sn.get("error"):
             out.append(d.Para(f"No snippet: {sn['error']}."))

@@ -19,18 +19,22 @@ MVN     ?= $(shell command -v mvn 2>/dev/null)
 SOURCES := pom.xml Makefile $(shell find src -name '*.java' 2>/dev/null)
 JAR     := target/commons-math-driver.jar
 OUTPUTS := $(BUILD)/commons-math $(BUILD)/commons-math.json
-APT     := DEBIAN_FRONTEND=noninteractive apt-get -qq -y --no-install-recommends
+APTGET  ?= apt-get
+APT     := DEBIAN_FRONTEND=noninteractive $(APTGET) -qq -y --no-install-recommends
 JVMOPTS := -XX:+UseSerialGC -XX:TieredStopAtLevel=1 -Xshare:auto
 
 .PHONY: all clean
 ifeq ($(and $(JAVA),$(MVN)),)
+# Debian's packages, installed quietly as root (or through sudo) when missing; then make again
+# with the java and mvn found.
 all:
 	@if [ "$$(id -u)" = 0 ]; then sudo=; elif command -v sudo >/dev/null 2>&1; then sudo="sudo -n"; \
 	else echo "java driver: java/mvn not found and this user cannot install them (need root); not built."; exit 0; fi; \
-	echo "java driver: installing openjdk-17-jdk-headless maven"; \
+	echo "java driver: java/mvn not found (JAVA='$(JAVA)' MVN='$(MVN)'); installing openjdk-17-jdk-headless maven"; \
 	{ $$sudo env $(APT) install openjdk-17-jdk-headless maven >/dev/null 2>&1 || \
-	  { $$sudo apt-get -qq update >/dev/null && $$sudo env $(APT) install openjdk-17-jdk-headless maven >/dev/null; }; } && \
-	command -v java >/dev/null && command -v mvn >/dev/null && $(MAKE) --no-print-directory all || \
+	  { $$sudo $(APTGET) -qq update >/dev/null 2>&1 && $$sudo env $(APT) install openjdk-17-jdk-headless maven >/dev/null 2>&1; }; } && \
+	java=$$(command -v java) && mvn=$$(command -v mvn) && \
+	$(MAKE) --no-print-directory all JAVA="$$java" MVN="$$mvn" || \
 	echo "java driver: could not install java and maven; not built."
 else
 all: $(OUTPUTS)

@@ -1,0 +1,448 @@
+"""The Java driver (verify/drivers/java: Apache Commons Math) end to end through the worker
+protocol.
+
+The launcher is written by `make drivers`; the fixture runs the driver's own Makefile
+(incremental: a no-op when it is built; Maven fetches the pinned library and plugins the first
+time) and skips, saying why, only when java or mvn is missing. Every expected number comes from
+the reference or is exact by construction (a transpose, sign flips, a bit pattern), never from
+the driver. The snippets are compiled with javac against commons-math3's jar from the local
+Maven repository (where the driver's build put it) and run.
+"""
+
+from __future__ import annotations
+
+import importlib
+import json
+import re
+import shutil
+import struct
+import subprocess
+from pathlib import Path
+
+import driver_checks as checks
+import numpy as np
+import pytest
+from driver_checks import call, frame, session
+
+from reference import ops as catalogue
+from reference.precise import evaluate
+from verify import bounds, gate, runner
+from verify.drivers import java_targets
+from verify.drivers.java_targets import CONVENTION, SOURCE, THRESHOLD, ops_of, snippet
+from verify.targets.libs.conformance import check_conventions
+from verify.worker.client import WorkerClient
+
+ROOT = Path(__file__).resolve().parents[2]
+JAVA_DIR = ROOT / "verify" / "drivers" / "java"
+NAME = "commons-math"
+OFFERED = ({("SO3", o) for o in ("to_quaternion", "from_quaternion", "compose", "inverse", "act")}
+           | {("S3", o) for o in ("compose", "inverse", "act", "adjoint")})
+EPS = np.finfo(float).eps
+# the gate's worst S3.act input (small regime): q, p
+ACT_Q = [float.fromhex(h) for h in ("0x1.ffffd3defe7e9p-1", "-0x1.47431039eae1ap-10",
+                                    "0x1.cc13d74c9ac36p-11", "-0x1.1ffc016efb2e1p-11")]
+ACT_P = [float.fromhex(h) for h in ("0x1.0e2dcb8c900aep-16", "-0x1.d1ebdbc1d30b6p-21",
+                                    "-0x1.11a63809af639p-18")]
+
+
+def _tools() -> list[str]:
+    return [tool for tool in ("java", "javac", "mvn") if shutil.which(tool) is None]
+
+
+@pytest.fixture(scope="module")
+def built():
+    """The commons-math launcher, written by the driver's Makefile if needed."""
+    missing = _tools()
+    if missing:
+        pytest.skip(f"the Java driver cannot be built here: {' and '.join(missing)} not on "
+                    f"PATH (a JDK >= 17 and Maven are needed)")
+    proc = subprocess.run(["make", "-s", "-C", str(JAVA_DIR)], capture_output=True, text=True,
+                          timeout=900)
+    if proc.returncode != 0:
+        pytest.fail(f"make -C {JAVA_DIR} failed:\n{proc.stdout[-2000:]}\n{proc.stderr[-3000:]}")
+    # the build record is read when the module is imported: again, now that the launcher exists
+    importlib.reload(java_targets)
+    return checks.built_drivers([NAME])[NAME]
+
+
+def _reference(group, op, inputs):
+    return evaluate(group, op, inputs, CONVENTION).rounded
+
+
+def _relerr(got, want):
+    return np.linalg.norm(got - want, axis=-1) / np.linalg.norm(want, axis=-1)
+
+
+def _call(group, op, *inputs):
+    with WorkerClient.for_target(NAME) as client:
+        res = client.call(group, op, [np.atleast_2d(np.asarray(x, dtype=float))
+                                      for x in inputs])
+    assert res.ok, res.failure
+    return res.output
+
+
+# ----------------------------------------------------------------------------------------------
+# The handshake, the conventions, a standard run
+
+
+def test_handshake_declares_the_target_its_build_and_its_ops(built):
+    with WorkerClient.for_target(NAME) as client:
+        info = client.info
+        assert info.name == NAME
+        assert info.version == java_targets.pinned_version() == "3.6.1"
+        assert info.convention == CONVENTION
+        assert info.dtypes == ("float64",)
+        assert set(info.ops) == OFFERED
+        assert client.worker["language"] == "java"
+        for key in ("java", "jvm", "commons-math3", "library"):
+            assert client.worker[key] == built.build[key]
+    assert built.build["commons-math3"] == java_targets.pinned_version()
+    assert built.build["library"] == f"Apache Commons Math {java_targets.pinned_version()}"
+    # the JVM that serves is the one on PATH that the launcher names
+    version = subprocess.run(["java", "-version"], capture_output=True, text=True,
+                             timeout=60).stderr
+    assert built.build["java"] in version
+    assert shutil.which("java") in built.path.read_text()
+
+
+def test_the_hello_names_the_commons_math_call_of_every_op(built):
+    status, replies, _ = session(built.path, b"")
+    assert status == 0
+    (hello, _), = replies
+    calls = {(o["group"], o["op"]): o["call"] for o in hello["target"]["ops"]}
+    assert calls[("SO3", "to_quaternion")].startswith("new Rotation(m, 1e-10)")
+    assert calls[("SO3", "from_quaternion")] == calls[("S3", "adjoint")]
+    assert calls[("S3", "compose")] == "Rotation.applyTo(Rotation), conjugated"
+    assert calls[("SO3", "compose")] == "Array2DRowRealMatrix.multiply"
+
+
+def test_snippets_cover_exactly_the_offered_ops():
+    assert set(ops_of(NAME)) == OFFERED
+
+
+def test_declared_conventions_match_what_the_driver_computes(built):
+    assert [str(m) for m in check_conventions(NAME)] == []
+
+
+def test_quaternions_are_hamiltons_although_rotations_are_their_conjugates(built):
+    """Rotation's quaternion is the conjugate of Hamilton's; the driver's sign flips make each
+    op Hamilton's: a quarter turn about z takes x to y by S³ act and by the matrix of the
+    quaternion, whose (1, 0) entry is +1."""
+    h = np.sqrt(0.5)
+    q = np.array([[h, 0.0, 0.0, h]])
+    assert np.abs(_call("S3", "act", q, [1.0, 0.0, 0.0]) - [0.0, 1.0, 0.0]).max() < 2 * EPS
+    R = _call("SO3", "from_quaternion", q).reshape(3, 3)
+    assert abs(R[1, 0] - 1) < 2 * EPS and abs(R[0, 1] + 1) < 2 * EPS
+    assert np.abs(_call("SO3", "to_quaternion", R.reshape(1, 9)) - q).max() < 2 * EPS
+
+
+def test_standard_run_has_outputs_for_every_offered_case(built):
+    run_ = checks.check_standard_run(NAME, None, OFFERED, ("float64",))
+    for c in run_.cases:
+        if c.result.skipped:
+            if (c.case.group, c.case.op) in OFFERED:
+                assert c.case.dtype == "float32" and c.result.skipped == "float32 not supported"
+            else:
+                assert c.result.skipped == "not offered by the target"
+
+
+# ----------------------------------------------------------------------------------------------
+# Transport: inputs reach Commons Math and outputs leave it bit for bit
+
+
+def test_so3_inverse_moves_every_bit_pattern_unchanged(built):
+    """Array2DRowRealMatrix.transpose copies entries: every bit pattern, NaN payloads and
+    subnormals included, must come back transposed, never converted."""
+    rng = np.random.default_rng(11)
+    bits = rng.integers(0, np.iinfo(np.uint64).max, size=(6, 9), dtype=np.uint64,
+                        endpoint=True)
+    bits[0, :4] = np.array([1, 0x7FF0000000000001, 0, 0x8000000000000000], dtype=np.uint64)
+    with WorkerClient.for_target(NAME) as client:
+        res = client.call("SO3", "inverse", [bits.view(np.float64)])
+    assert res.ok, res.failure
+    want = bits.reshape(6, 3, 3).transpose(0, 2, 1).reshape(6, 9)
+    assert np.array_equal(res.output.view(np.uint64), want)
+
+
+def test_s3_inverse_is_the_conjugate_by_sign_flips_only(built):
+    """revert() is (−q0, q1, q2, q3) of Rotation's (conjugated) quaternion, negated whole by
+    the driver: the output is q̄ exactly, −0 and subnormals included (finite values: a NaN's
+    sign after negation is the JVM's business)."""
+    rng = np.random.default_rng(5)
+    bits = rng.integers(0, 0x7FEFFFFFFFFFFFFF, size=(8, 4), dtype=np.uint64)
+    bits[0] = [0, 0x8000000000000000, 1, 0x8000000000000001]
+    bits[1:] |= rng.integers(0, 2, size=(7, 4), dtype=np.uint64) << np.uint64(63)
+    got = _call("S3", "inverse", bits.view(np.float64)).view(np.uint64)
+    want = bits ^ np.array([0, 1, 1, 1], dtype=np.uint64) << np.uint64(63)
+    assert np.array_equal(got, want)
+
+
+# ----------------------------------------------------------------------------------------------
+# Bad input: clear errors; malformed calls and streams
+
+
+def test_a_matrix_that_is_no_rotation_is_refused_naming_why(built):
+    """The matrix constructor throws NotARotationMatrixException: for a reflection (the closest
+    orthogonal matrix has determinant −1) and for a NaN matrix (its correction never
+    converges); the call's error names the exception and its message."""
+    reflection = np.diag([1.0, 1.0, -1.0]).reshape(1, 9)
+    messages = [call(1, "SO3", "to_quaternion", "float64", [reflection]),
+                call(2, "SO3", "to_quaternion", "float64", [np.full((1, 9), np.nan)]),
+                call(3, "SO3", "to_quaternion", "float64", [np.eye(3).reshape(1, 9)])]
+    status, replies, _ = session(built.path, b"".join(messages))
+    assert status == 0
+    (det, _), (nan, _), (result, payload) = replies[1:]
+    exception = "SO3.to_quaternion raised " \
+        "org.apache.commons.math3.geometry.euclidean.threed.NotARotationMatrixException: "
+    assert (det["type"], det["id"], det["kind"]) == ("error", 1, "exception")
+    assert det["message"] == exception + "the closest orthogonal matrix has a negative " \
+        "determinant -1"
+    assert "k_so3_to_quaternion" in det["traceback"]
+    assert (nan["type"], nan["id"], nan["kind"]) == ("error", 2, "exception")
+    assert nan["message"] == exception + "unable to orthogonalize matrix in 10 iterations"
+    # the worker keeps serving
+    assert result["type"] == "result"
+    assert np.frombuffer(payload, "<f8").tolist() == [1.0, 0.0, 0.0, 0.0]
+
+
+def test_malformed_calls_get_errors_and_the_driver_keeps_serving(built):
+    R = np.eye(3).reshape(1, 9)
+    header = checks.check_malformed_calls(
+        built.path, ("Sim3", "exp", 7, "target 'commons-math' does not offer Sim3.exp"),
+        id_says="'id' must be an integer, got \"three\"",
+        ping_says="unknown message type \"ping\"",
+        extra=[(call(9, "SO3", "inverse", "float64", [R], sizes=[9.0]), "'sizes' = [9.0]"),
+               (call(10, "S3", "act", "float64", [np.zeros((1, 4))], sizes=[4]),
+                "'sizes' = [4]; S3.act takes [4, 3]")])
+    assert isinstance(header["seconds"], float)
+
+
+def test_an_id_that_is_not_an_integer_literal_is_refused_and_echoed(built):
+    R = np.eye(3).reshape(1, 9)
+    status, replies, _ = session(built.path, call(1.0, "SO3", "inverse", "float64", [R]))
+    assert status == 0
+    (header, _), = replies[1:]
+    assert (header["type"], header["id"], header["kind"]) == ("error", 1.0, "bad_request")
+    assert header["message"] == "call field 'id' must be an integer, got 1.0"
+
+
+def test_float32_is_refused_by_the_float64_only_library(built):
+    status, replies, _ = session(built.path,
+                                 call(1, "S3", "act", "float32", [np.zeros((1, 4)),
+                                                                  np.zeros((1, 3))]))
+    assert status == 0
+    (header, _), = replies[1:]
+    assert header["kind"] == "unsupported"
+    assert header["message"] == ("target 'commons-math' does not support float32 for S3.act "
+                                 "(supports float64)")
+
+
+def test_an_empty_batch_is_answered(built):
+    status, replies, _ = session(built.path, call(3, "S3", "compose", "float64",
+                                                  [np.zeros((0, 4)), np.zeros((0, 4))]))
+    assert status == 0
+    (header, payload), = replies[1:]
+    assert (header["type"], header["n"], header["m"], payload) == ("result", 0, 4, b"")
+
+
+@pytest.mark.parametrize("data, says", [
+    *checks.NOT_FRAMES,
+    (b"definitely not a frame", "expected the magic b'LVWP'"),
+    (b"LVWP" + struct.pack("<I", (1 << 20) + 1), "header length 1048577 outside"),
+    (frame(b'{"type": "\xff", "nbytes": 0}'), "header is not UTF-8 JSON"),
+    (frame(b'{"type": "call", "nbytes": 0} {}'), "header is not UTF-8 JSON"),
+    (frame(b'{"type": "call", "nbytes": -1}'), "'nbytes' must be a non-negative integer"),
+    (frame(b'{"type": "call", "nbytes": 2e1}'), "'nbytes' must be a non-negative integer"),
+    (frame(b'{"type": "call", "nbytes": 99999999999}'), "more than the 1073741824 accepted"),
+    (frame(b'{"type": "call", "nbytes": 99999999999999999999999}'),
+     "more than the 1073741824 accepted"),
+    (frame(b'{"type": "call", "nbytes": 1073741824}'), "stream ended inside a message"),
+    (b"LVWP\x10\x00", "stream ended inside a message (after 6 of 8 bytes)"),
+])
+def test_a_stream_that_is_not_frames_gets_a_fatal_message_and_exit_status_3(built, data, says):
+    checks.check_not_frames_are_fatal({NAME: built.path}, data, says)
+
+
+def test_unknown_fields_are_ignored_and_end_of_input_is_a_clean_exit(built):
+    checks.check_unknown_fields_and_end_of_input(
+        built.path, extra={"nested": [1, {"a": None}]},
+        note="caf\u00e9 \\\"q\\\" \ud83d\ude00", big=1e308, small=-1.5e-300)
+
+
+def test_command_line_build_info_and_usage(built):
+    info = subprocess.run([str(built.path), "--build-info"], capture_output=True, text=True,
+                          timeout=60, check=True).stdout
+    assert json.loads(info) == json.loads((built.path.parent / f"{NAME}.json").read_text())
+    usage = subprocess.run([str(built.path), "--bogus"], capture_output=True, text=True,
+                           timeout=60)
+    assert usage.returncode == 2 and "usage:" in usage.stderr and usage.stdout == ""
+
+
+# ----------------------------------------------------------------------------------------------
+# The build
+
+
+def test_build_is_incremental(built):
+    # `make -q` exits 0 only when every target is up to date: nothing would be rebuilt
+    assert subprocess.run(["make", "-q", "-C", str(JAVA_DIR)], capture_output=True,
+                          timeout=60).returncode == 0
+
+
+def test_without_java_or_mvn_the_makefile_says_why_and_builds_nothing(built):
+    """JAVA and MVN emptied, and apt-get replaced by `false` (so nothing is installed): the
+    Makefile says what is missing, that it could not install it, and runs no mvn."""
+    proc = subprocess.run(["make", "-C", str(JAVA_DIR), "JAVA=", "MVN=", "APTGET=false"],
+                          capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0
+    assert "java driver: java/mvn not found" in proc.stdout
+    assert "could not install java and maven; not built." in proc.stdout
+    assert "mvn" not in proc.stdout.replace("java/mvn", "").replace("MVN=", "")
+
+
+def test_pom_pins_the_library_and_every_plugin():
+    pom = (JAVA_DIR / "pom.xml").read_text()
+    plugins = re.findall(r"<plugin>(.*?)</plugin>", pom, re.S)
+    assert len(plugins) >= 4
+    for p in plugins:
+        assert re.search(r"<version>\d+(\.\d+)+</version>", p), p
+    assert "<commons-math3.version>3.6.1</commons-math3.version>" in pom
+    # nothing built is committed
+    tracked = subprocess.run(["git", "ls-files", str(JAVA_DIR)], capture_output=True, text=True,
+                             cwd=ROOT, timeout=60).stdout.split()
+    assert not [t for t in tracked if "/target/" in t or t.endswith(".jar")]
+
+
+# ----------------------------------------------------------------------------------------------
+# Findings, against the reference
+
+
+def test_finding_s3_act_with_normalisation_is_past_4_eps_near_the_identity(built):
+    """applyTo(Vector3D) of new Rotation(q, needsNormalization = true) (the catalogue's
+    R(q/‖q‖) p): at the gate's worst small-angle input the output is 4.7 eps from the
+    reference, past the default bound of 4 eps (the normalisation's rounding, then
+    2 (q0 (x q0 − …) + s q1) − x)."""
+    want = _reference("S3", "act", [np.array([ACT_Q]), np.array([ACT_P])])
+    got = _call("S3", "act", ACT_Q, ACT_P)
+    err = _relerr(got, want)[0] / EPS
+    assert 4 < err < 6, err
+
+
+def test_gate_fails_commons_math_only_on_s3_act_in_the_small_regime(built):
+    run_ = runner.run(NAME, budget="quick", groups=["S3"], ops=["act", "compose"],
+                      dtypes=["float64"], progress=False)
+    verdict = gate.judge(run_.results, bounds.Bounds(default=4))
+    failed = {(c.case, c.regime) for c in verdict.failures}
+    assert failed == {("S3.act.float64", "small")}
+
+
+def test_to_quaternion_near_pi_takes_the_w_nonnegative_representative(built):
+    """Near θ = π mat2quat takes another branch (trace ≤ −0.19), whose q0 may come out
+    negative; the driver's output is the catalogue's w ≥ 0 representative, accurate."""
+    axis = np.array([[1.0, -2.0, 2.0], [0.0, 0.6, -0.8], [-3.0, 0.0, 4.0]])
+    axis /= np.linalg.norm(axis, axis=1, keepdims=True)
+    phi = axis * (np.pi - np.array([[1e-3], [0.3], [1e-6]]))
+    R = _reference("SO3", "exp", [phi])
+    want = _reference("SO3", "to_quaternion", [R])
+    got = _call("SO3", "to_quaternion", R)
+    assert np.all(got[:, 0] >= 0)
+    assert np.all(_relerr(got, want) < 4 * EPS)
+
+
+# ----------------------------------------------------------------------------------------------
+# Reproducers
+
+
+def test_snippet_kernels_are_the_drivers_methods_and_inputs_are_exact_literals():
+    source = SOURCE.read_text()
+    for group, op in sorted(OFFERED):
+        sizes = catalogue.input_sizes(group, op, CONVENTION)
+        values = [[(k + 1) * 2.0**-1074 * (-1) ** j + j for j in range(s)]
+                  for k, s in enumerate(sizes)]
+        text = snippet(NAME, group, op, "float64", [[v.hex() for v in vs] for vs in values])
+        kernel = java_targets.OPS[(group, op)]
+        method = java_targets.kernel_source(kernel)
+        assert method in text and method in source
+        assert "public final class Repro" in text and "public static void main" in text
+        for vs in values:
+            for v in vs:
+                bits = struct.unpack("<Q", struct.pack("<d", v))[0]
+                assert f"Double.longBitsToDouble(0x{bits:016x}L) /* {v.hex()} */" in text
+    assert f"{THRESHOLD!r}" in java_targets.kernel_source("k_so3_to_quaternion")
+    with pytest.raises(KeyError, match="does not offer SO3.exp"):
+        snippet(NAME, "SO3", "exp", "float64", [["0x0.0p+0"] * 3])
+    with pytest.raises(ValueError, match="float64 only"):
+        snippet(NAME, "S3", "act", "float32", [["0x0.0p+0"] * 4, ["0x0.0p+0"] * 3])
+    with pytest.raises(ValueError, match="takes 2 input"):
+        snippet(NAME, "S3", "act", "float64", [["0x0.0p+0"] * 4])
+    with pytest.raises(ValueError, match="has 3 values, expected 4"):
+        snippet(NAME, "S3", "inverse", "float64", [["0x0.0p+0"] * 3])
+    with pytest.raises(KeyError, match="not a Java driver target"):
+        snippet("gonum", "S3", "inverse", "float64", [["0x0.0p+0"] * 4])
+
+
+def _library_jar() -> Path:
+    """commons-math3's jar in the local Maven repository (where the driver's build got it)."""
+    version = java_targets.pinned_version()
+    jar = (Path.home() / ".m2" / "repository" / "org" / "apache" / "commons" / "commons-math3"
+           / version / f"commons-math3-{version}.jar")
+    assert jar.is_file(), f"{jar} missing after the driver's build"
+    return jar
+
+
+def _run_snippets(tmp_path: Path, sources: dict[str, str]) -> dict[str, list[str]]:
+    """Compile every snippet (each class renamed after its stem) with one javac against the
+    library's jar, run each, and return what each prints."""
+    src, classes = tmp_path / "src", tmp_path / "classes"
+    src.mkdir()
+    classes.mkdir()
+    files = []
+    for stem, source in sources.items():
+        name = f"Repro_{stem}"
+        path = src / f"{name}.java"
+        path.write_text(source.replace("public final class Repro {",
+                                       f"public final class {name} {{"))
+        files.append(str(path))
+    jar = str(_library_jar())
+    proc = subprocess.run(["javac", "-Xlint:all", "-Werror", "-cp", jar, "-d", str(classes),
+                           *files], capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    return {stem: subprocess.run(["java", "-cp", f"{jar}:{classes}", f"Repro_{stem}"],
+                                 capture_output=True, text=True, check=True,
+                                 timeout=60).stdout.split()
+            for stem in sources}
+
+
+def test_snippets_reproduce_the_drivers_outputs_bit_for_bit(built, tmp_path):
+    """The reproducer of the S³ act finding and of every other op, compiled against the pinned
+    commons-math3 and run, print what the driver returned, bit for bit."""
+    axis = np.array([1.0, -2.0, 2.0]) / 3.0
+    q = _reference("S3", "exp", [2.5 * axis[None, :]])
+    R = _reference("SO3", "exp", [np.array([[0.3, -0.2, 0.9]])])
+    R_pi = _reference("SO3", "exp", [(np.pi - 1e-3) * axis[None, :]])
+    cases = {
+        "s3_act_finding": ("S3", "act", [np.array([ACT_Q]), np.array([ACT_P])]),
+        "s3_compose": ("S3", "compose", [q, q[:, [0, 2, 3, 1]]]),
+        "s3_inverse": ("S3", "inverse", [q]),
+        "s3_adjoint": ("S3", "adjoint", [q]),
+        "so3_to_quaternion": ("SO3", "to_quaternion", [R]),
+        "so3_to_quaternion_near_pi": ("SO3", "to_quaternion", [R_pi]),
+        "so3_from_quaternion": ("SO3", "from_quaternion", [q]),
+        "so3_compose": ("SO3", "compose", [R, R.reshape(3, 3).T.reshape(1, 9).copy()]),
+        "so3_inverse": ("SO3", "inverse", [R]),
+        "so3_act": ("SO3", "act", [R, np.array([[1.0, 2.0, -3.0]])]),
+    }
+    sources, expected = {}, {}
+    with WorkerClient.for_target(NAME) as client:
+        for stem, (group, op, inputs) in cases.items():
+            res = client.call(group, op, inputs)
+            assert res.ok, res.failure
+            expected[stem] = res.output[0]
+            sources[stem] = snippet(NAME, group, op, "float64",
+                                    [[float(v).hex() for v in a[0]] for a in inputs])
+    printed = _run_snippets(tmp_path, sources)
+    assert set(printed) == set(expected)
+    for stem, got in expected.items():
+        words = printed[stem]
+        bits = [int(w, 16) for w in words[1::2]]
+        assert bits == got.view(np.uint64).tolist(), stem
+        assert [float(w) for w in words[0::2]] == got.tolist(), stem
