@@ -29,6 +29,7 @@ from reference.precise import evaluate
 from verify import bounds, gate, runner
 from verify.drivers import java_targets
 from verify.drivers.java_targets import CONVENTION, SOURCE, THRESHOLD, ops_of, snippet
+from verify.report import issues
 from verify.targets.libs.conformance import check_conventions
 from verify.worker.client import WorkerClient
 
@@ -389,24 +390,29 @@ def _library_jar() -> Path:
     return jar
 
 
-def _run_snippets(tmp_path: Path, sources: dict[str, str]) -> dict[str, list[str]]:
+def _compile(tmp_path: Path, sources: dict[str, str]) -> str:
     """Compile every snippet (each class renamed after its stem) with one javac against the
-    library's jar, run each, and return what each prints."""
+    library's jar; the class path to run them with."""
     src, classes = tmp_path / "src", tmp_path / "classes"
     src.mkdir()
     classes.mkdir()
     files = []
     for stem, source in sources.items():
-        name = f"Repro_{stem}"
-        path = src / f"{name}.java"
+        path = src / f"Repro_{stem}.java"
         path.write_text(source.replace("public final class Repro {",
-                                       f"public final class {name} {{"))
+                                       f"public final class Repro_{stem} {{"))
         files.append(str(path))
     jar = str(_library_jar())
     proc = subprocess.run(["javac", "-Xlint:all", "-Werror", "-cp", jar, "-d", str(classes),
                            *files], capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr
-    return {stem: subprocess.run(["java", "-cp", f"{jar}:{classes}", f"Repro_{stem}"],
+    return f"{jar}:{classes}"
+
+
+def _run_snippets(tmp_path: Path, sources: dict[str, str]) -> dict[str, list[str]]:
+    """Compile the snippets, run each, and return what each prints."""
+    classpath = _compile(tmp_path, sources)
+    return {stem: subprocess.run(["java", "-cp", classpath, f"Repro_{stem}"],
                                  capture_output=True, text=True, check=True,
                                  timeout=60).stdout.split()
             for stem in sources}
@@ -446,3 +452,42 @@ def test_snippets_reproduce_the_drivers_outputs_bit_for_bit(built, tmp_path):
         bits = [int(w, 16) for w in words[1::2]]
         assert bits == got.view(np.uint64).tolist(), stem
         assert [float(w) for w in words[0::2]] == got.tolist(), stem
+
+
+def _regression_test(group, op, inputs, regime):
+    """The report's Java regression test (verify.report.issues) for a finding at ``inputs``,
+    the expected value the reference's."""
+    want = _reference(group, op, inputs)[0]
+    rep = {"expected_hi": [float(v).hex() for v in want], "condition": 1.0}
+    case = f"{group}.{op}.float64"
+    record = {"targets": [{"name": NAME, "driver": {"language": "Java"}}],
+              "findings": [{"reproducer": rep, "case": case, "regime": regime,
+                            "dtype": "float64"}]}
+    source = snippet(NAME, group, op, "float64", [[float(v).hex() for v in a[0]]
+                                                  for a in inputs])
+    defect = {"snippet": source, "reproducer": rep, "findings": [0], "cases": [case],
+              "regimes": [regime], "target": NAME}
+    return issues.regression_test(record, defect)
+
+
+def test_the_reports_java_regression_test_fails_on_the_defect_and_passes_where_right(
+        built, tmp_path):
+    """The bug report's regression test, compiled and run: the S³ act finding fails it (exit
+    1, saying why), an accurate SO(3) from_quaternion passes it (both expected values from the
+    reference)."""
+    q = _reference("S3", "exp", [np.array([[0.3, -1.2, 0.7]])])
+    cases = {"defect": ("S3", "act", [np.array([ACT_Q]), np.array([ACT_P])], "small"),
+             "accurate": ("SO3", "from_quaternion", [q], "medium")}
+    sources = {}
+    for stem, (group, op, inputs, regime) in cases.items():
+        lang, source = _regression_test(group, op, inputs, regime)
+        assert lang == "java" and "System.out.println(v " not in source
+        sources[stem] = source
+    classpath = _compile(tmp_path, sources)
+    ran = {stem: subprocess.run(["java", "-cp", classpath, f"Repro_{stem}"],
+                                capture_output=True, text=True, timeout=60)
+           for stem in sources}
+    assert (ran["accurate"].returncode, ran["accurate"].stdout) == (0, "ok\n")
+    assert ran["defect"].returncode == 1
+    assert ran["defect"].stdout.startswith("FAIL: relative error ")
+    assert "above 8.88" in ran["defect"].stdout

@@ -5,7 +5,8 @@ snippet in the library's own API, the value the certified reference gives, the v
 returned, the error in eps, the θ range affected, the suggested fix, the lieverify command that
 reruns the case, and a regression test for the library's own suite — pytest for a Python
 library, a plain-assert C++ program for a C++ driver, a ``#[test]`` for a Rust one, a
-``func Test…`` for a Go one — that holds
+``func Test…`` for a Go one, a ``node --test`` file for a JavaScript one, a plain Java program
+exiting 1 on failure for a Java one — that holds
 the certified expected value with the tolerance the finding is judged by
 (``BOUND`` · max(κ, 1) eps, normwise): the library's present output fails it, and a fix that
 reaches the exemplary implementation's error passes it.
@@ -243,6 +244,64 @@ test('{name} matches the certified reference', () => {{
     return body + check
 
 
+def java_test(defect: dict, source: str, dtype: str) -> str:
+    """The Java snippet turned into a plain check (no test framework): its printing loop
+    replaced by the comparison with the certified reference; it prints ok and exits 0, or says
+    why and exits 1."""
+    r = defect["reproducer"]
+    want = r.get("expected_hi") or []
+    loop = "    for (double v : out) {"
+    if "public static void main(String[] args) {" not in source or loop not in source:
+        return ""
+    body = source[: source.index(loop)]
+    bits = "".join(f"        Double.longBitsToDouble({_bits(h)}L),\n" for h in want)
+    tol = repr(tolerance(defect, dtype))
+    check = f"""    // certified reference (lieverify), rounded; tolerance relative, normwise
+    double[] want = {{
+{bits}    }};
+    if (out.length != want.length) {{
+      fail(out.length + " outputs, want " + want.length);
+    }}
+    double[] d = new double[out.length];
+    for (int i = 0; i < out.length; i++) {{
+      if (!Double.isFinite(out[i])) {{
+        fail("output " + i + " is " + out[i]);
+      }}
+      d[i] = out[i] - want[i];
+    }}
+    double e = norm(d) / Math.max(norm(want), Double.MIN_NORMAL);
+    if (e > {tol}) {{
+      fail("relative error " + e + " above {tol}: got " + java.util.Arrays.toString(out)
+           + ", want " + java.util.Arrays.toString(want));
+    }}
+    System.out.println("ok");
+  }}
+
+  // norms scaled by their largest entry: no underflow
+  static double norm(double[] v) {{
+    double m = 0;
+    for (double x : v) {{
+      m = Math.max(m, Math.abs(x));
+    }}
+    if (m == 0) {{
+      return 0;
+    }}
+    double s = 0;
+    for (double x : v) {{
+      s += (x / m) * (x / m);
+    }}
+    return m * Math.sqrt(s);
+  }}
+
+  static void fail(String why) {{
+    System.out.println("FAIL: " + why);
+    System.exit(1);
+  }}
+}}
+"""
+    return body + check
+
+
 def _bits(h: str) -> str:
     import struct
 
@@ -269,6 +328,8 @@ def regression_test(record: dict, defect: dict) -> tuple[str, str]:
         return "go", go_test(defect, source, dtype)
     if lang == "javascript":
         return "javascript", js_test(defect, source, dtype)
+    if lang == "java":
+        return "java", java_test(defect, source, dtype)
     return "", ""
 
 
