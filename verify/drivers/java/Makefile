@@ -21,6 +21,7 @@ JAR     := target/commons-math-driver.jar
 OUTPUTS := $(BUILD)/commons-math $(BUILD)/commons-math.json
 APTGET  ?= apt-get
 APT     := DEBIAN_FRONTEND=noninteractive $(APTGET) -qq -y --no-install-recommends
+MVNOPTS := -q -B -Dstyle.color=never
 JVMOPTS := -XX:+UseSerialGC -XX:TieredStopAtLevel=1 -Xshare:auto
 
 .PHONY: all clean
@@ -40,7 +41,7 @@ else
 all: $(OUTPUTS)
 
 $(JAR): $(SOURCES)
-	$(MVN) -q -B -o package 2>/dev/null || $(MVN) -q -B package
+	$(MVN) $(MVNOPTS) -o package >/dev/null 2>&1 || $(MVN) $(MVNOPTS) package
 	@touch $@
 
 $(BUILD):

@@ -689,8 +689,14 @@ public final class Driver {
                    + " points of sizes " + sizesText(o.sizes()) + " in float64 need " + want,
                    null);
     }
+    long outBytes = n * o.output() * 8;
+    if (outBytes > Integer.MAX_VALUE - 8) {
+      return error(id, "bad_request", "n = " + n + " points: the output, " + outBytes
+                   + " bytes, is more than this driver returns in one result (2^31 - 9); "
+                   + "send smaller batches", null);
+    }
     int points = (int) n;
-    byte[] result = new byte[points * o.output() * 8];
+    byte[] result = new byte[(int) outBytes];
     long start = System.nanoTime();
     try {
       ByteBuffer src = ByteBuffer.wrap(payload).order(ByteOrder.LITTLE_ENDIAN);
