@@ -8,7 +8,9 @@
 # in its manifest Class-Path. The launcher ../build/commons-math is a shell script that execs
 # the java found here on that jar (found relative to the launcher, so the checkout may move);
 # ../build/commons-math.json holds the JVM's and the library's versions (from `--build-info`)
-# for the report. Incremental: nothing is rebuilt, and mvn is not even run, when nothing
+# for the report. The JVM runs with its default compilers (-XX:+UseSerialGC only: one GC
+# thread for a single-threaded driver; Java's double arithmetic is IEEE-strict whichever
+# compiler runs it). Incremental: nothing is rebuilt, and mvn is not even run, when nothing
 # changed. Without java and mvn this installs Debian's openjdk-17-jdk-headless and maven when
 # run as root (or through sudo); otherwise it prints why and builds nothing, and the driver's
 # tests skip saying so.
@@ -22,7 +24,7 @@ OUTPUTS := $(BUILD)/commons-math $(BUILD)/commons-math.json
 APTGET  ?= apt-get
 APT     := DEBIAN_FRONTEND=noninteractive $(APTGET) -qq -y --no-install-recommends
 MVNOPTS := -q -B -Dstyle.color=never
-JVMOPTS := -XX:+UseSerialGC -XX:TieredStopAtLevel=1 -Xshare:auto
+JVMOPTS := -XX:+UseSerialGC -Xshare:auto
 
 .PHONY: all clean
 ifeq ($(and $(JAVA),$(MVN)),)
