@@ -382,10 +382,14 @@ def test_snippet_kernels_are_the_drivers_methods_and_inputs_are_exact_literals()
 
 
 def _library_jar() -> Path:
-    """commons-math3's jar in the local Maven repository (where the driver's build got it)."""
+    """commons-math3's jar in the local Maven repository (where the driver's build got it), or
+    the copy the build put beside the driver's jar where Maven's repository is elsewhere."""
     version = java_targets.pinned_version()
+    name = f"commons-math3-{version}.jar"
     jar = (Path.home() / ".m2" / "repository" / "org" / "apache" / "commons" / "commons-math3"
-           / version / f"commons-math3-{version}.jar")
+           / version / name)
+    if not jar.is_file():
+        jar = JAVA_DIR / "target" / "lib" / name
     assert jar.is_file(), f"{jar} missing after the driver's build"
     return jar
 
