@@ -1,0 +1,171 @@
+"""liecasadi (``from liecasadi import SO3, SO3Tangent, SE3, SE3Tangent``): SO(3) and SE(3) on
+unit quaternions, written in CasADi expressions, evaluated numerically on ``casadi.DM`` as its
+users do when they check an MPC model (one point per call).
+
+Environment: main. liecasadi 0.0.7 is pure Python on casadi 3.8.2 (an abi3 wheel) and numpy;
+both install and compute with the main env's numpy 2.4.6 (``pip install --dry-run`` moves
+nothing else). Every op below is the library's public API on ``cs.DM`` inputs.
+
+What is measured, op by op (``p`` is one row of the first input batch, ``v`` the same row of
+the second; ``D(x)`` is ``cs.DM(x)``; the source is ``liecasadi/so3.py`` and ``se3.py``):
+
+SO3  exp              ``SO3Tangent(D(p)).exp().as_matrix()``: θ = ‖φ + eps‖ (eps added to
+                      every component, ``cs.np.finfo(np.float64).eps``), q = (φ/θ sin(θ/2),
+                      cos(θ/2)); ``as_matrix`` is I + 2w[v]× + 2[v]×²
+     log              ``SO3.from_matrix(D(R)).log().vec``: ``from_matrix`` takes each quaternion
+                      component as ½ sign(·)·√(1 ± R₀₀ ± R₁₁ ± R₂₂) (the signs from the
+                      off-diagonal differences, ``cs.sign``, which is 0 at 0); ``log`` is
+                      2 v atan2(n, w)/n with n = ‖v + eps‖
+     to_quaternion    ``SO3.from_matrix(D(R)).as_quat().coeffs()`` ([x, y, z, w], w ≥ 0)
+     from_quaternion  ``SO3.from_quat(D(q)).as_matrix()``
+SE3  exp              ``SE3Tangent(D(τ)).exp()``: [v; ω], rotation as SO3 exp, translation
+                      V v with V = I + (1 − cos θ)/θ [u]× + (θ − sin θ)/θ [u]×², u = ω/θ,
+                      θ = ‖ω + eps‖; output ``cs.vertcat(X.xyzw, X.pos)``
+     log              ``SE3.from_position_quaternion(D(t), D(q)).log().vec``: φ from SO3 log,
+                      ρ = ``cs.inv(V)`` t
+     adjoint          ``SE3.as_adjoint_transform()``: [[R, [t]×R], [0, R]], the adjoint for
+                      [v; ω] tangents
+     compose          ``A * B`` (quaternion product, t_A + R_A t_B)
+     inverse          ``X.inverse()`` (conjugate quaternion, −R⁻¹t)
+S3   exp              ``SO3Tangent(D(φ)).exp().xyzw``
+     log              ``SO3.from_quat(D(q)).log().vec``
+     compose          ``(SO3.from_quat(D(p)) * SO3.from_quat(D(v))).xyzw`` (``Quaternion.
+                      product``)
+     inverse          ``SO3.from_quat(D(q)).inverse().xyzw`` (the conjugate: right for unit q)
+     act              ``SO3.from_quat(D(q)).act(D(p))``: ``as_matrix() @ p``
+     adjoint          ``SO3.from_quat(D(q)).as_matrix()``: R(q), the adjoint of S³ on
+                      rotation vectors
+
+Conventions (declared in ``_convention()``; every field checked by ``lieverify conformance
+liecasadi``): quaternions [x, y, z, w] (``SO3(xyzw=...)``; ``Identity()`` is
+``cs.vertcat(0, 0, 0, 1)``; ``Quaternion.w`` is ``xyzw[3]``); SE(3) tangents [v; ω], translation
+first (``SE3Tangent.exp``: ``rot = SO3Tangent(vec[3:]).exp()``, ``trans = V @ vec[:3]``;
+``SE3.log`` returns ``cs.vertcat(cs.inv(V) @ self.pos, vec)``): ``tangent_order=rho_phi``;
+SE(3) elements are (position, quaternion) (``SE3(pos, xyzw)``, ``from_position_quaternion``),
+so ``rotation_form=quaternion``: [q (xyzw), t]; ``SO3Tangent.exp`` takes the rotation vector;
+``as_matrix`` acts on column vectors (``act`` is ``as_matrix() @ pos``).
+
+dtypes: float64 only (``casadi.DM`` is double).
+
+Not offered: SO(3) compose, inverse and act of matrices (a matrix user would multiply the
+matrices; through liecasadi they go ``from_matrix`` → quaternion → ``as_matrix``, which measures
+``from_matrix`` again); SE(3) act (no SE3 method acts on a point: ``SE3.act`` does not exist);
+``as_coadjoint_transform`` (the catalogue has no coadjoint); Jacobians (liecasadi has none);
+``DualQuaternion``; ``SO3.from_euler``/``as_euler``; SO(2), SE(2), Sim(3).
+
+The adapter does no arithmetic: each op is the expression in ``EXPRESSIONS``, evaluated on each
+row, its output only reshaped. ``snippet`` prints the same expression as a program.
+"""
+
+from __future__ import annotations
+
+import json
+
+from verify.targets.libs import Adapter, LibraryNotInstalled, install_hint, version
+
+REQUIREMENT = ["liecasadi==0.0.7", "casadi==3.8.2"]
+FILES = "envs/main/liecasadi.txt"
+
+ADAPTERS = [Adapter(
+    "liecasadi", __name__, "target", "liecasadi", env="main",
+    description="liecasadi (CasADi Lie groups): SO3/SE3 exp, log, compose, inverse, adjoint, "
+                "quaternions (xyzw), evaluated on casadi.DM, float64, one point per call",
+    homepage="https://github.com/ami-iit/liecasadi")]
+
+IMPORTS = "import casadi as cs\nfrom liecasadi import SE3, SO3, SE3Tangent, SO3Tangent"
+
+_R = "SO3.from_matrix(cs.DM(p.reshape(3, 3)))"
+_Q = "SO3.from_quat(cs.DM(p))"
+_X = "SE3.from_position_quaternion(cs.DM(p[4:]), cs.DM(p[:4]))"
+_Y = "SE3.from_position_quaternion(cs.DM(v[4:]), cs.DM(v[:4]))"
+
+
+def _se3(element: str) -> str:
+    """The SE3 ``element`` in our quaternion form: [xyzw, t]."""
+    return f"cs.vertcat({element}.xyzw, {element}.pos)"
+
+
+# (group, op) -> the library calls on one row p (and v) of the input batches.
+EXPRESSIONS: dict[tuple[str, str], str] = {
+    ("SO3", "exp"): "SO3Tangent(cs.DM(p)).exp().as_matrix()",
+    ("SO3", "log"): f"{_R}.log().vec",
+    ("SO3", "to_quaternion"): f"{_R}.as_quat().coeffs()",
+    ("SO3", "from_quaternion"): f"{_Q}.as_matrix()",
+    ("SE3", "exp"): "cs.vertcat(*(lambda X: (X.xyzw, X.pos))(SE3Tangent(cs.DM(p)).exp()))",
+    ("SE3", "log"): f"{_X}.log().vec",
+    ("SE3", "adjoint"): f"{_X}.as_adjoint_transform()",
+    ("SE3", "compose"): _se3(f"({_X} * {_Y})"),
+    ("SE3", "inverse"): _se3(f"{_X}.inverse()"),
+    ("S3", "exp"): "SO3Tangent(cs.DM(p)).exp().xyzw",
+    ("S3", "log"): f"{_Q}.log().vec",
+    ("S3", "compose"): f"({_Q} * SO3.from_quat(cs.DM(v))).xyzw",
+    ("S3", "inverse"): f"{_Q}.inverse().xyzw",
+    ("S3", "act"): f"{_Q}.act(cs.DM(v))",
+    ("S3", "adjoint"): f"{_Q}.as_matrix()",
+}
+
+
+def _namespace() -> dict:
+    try:
+        import casadi as cs
+        import numpy as np
+        from liecasadi import SE3, SO3, SE3Tangent, SO3Tangent
+    except ImportError as exc:
+        raise LibraryNotInstalled(
+            f"liecasadi is not importable ({exc}); "
+            f"{install_hint(REQUIREMENT, files=FILES)}") from None
+    return {"np": np, "cs": cs, "SE3": SE3, "SO3": SO3, "SE3Tangent": SE3Tangent,
+            "SO3Tangent": SO3Tangent}
+
+
+def _convention():
+    from reference.conventions import Convention
+
+    # [v; ω], xyzw, SE3 as (quaternion, position): see the docstring.
+    return Convention(tangent_order="rho_phi", quaternion_order="xyzw",
+                      rotation_form="quaternion")
+
+
+def _function(group: str, op: str, expression: str, namespace: dict):
+    from reference.ops import output_size
+
+    np = namespace["np"]
+    m = output_size(group, op, _convention())
+    code = compile(f"lambda p, v=None: {expression}", f"<liecasadi {group}.{op}>", "eval")
+    f = eval(code, namespace)  # our fixed expressions above, never input
+
+    def call(*inputs):
+        rows = zip(*(np.asarray(x, dtype=np.float64) for x in inputs))
+        out = [np.asarray(f(*points), dtype=np.float64).ravel() for points in rows]
+        return np.array(out).reshape(len(inputs[0]), m)
+
+    return call
+
+
+def target():
+    from verify.targets.base import Target
+
+    namespace = _namespace()
+    t = Target(
+        "liecasadi", version("liecasadi") or "unknown",
+        convention=_convention(),
+        dtypes=("float64",),  # casadi.DM is double
+        description=ADAPTERS[0].description)
+    for (group, op), expression in EXPRESSIONS.items():
+        t.add(group, op, _function(group, op, expression, namespace))
+    return t
+
+
+def snippet(group: str, op: str, dtype: str, inputs_hex: list[list[str]]) -> str:
+    """A stand-alone program computing ``group.op`` at one point as the adapter does; it prints
+    one line, a JSON list of the output entries as hex strings (our layout)."""
+    if (group, op) not in EXPRESSIONS:
+        raise ValueError(f"liecasadi adapter does not offer {group}.{op}")
+    if dtype != "float64":
+        raise ValueError(f"liecasadi adapter computes in float64 only, not {dtype!r}")
+    lines = ["import json", "", "import numpy as np", IMPORTS, ""]
+    for name, values in zip(("p", "v"), inputs_hex):
+        lines.append(f"{name} = np.array([float.fromhex(h) for h in {json.dumps(values)}])")
+    lines.append(f"out = {EXPRESSIONS[(group, op)]}")
+    lines.append("print(json.dumps([float(x).hex() for x in np.asarray(out).ravel()]))")
+    return "\n".join(lines) + "\n"
