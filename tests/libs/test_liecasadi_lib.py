@@ -59,10 +59,28 @@ def test_standard_run_measures_every_offered_case():
     checks.check_standard_run_shapes("liecasadi", liecasadi_lib.EXPRESSIONS)
 
 
+# Sampling these two cases in this convention takes 10-30 s each (verify.sampling.inputs):
+# their snippets are checked at fixed points instead.
+_SLOW_TO_SAMPLE = {("S3", "act"), ("SE3", "compose")}
+
+
 def test_snippets_compute_what_the_adapter_computes():
     checks.check_snippets_compute(
-        sorted(liecasadi_lib.EXPRESSIONS), CONVENTION,
+        sorted(set(liecasadi_lib.EXPRESSIONS) - _SLOW_TO_SAMPLE), CONVENTION,
         lambda group, op, point: _run(group, op, point)[0], _snippet, programs_output)
+
+
+def test_snippets_compute_what_the_adapter_computes_at_fixed_points():
+    points = {
+        ("S3", "act"): [_exp("S3", [0.3, -0.4, 1.2]), np.array([[1.5, -2.0, 0.25]])],
+        ("SE3", "compose"): [_exp("SE3", [1.0, 2.0, 3.0, 0.3, -0.4, 1.2]),
+                             _exp("SE3", [-0.5, 0.7, 2.0, 1.1, 0.2, -0.6])],
+    }
+    assert set(points) == _SLOW_TO_SAMPLE
+    keys = sorted(points)
+    printed = programs_output([_snippet(g, op, [x[0] for x in points[(g, op)]]) for g, op in keys])
+    for (group, op), got in zip(keys, printed):
+        assert np.array_equal(got, _run(group, op, points[(group, op)])[0]), f"{group}.{op}"
 
 
 def test_so3_log_of_a_tiny_rotation_is_zero():

@@ -45,6 +45,24 @@ SE(3) elements are (position, quaternion) (``SE3(pos, xyzw)``, ``from_position_q
 so ``rotation_form=quaternion``: [q (xyzw), t]; ``SO3Tangent.exp`` takes the rotation vector;
 ``as_matrix`` acts on column vectors (``act`` is ``as_matrix() @ pos``).
 
+Found (tests/libs/test_liecasadi_lib.py; figures from ``lieverify gate liecasadi --budget
+quick``, errors against the reference, κ its condition number):
+
+- ``SO3.from_matrix`` takes every quaternion component from the square root of a cancelling
+  sum (√(R₀₀ − R₁₁ − R₂₂ + 1) for x): the small components lose half their digits, 1.5e7 to
+  2.1e7 eps for ``to_quaternion`` in every regime (κ < 1). SO(3) Log goes through it: Log is
+  exactly 0 for θ ≲ 1e-8 (4.5e15 eps, a 100 % error, κ 2), 1.8e15 eps in the small regime,
+  3.4e8 in the medium one, 7.4e6 near π.
+- ``SE3Tangent.exp`` and ``SE3.log`` take 1 − cos θ as written in V (no small-angle branch:
+  the ``approx`` branch of ``SO3Tangent.exp`` is defined but never called): 1e7 eps in the
+  tiny and small regimes (κ 1).
+- ``SO3.log`` forms 2 v atan2(n, w) before dividing by n = ‖v + eps‖ ≈ √3 eps: for a subnormal
+  or nearly subnormal v the product underflows (1.8e11 eps in the subnormal regime, Log of
+  q = (3e-310, 0, 0, 1) is 0; 7.8e3 eps in the tiny one).
+- S³ and SE(3) Log of a quaternion with w < 0 is the other branch, ‖φ‖ > π (θ/2 = atan2(n, w)
+  ∈ [0, π]): the S³ log of q itself, not of the w ≥ 0 representative the catalogue takes (5
+  of the 15 near-π points). A convention difference, valid as a rotation.
+
 dtypes: float64 only (``casadi.DM`` is double).
 
 Not offered: SO(3) compose, inverse and act of matrices (a matrix user would multiply the

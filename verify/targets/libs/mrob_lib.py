@@ -43,6 +43,19 @@ phi_rho``; quaternions [x, y, z, w] (``so3_to_quat``: "quaternion q = [qx, qy, q
 convention)"); elements are the matrices (``R()``, ``T()``: "Matrix constructor, requires a 4x4
 RBT matrix"), acting on column vectors (``transform``: R()*p + t()).
 
+Found (tests/libs/test_mrob_lib.py; figures from ``lieverify gate mrob --budget quick``,
+errors against the reference, κ its condition number):
+
+- SO(3) and SE(3) Log near π: θ = π exactly within 6e-8 of π, and θ = acos((tr R − 1)/2)
+  near −1 amplifies the trace's rounding (525 eps at θ = π − 9e-5): up to 7.4e6 eps for SO(3)
+  and 6.2e6 for SE(3) in the near-π regime (κ < 0.6).
+- SE(3) Log: k₁ = (1 − ½ sin θ/((1 − cos θ)/θ))/θ² cancels above its Taylor threshold 5e-3:
+  1.1e3 eps in the small regime, 560 in the medium one (κ 1).
+- SE(3) Exp: (1 − cos θ)/θ² and (θ − sin θ)/θ³ as written above 1e-3: 29 eps (small regime),
+  13 (medium).
+- SO(3) Exp, compose, inverse, adjoint, quaternions and SE(3) act, compose, inverse, adjoint
+  pass the gate.
+
 dtypes: float64 only (``matData_t`` is double; the binding takes ``float64`` arrays).
 
 Not offered: SO(3) act (the Python SO3 has no method acting on a point), Jacobians (none bound),
