@@ -21,10 +21,11 @@ import numpy as np
 import pytest
 from driver_checks import call, frame, session
 
+import verify.drivers as drivers_pkg
 from reference import ops as catalogue
 from reference.conventions import Convention
 from reference.precise import evaluate
-from verify.drivers import manif_targets, sophus_targets
+from verify.drivers import manif_targets
 from verify.drivers.manif_targets import BODIES, NAME, OFFERED, VERSION, snippet
 from verify.report.collect import default_targets
 from verify.targets.libs.conformance import check_conventions
@@ -52,7 +53,7 @@ def built():
         pytest.fail(f"make -C {MAKE_DIR} manif failed:\n{proc.stdout[-2000:]}\n"
                     f"{proc.stderr[-2000:]}")
     importlib.reload(manif_targets)
-    why = sophus_targets.skip_reason(NAME)
+    why = drivers_pkg.skip_reason(NAME)
     if why and not manif_targets.DRIVERS[0].built():
         pytest.skip(f"the manif driver is not built: {why}")
     return checks.built_drivers([NAME])[NAME]

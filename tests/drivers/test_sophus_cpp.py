@@ -21,6 +21,7 @@ import numpy as np
 import pytest
 from driver_checks import call, frame, session
 
+import verify.drivers as drivers_pkg
 from reference import ops as catalogue
 from reference.conventions import Convention
 from reference.precise import evaluate
@@ -51,7 +52,7 @@ def built():
                         f"missing and not installable ({proc.stdout[-300:]}{proc.stderr[-300:]})")
         pytest.fail(f"make -C {SOPHUS_DIR} failed:\n{proc.stdout[-2000:]}\n{proc.stderr[-2000:]}")
     importlib.reload(sophus_targets)
-    why = sophus_targets.skip_reason(NAME)
+    why = drivers_pkg.skip_reason(NAME)
     if why and not sophus_targets.DRIVERS[0].built():
         pytest.skip(f"the Sophus driver is not built: {why}")
     found = checks.built_drivers([NAME])

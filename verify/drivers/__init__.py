@@ -45,23 +45,35 @@ class Driver:
 
     def argv(self) -> list[str]:
         if not self.built():
+            why = skip_reason(self.name)
+            if why:  # the Makefile said why it could not build it (a library not found)
+                raise DriverNotBuilt(f"driver target {self.name!r}: not built: {why}")
             raise DriverNotBuilt(f"driver target {self.name!r}: {self.path} is not built; "
                                  f"{driver_hint()}")
         return [str(self.path), *self.args]
 
 
-def build_record(name: str, declared: dict, tool: str) -> dict:
+def skip_reason(name: str) -> str | None:
+    """Why a driver's Makefile did not build ``name`` (``build/<name>.skip``: its library was
+    not found), or None."""
+    try:
+        return (BUILD / f"{name}.skip").read_text(encoding="utf-8").strip() or None
+    except OSError:
+        return None
+
+
+def build_record(name: str, declared: dict, tool: str = "compiler") -> dict:
     """What the report prints of driver ``name``'s build: ``declared`` (language, flags,
     sources) with what the built binary wrote to ``build/<name>.json`` over it; while it is
     not built or its record is unreadable, ``tool`` (the compiler's key: "compiler", "rustc",
-    "go", "node") says so."""
+    "go", "node", "java") says so, with the Makefile's reason where it left one."""
     import json
 
     path = BUILD / f"{name}.json"
     try:
         built = json.loads(path.read_text(encoding="utf-8"))
     except FileNotFoundError:
-        return {**declared, tool: f"not built ({driver_hint()})"}
+        return {**declared, tool: f"not built ({skip_reason(name) or driver_hint()})"}
     except (OSError, ValueError) as exc:
         return {**declared, tool: f"unreadable build record {path}: {exc}"}
     if not isinstance(built, dict):

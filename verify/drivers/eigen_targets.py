@@ -132,14 +132,16 @@ def checked_op(ops: dict, driver: str, group: str, op: str, dtype: str, inputs_h
 
 
 def cpp_program(head: list[str], helpers: str, group: str, dtype: str, sizes, output: int,
-                body: str, inputs_hex) -> str:
-    """A C++17 reproducer: ``head`` (comment and #include lines), ``helpers``, the op's
-    ``body`` in a noinline ``kernel(in, out)``, and a ``main`` that reads the exact inputs
-    through volatile (so the call cannot be folded) and prints each output entry in hex."""
+                body: str, inputs_hex, templates: str = "") -> str:
+    """A C++17 reproducer: ``head`` (comment and #include lines), ``templates`` (code that
+    does not use T), ``using T``, ``helpers``, the op's ``body`` in a noinline
+    ``kernel(in, out)``, and a ``main`` that reads the exact inputs through volatile (so the
+    call cannot be folded) and prints each output entry in hex."""
     ctype = "double" if dtype == "float64" else "float"
     lines = [
         *head,
         "",
+        *([*templates.splitlines(), ""] if templates else []),
         f"using T = {ctype};",
         *helpers.splitlines(),
         "",

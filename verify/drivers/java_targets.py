@@ -45,7 +45,6 @@ kernel method, copied out of ``Driver.java``, and prints each output entry with 
 
 from __future__ import annotations
 
-import json
 import math
 import re
 import struct
@@ -54,8 +53,7 @@ from pathlib import Path
 
 from reference import ops as catalogue
 from reference.conventions import Convention
-from verify.drivers import BUILD, Driver
-from verify.hints import driver_hint
+from verify.drivers import Driver, build_record
 
 PACKAGE = "verify/drivers/java"
 SOURCE = (Path(__file__).resolve().parent / "java" / "src" / "main" / "java" / "org"
@@ -99,16 +97,7 @@ def pinned_version() -> str:
 def _build() -> dict:
     declared = {"language": "Java", "package": PACKAGE, "install": INSTALL,
                 "make": f"make -C {PACKAGE}"}
-    path = BUILD / f"{NAME}.json"
-    try:
-        built = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        return {**declared, "java": f"not built ({driver_hint()})"}
-    except (OSError, ValueError) as exc:
-        return {**declared, "java": f"unreadable build record {path}: {exc}"}
-    if not isinstance(built, dict):
-        return {**declared, "java": f"unreadable build record {path}: not a JSON object"}
-    return {**declared, **{k: str(v) for k, v in built.items()}}
+    return build_record(NAME, declared, "java")
 
 
 DRIVERS = [Driver(NAME, "Java", NAME, description=DESCRIPTION, build=_build())]

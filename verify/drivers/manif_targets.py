@@ -21,8 +21,8 @@ that calls manif exactly as the driver does.
 
 from __future__ import annotations
 
-from verify.drivers.eigen_targets import _literal
-from verify.drivers.sophus_targets import VendoredDriver, build_record
+from verify.drivers import Driver, build_record
+from verify.drivers.eigen_targets import cpp_program
 
 NAME = "manif"
 VERSION = "0.0.5+de52f8b"
@@ -37,7 +37,7 @@ POINT = {"SO2": 2, "SE2": 2, "SO3": 3, "SE3": 3}
 OFFERED = frozenset((g, op) for g in GROUPS for op in OPS)
 
 DRIVERS = [
-    VendoredDriver(NAME, "C++", NAME,
+    Driver(NAME, "C++", NAME,
                    description=f"manif {VERSION} (C++), float and double, -O2: SO2/SE2/SO3/SE3 "
                                "exp, log, rjac, ljac, rjacinv, ljacinv, adj, compose, inverse, "
                                "act",
@@ -141,8 +141,7 @@ def snippet(target_name: str, group: str, op: str, dtype: str, inputs_hex) -> st
     for k, (values, size) in enumerate(zip(inputs_hex, inputs)):
         if len(values) != size:
             raise ValueError(f"{group}.{op} input {k} has {size} values, got {len(values)}")
-    ctype = "double" if dtype == "float64" else "float"
-    lines = [
+    head = [
         f"// {target_name}: {group}.{op} in {dtype}, manif {VERSION}, as {SOURCE} calls it.",
         f"// g++ {FLAGS} -I/usr/include/eigen3 -I$MANIF_DIR/include -I$MANIF_DIR/external/tl "
         "repro.cpp -o repro && ./repro",
@@ -151,7 +150,8 @@ def snippet(target_name: str, group: str, op: str, dtype: str, inputs_hex) -> st
         "",
         "#include <cstdio>",
         "#include <limits>",
-        "",
+    ]
+    templates = "\n".join([
         *_HELPERS.splitlines(),
         "",
         *_ELEMENTS[group].splitlines(),
@@ -159,30 +159,10 @@ def snippet(target_name: str, group: str, op: str, dtype: str, inputs_hex) -> st
         f"{{ return X.{_MATRIX[group]}(); }}",
         *_GENERIC.splitlines(),
         "",
-        f"// {group}.{op}: in[k] points at input k, out at the {output} output values",
-        f"template <template <class> class G, class T> void {op}_k(const T* const* in, T* out) {{",
+        f"template <template <class> class G, class T> void {op}_k(const T* const* in, "
+        f"T* out) {{",
         f"    {BODIES[op]}",
         "}",
-        "",
-        f"using T = {ctype};",
-        "__attribute__((noinline)) void kernel(const T* const* in, T* out) {",
-        f"    {op}_k<manif::{group}, T>(in, out);",
-        "}",
-        "",
-        "int main() {",
-        "    // the inputs, read through volatile so that the compiler cannot fold the call",
-    ]
-    for k, values in enumerate(inputs_hex):
-        items = ", ".join(_literal(str(v), ctype) for v in values)
-        lines += [f"    static volatile T exact{k}[{len(values)}] = {{{items}}};",
-                  f"    T in{k}[{len(values)}];",
-                  f"    for (int i = 0; i < {len(values)}; ++i) in{k}[i] = exact{k}[i];"]
-    lines += [
-        f"    const T* in[{len(inputs)}] = {{{', '.join(f'in{k}' for k in range(len(inputs)))}}};",
-        f"    T out[{output}];",
-        "    kernel(in, out);",
-        f"    for (int i = 0; i < {output}; ++i)",
-        "        std::printf(\"%a\\n\", static_cast<double>(out[i]));",
-        "}",
-    ]
-    return "\n".join(lines) + "\n"
+    ])
+    return cpp_program(head, "", f"{group}.{op}", dtype, inputs, output,
+                       f"{op}_k<manif::{group}, T>(in, out);", inputs_hex, templates)

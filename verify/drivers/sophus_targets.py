@@ -20,12 +20,8 @@ input into a C++ program that calls Sophus exactly as the driver does.
 
 from __future__ import annotations
 
-import json
-from dataclasses import dataclass
-
-from verify.drivers import BUILD, Driver, DriverNotBuilt
-from verify.drivers.eigen_targets import _literal
-from verify.hints import driver_hint
+from verify.drivers import Driver, build_record
+from verify.drivers.eigen_targets import cpp_program
 
 NAME = "sophus-cpp"
 SOURCE = "verify/drivers/sophus/sophus.cpp"
@@ -38,42 +34,6 @@ POINT = {"SO2": 2, "SE2": 2, "SO3": 3, "SE3": 3, "Sim3": 3}
 JACOBIANS = ("SO3", "SE3")
 
 
-def skip_reason(name: str) -> str | None:
-    """Why the Makefile skipped driver ``name`` (its ``.skip`` file), or None."""
-    try:
-        return (BUILD / f"{name}.skip").read_text(encoding="utf-8").strip() or None
-    except OSError:
-        return None
-
-
-def build_record(name: str, declared: dict, key: str = "compiler") -> dict:
-    """What the binary baked in (``BUILD/<name>.json``) over what the Makefile declares; while
-    it is not built, ``key`` says why (the Makefile's skip reason, or how to build it)."""
-    path = BUILD / f"{name}.json"
-    try:
-        built = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        why = skip_reason(name)
-        return {**declared, key: f"not built ({why or driver_hint()})"}
-    except (OSError, ValueError) as exc:
-        return {**declared, key: f"unreadable build record {path}: {exc}"}
-    if not isinstance(built, dict):
-        return {**declared, key: f"unreadable build record {path}: not a JSON object"}
-    return {**declared, **{k: str(v) for k, v in built.items()}}
-
-
-@dataclass(frozen=True)
-class VendoredDriver(Driver):
-    """A driver whose library may be absent here: not built, its error says the Makefile's
-    reason (headers not found, no clone possible) rather than only how to build it."""
-
-    def argv(self) -> list[str]:
-        why = skip_reason(self.name)
-        if not self.built() and why:
-            raise DriverNotBuilt(f"driver target {self.name!r}: not built: {why}")
-        return super().argv()
-
-
 def _ops() -> set[tuple[str, str]]:
     ops = {(g, op) for g in GROUPS
            for op in ("exp", "log", "adjoint", "compose", "inverse", "act")}
@@ -83,7 +43,7 @@ def _ops() -> set[tuple[str, str]]:
 OFFERED = frozenset(_ops())
 
 DRIVERS = [
-    VendoredDriver(NAME, "C++", NAME,
+    Driver(NAME, "C++", NAME,
                    description="Sophus 1.24.6 (C++), float and double, -O2: SO2/SE2/SO3/SE3/Sim3 "
                                "exp, log, Adj, compose, inverse, act; SO3/SE3 leftJacobian and "
                                "leftJacobianInverse",
@@ -165,9 +125,8 @@ def snippet(target_name: str, group: str, op: str, dtype: str, inputs_hex) -> st
     for k, (values, size) in enumerate(zip(inputs_hex, inputs)):
         if len(values) != size:
             raise ValueError(f"{group}.{op} input {k} has {size} values, got {len(values)}")
-    ctype = "double" if dtype == "float64" else "float"
     header = group.lower()
-    lines = [
+    head = [
         f"// {target_name}: {group}.{op} in {dtype}, Sophus 1.24.6, as {SOURCE} calls it.",
         f"// g++ {FLAGS} -I/usr/include/eigen3 -I$SOPHUS_DIR repro.cpp -o repro && ./repro",
         "// (SOPHUS_DIR: the folder holding sophus/, e.g. shared/vendor/sophus-1.24.6)",
@@ -179,33 +138,14 @@ def snippet(target_name: str, group: str, op: str, dtype: str, inputs_hex) -> st
         "#include <stdexcept>",
         "#include <string>",
         "#include <type_traits>",
-        "",
+    ]
+    templates = "\n".join([
         *_HELPERS.splitlines(),
         "",
-        f"// {group}.{op}: in[k] points at input k, out at the {output} output values",
-        f"template <template <class> class G, class T> void {op}_k(const T* const* in, T* out) {{",
+        f"template <template <class> class G, class T> void {op}_k(const T* const* in, "
+        f"T* out) {{",
         f"    {BODIES[op]}",
         "}",
-        "",
-        f"using T = {ctype};",
-        "__attribute__((noinline)) void kernel(const T* const* in, T* out) {",
-        f"    {op}_k<Sophus::{group}, T>(in, out);",
-        "}",
-        "",
-        "int main() {",
-        "    // the inputs, read through volatile so that the compiler cannot fold the call",
-    ]
-    for k, values in enumerate(inputs_hex):
-        items = ", ".join(_literal(str(v), ctype) for v in values)
-        lines += [f"    static volatile T exact{k}[{len(values)}] = {{{items}}};",
-                  f"    T in{k}[{len(values)}];",
-                  f"    for (int i = 0; i < {len(values)}; ++i) in{k}[i] = exact{k}[i];"]
-    lines += [
-        f"    const T* in[{len(inputs)}] = {{{', '.join(f'in{k}' for k in range(len(inputs)))}}};",
-        f"    T out[{output}];",
-        "    kernel(in, out);",
-        f"    for (int i = 0; i < {output}; ++i)",
-        "        std::printf(\"%a\\n\", static_cast<double>(out[i]));",
-        "}",
-    ]
-    return "\n".join(lines) + "\n"
+    ])
+    return cpp_program(head, "", f"{group}.{op}", dtype, inputs, output,
+                       f"{op}_k<Sophus::{group}, T>(in, out);", inputs_hex, templates)

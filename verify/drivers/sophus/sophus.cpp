@@ -130,15 +130,7 @@ template <template <class> class G> constexpr int kPoint = G<double>::Point::Row
     LIEVERIFY_OP(G, jl, {kDoF<Sophus::G>}, kDoF<Sophus::G> * kDoF<Sophus::G>),          \
     LIEVERIFY_OP(G, jl_inv, {kDoF<Sophus::G>}, kDoF<Sophus::G> * kDoF<Sophus::G>)
 
-std::string compiler() {
-#if defined(__clang__)
-    return std::string("clang++ ") + __clang_version__;
-#elif defined(__GNUC__)
-    return std::string("g++ ") + __VERSION__;
-#else
-    return "unknown C++ compiler";
-#endif
-}
+using lvwp::compiler;
 
 std::string eigen_version() {
     return std::to_string(EIGEN_WORLD_VERSION) + "." + std::to_string(EIGEN_MAJOR_VERSION) +
@@ -176,19 +168,10 @@ lvwp::Target sophus_target() {
 }  // namespace
 
 int main(int argc, char** argv) {
-    if (argc == 2 && std::strcmp(argv[1], "--build-info") == 0) {
-        lvwp::Json info = lvwp::Json::object();
-        info.add("compiler", lvwp::Json::of(compiler()))
-            .add("flags", lvwp::Json::of(LIEVERIFY_FLAGS))
-            .add("sophus", lvwp::Json::of(LIEVERIFY_SOPHUS_VERSION))
-            .add("eigen", lvwp::Json::of(eigen_version()));
-        std::printf("%s\n", lvwp::dump(info).c_str());
-        return 0;
-    }
-    if (argc != 1) {
-        std::fprintf(stderr, "usage: %s [--build-info]\nServe the %s target over stdin/stdout; "
-                             "see verify/worker/PROTOCOL.md.\n", argv[0], LIEVERIFY_NAME);
-        return 2;
-    }
-    return lvwp::serve(sophus_target());
+    lvwp::Json info = lvwp::Json::object();
+    info.add("compiler", lvwp::Json::of(compiler()))
+        .add("flags", lvwp::Json::of(LIEVERIFY_FLAGS))
+        .add("sophus", lvwp::Json::of(LIEVERIFY_SOPHUS_VERSION))
+        .add("eigen", lvwp::Json::of(eigen_version()));
+    return lvwp::run(argc, argv, LIEVERIFY_NAME, info, sophus_target);
 }
