@@ -42,6 +42,7 @@ class Table:
     # each a tuple of (name, value) pairs
     row_data: tuple = ()
     col_data: tuple = ()
+    row_ids: tuple = ()  # HTML only: an id per row (an anchor on the row itself)
 
 
 @dataclass(frozen=True)

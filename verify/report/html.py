@@ -152,6 +152,8 @@ def _table(t: d.Table) -> str:
             attr = f' class="{cls}"' if cls else ""
             cells.append(f"<td{attr}{_data(cd)}>{inline(c.text)}</td>")
         rd = _data(t.row_data[k]) if k < len(t.row_data) else ""
+        if k < len(t.row_ids) and t.row_ids[k]:
+            rd = f' id="{html.escape(t.row_ids[k], quote=True)}"' + rd
         rows.append(f"<tr{rd}>" + "".join(cells) + "</tr>")
     return "<table>\n" + "\n".join(rows) + "\n</table>"
 

@@ -367,9 +367,11 @@ def main_blocks(record: dict, links: Links, claims_link: str,
 # --- one library's page -------------------------------------------------------------------------
 
 def library_blocks(record: dict, target: str, links: Links, plot: str | None = None,
-                   prefix: str = "", level: int = 1) -> list:
+                   prefix: str = "", level: int = 1, compact: bool = False) -> list:
     """``prefix``: prepended to the page's own anchors (the HTML page holds every library);
-    ``level``: the heading level of the page's title."""
+    ``level``: the heading level of the page's title; ``compact``: each finding as its row of
+    the findings table only, its reproducer and snippet on the library's Markdown page (the
+    one HTML page; each defect there keeps its worst input and snippet)."""
     t = next(t for t in record["targets"] if t["name"] == target)
     ds = [x for x in annotate(record) if x["target"] == target]
     h = lambda k: level + k - 1  # noqa: E731
@@ -393,7 +395,7 @@ def library_blocks(record: dict, target: str, links: Links, plot: str | None = N
                           "(the floor), θ < 1e-16 and θ = 0 on the left edge; × NaN/inf and "
                           "▲ non-principal along the top; red dotted lines: defect onsets."))
         out.append(d.Image(plot, f"{target}: error against θ"))
-    out += _findings(record, target, links, h(2), prefix)
+    out += _findings(record, target, links, h(2), prefix, compact)
     out += _tables(record, target, h(2), prefix)
     out += _skipped(record, target, h(2), prefix)
     return out
@@ -404,7 +406,7 @@ def _own_defect(links: Links, target: str, ident: str) -> str:
     return links.defect({"id": ident, "target": target, "_role": "own"})
 
 
-def _findings(record, target, links, level, prefix) -> list:
+def _findings(record, target, links, level, prefix, compact: bool = False) -> list:
     fs = [(i, f) for i, f in enumerate(record["findings"]) if f["target"] == target]
     out = [d.Heading(level, "Findings", anchor=f"{prefix}findings" if prefix else "")]
     if not fs:
@@ -413,9 +415,15 @@ def _findings(record, target, links, level, prefix) -> list:
                       f"eps beyond what the input's conditioning forces, is NaN or inf, is a "
                       f"valid but non-principal Log, or where the target crashed, hung or "
                       f"raised; each with its worst input as hex floats (`float.fromhex`), the "
-                      f"certified reference, the output and, for Python libraries, a snippet "
-                      f"that prints the same output."))
-    rows = tuple((d.Cell(f"[F{i + 1}](#f{i + 1})"), d.Cell(f"{f['group']}.{f['op']}"),
+                      f"certified reference, the output"
+                      + ("; here each finding is its row, with its defect, whose worst input "
+                         "and snippet are above; every finding's own are on "
+                         f"[libs/{slug(target)}.md](libs/{slug(target)}.md)." if compact else
+                         ", and a snippet in the library's language that prints the same "
+                         "output.")))
+    page = f"libs/{slug(target)}.md"
+    rows = tuple((d.Cell(f"[F{i + 1}]({page}#f{i + 1})" if compact else f"[F{i + 1}](#f{i + 1})"),
+                  d.Cell(f"{f['group']}.{f['op']}"),
                   d.Cell(f["dtype"]), d.Cell(f["regime"]), d.Cell(f["class"], "fail"),
                   d.Cell(f"{f['points']}/{f['of']}" if f.get("points") is not None else "–"),
                   d.Cell(num(f.get("max_eps")) if f.get("max_eps") is not None else "–"),
@@ -424,7 +432,13 @@ def _findings(record, target, links, level, prefix) -> list:
                          if f.get("defect") else ""))
                  for i, f in fs)
     out.append(d.Table(("#", "op", "dtype", "regime", "class", "points", "max (eps)",
-                        "excess (eps)", "defect"), rows, align="lllllrrrl"))
+                        "excess (eps)", "defect"), rows, align="lllllrrrl",
+                       row_data=tuple((("lib", target), ("group", f["group"]),
+                                       ("op", f"{f['group']}.{f['op']}")) for _, f in fs)
+                       if compact else (),
+                       row_ids=tuple(f"f{i + 1}" for i, _ in fs) if compact else ()))
+    if compact:
+        return out
     for i, f in fs:
         blocks = content._finding_blocks(i + 1, f)
         blocks[0] = d.Heading(level + 1, blocks[0].text, anchor=f"f{i + 1}")
@@ -531,7 +545,8 @@ def html_blocks(record: dict, *, claims_link: str, speed_link: str | None = "spe
     blocks = main_blocks(record, links, claims_link, speed_link)
     for t in measured(record):
         blocks.append(d.Section(tuple(library_blocks(record, t, links, plot=plots.get(t),
-                                                     prefix=f"lib-{slug(t)}-", level=2)),
+                                                     prefix=f"lib-{slug(t)}-", level=2,
+                                                     compact=True)),
                                 (("lib", t),), ident=f"lib-{slug(t)}"))
     _, cols, _ = leaderboard.matrix(record)
     filters = {"lib": measured(record),
