@@ -60,6 +60,8 @@ def _common(group: str) -> list[Op]:
         Op(group, "jr", ("tangent",), "jacobian", "right Jacobian Σ (−ad(τ))^n/(n+1)!"),
         Op(group, "jl_inv", ("tangent",), "jacobian", "inverse of the left Jacobian"),
         Op(group, "jr_inv", ("tangent",), "jacobian", "inverse of the right Jacobian"),
+        Op(group, "jl_inv_log", ("element",), "jacobian", "J_l⁻¹(Log X), at the principal Log"),
+        Op(group, "jr_inv_log", ("element",), "jacobian", "J_r⁻¹(Log X), at the principal Log"),
         Op(group, "adjoint", ("element",), "jacobian", "Ad(X): Ad(X) τ = (X τ^ X⁻¹)^∨"),
         Op(group, "compose", ("element", "element"), "element", "X · Y"),
         Op(group, "inverse", ("element",), "element", "X⁻¹ by the group's inverse formula"),

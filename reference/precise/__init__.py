@@ -17,6 +17,9 @@ Semantics, applied everywhere:
 * compose, inverse and act apply the group formula to the exact input, without projection:
   X·Y, (R, t)⁻¹ = (Rᵀ, −Rᵀt), q̄ for quaternions, X·p; quaternion products are not normalised;
   where a rotation matrix of a quaternion is needed it is that of q/‖q‖.
+* jl_inv_log and jr_inv_log are J_l⁻¹ and J_r⁻¹ at the principal Log of the element: the
+  Log's ball (the same semantics as Log) fed to the Jacobian inverse on balls
+  (``algebra.at_log``), so the enclosure, the rounding decision and ``branch_cut`` are Log's.
 * Principal branch: ‖φ‖ ≤ π. ``Truth.branch_cut`` is set when π − θ ≤ 4 ulps of π in the
   target dtype, or the ball of θ cannot exclude that (``layout.near_pi``); either sign is
   valid there. S³ Log takes the representative with w ≥ 0, so ‖φ‖ ≤ π as well. An exactly

@@ -121,3 +121,22 @@ def jacobian_op(group: str, algebra_of: Callable, sign: int, inv: bool) -> Calla
         return jacobian_out(group, cx.conv, inverse(j) if inv else j), False
 
     return fn
+
+
+def at_log(log_fn: Callable, jacobian_fn: Callable) -> Callable:
+    """The op J(Log X) of an element: the group's own certified principal Log (a ball, in the
+    convention's tangent order) fed to its own certified Jacobian op, which takes that order;
+    the Log's branch-cut flag is kept (J_r⁻¹(−φ) = J_l⁻¹(φ): the two branches differ)."""
+
+    def fn(args, cx):
+        tau, cut = log_fn(args, cx)
+        j, _ = jacobian_fn([tau], cx)
+        return j, cut
+
+    return fn
+
+
+def with_log_jacobians(table: dict[str, Callable]) -> dict[str, Callable]:
+    """``table`` with jl_inv_log = J_l⁻¹(Log X) and jr_inv_log = J_r⁻¹(Log X) added."""
+    return {**table, "jl_inv_log": at_log(table["log"], table["jl_inv"]),
+            "jr_inv_log": at_log(table["log"], table["jr_inv"])}

@@ -100,8 +100,8 @@ def generic_exp(args, cx: Context):
 
 GENERIC = {**so3.GENERIC, "exp": generic_exp}
 
-OPS = {
+OPS = algebra.with_log_jacobians({
     "exp": exp, "log": log, **{k: so3.OPS[k] for k in ("jl", "jr", "jl_inv", "jr_inv")},
     "adjoint": adjoint, "compose": compose, "inverse": inverse,
     "act": act,
-}
+})

@@ -115,8 +115,8 @@ GENERIC = {
     "jr_inv": _jac(-1, True),
 }
 
-OPS = {
+OPS = algebra.with_log_jacobians({
     **{k: _form_op(k) for k in ("jl", "jr", "jl_inv", "jr_inv")},
     "exp": exp, "log": log, "adjoint": adjoint, "compose": compose, "inverse": inverse,
     "act": act,
-}
+})

@@ -185,8 +185,8 @@ GENERIC = {
 }
 """exp, V, V_inv and the Jacobians straight from their definitions."""
 
-OPS = {
+OPS = algebra.with_log_jacobians({
     **{k: _form_op(k) for k in ("jl", "jr", "jl_inv", "jr_inv", "V", "V_inv")},
     "exp": exp, "log": log, "adjoint": adjoint, "compose": compose, "inverse": inverse,
     "act": act,
-}
+})

@@ -290,8 +290,8 @@ GENERIC = {
 }
 """exp, V, V_inv and the Jacobians straight from their definitions."""
 
-OPS = {
+OPS = algebra.with_log_jacobians({
     **{k: _hybrid(k, GENERIC[k]) for k in ("V", "V_inv", "jl", "jr", "jl_inv", "jr_inv")},
     "exp": exp, "log": log, "adjoint": adjoint, "compose": compose, "inverse": inverse,
     "act": act,
-}
+})

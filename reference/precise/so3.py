@@ -193,8 +193,8 @@ GENERIC = {
 }
 """The tangent ops straight from their definitions (expm, Σ adⁿ/(n+1)!, inverses)."""
 
-OPS = {
+OPS = algebra.with_log_jacobians({
     **{k: _form_op(k) for k in ("exp", "jl", "jr", "jl_inv", "jr_inv")},
     "log": log, "adjoint": adjoint, "compose": compose, "inverse": inverse, "act": act,
     "to_quaternion": to_quaternion, "from_quaternion": from_quaternion,
-}
+})

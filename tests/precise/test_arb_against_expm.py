@@ -187,6 +187,25 @@ def test_against_independent_mpmath(group, op, conv):
             # at θ within rounding of π either branch is valid
             check(t, expected, slack=mp.mpf(10) ** -30, signs=t.branch_cut)
             assert t.branch_cut.sum() >= (1 if group != "SO2" else 0)
+        elif op in ("jl_inv_log", "jr_inv_log"):
+            # J⁻¹ of the checked principal Log (Newton on expm(τ^) = X from the Arb Log, or the
+            # quaternion's own Log), by the series Σ adⁿ/(n+1)! and mpmath's inverse
+            x = elements(group, conv)
+            t = evaluate(group, op, [x], conv)
+            logs = evaluate(group, "log", [x], conv)
+            assert (t.branch_cut == logs.branch_cut).all()
+            expected = []
+            for row, hi, lo in zip(x, logs.hi, logs.lo):
+                if group == "S3":
+                    tau = ref.log(group, conv, row)
+                else:
+                    start = [mp.mpf(a) + mp.mpf(b) for a, b in zip(hi, lo)]
+                    tau, residual = ref.log_checked(group, conv, row, start)
+                    assert residual < mp.mpf(10) ** -40, (row, residual)
+                # at the mpmath τ itself (ref.jacobian rounds its tangent to floats)
+                j = mp.inverse(ref._series(group, conv, tuple(tau), op[1], mp.mp.dps))
+                expected.append(ref.jac_out(group, conv, j))
+            check(t, expected, slack=mp.mpf(10) ** -25)
         elif op == "from_quaternion":
             q = elements("S3", conv)
             t = evaluate(group, op, [q], conv)

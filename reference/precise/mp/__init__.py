@@ -20,7 +20,8 @@ its rotation block (Sim(3): s = 1/m₃₃ in [R t; 0 s⁻¹], s = det(sR)^(1/3) 
 compose, inverse and act apply the group formula to the exact input (quaternion products and
 conjugates are not normalised; a rotation matrix of a quaternion is that of q/‖q‖); Ad(X) σ =
 (X σ^ X⁻¹)^∨ with X⁻¹ by the group's inverse formula; S³'s Log returns the w ≥ 0
-representative; ``branch_cut`` marks Log and to_quaternion inputs with π − θ ≤ 4 ulps of π.
+representative; ``branch_cut`` marks Log, to_quaternion and J⁻¹(Log X) inputs with
+π − θ ≤ 4 ulps of π.
 Non-finite inputs, wrong shapes or dtypes, and elements outside the group's domain (a rotation
 block with det ≤ 0, a zero quaternion, s ≤ 0) raise ``ValueError`` naming the point; an exactly
 singular Jacobian or V is Status.UNDEFINED.
@@ -81,6 +82,9 @@ MODULES = {"SO2": so2, "SE2": se2, "SO3": so3, "SE3": se3, "Sim3": sim3, "S3": s
 JACOBIANS = {"jl": lie.jl, "jr": lie.jr, "jl_inv": lie.jl_inv, "jr_inv": lie.jr_inv}
 ANGLE_OPS = {"log": "log_angle", "to_quaternion": "to_quaternion_angle"}
 """Ops whose output sits on a branch: they also return the rotation angle θ ∈ [0, π]."""
+LOG_JACOBIANS = {"jl_inv_log": lie.jl_inv, "jr_inv_log": lie.jr_inv}
+"""J⁻¹(Log X): the Jacobian inverse (series and elimination) at the group's own principal Log
+of the element (in the note's order, as ``log_angle`` gives it); on Log's branch too."""
 
 
 def _compute(group: str, op: str, args: Sequence[Sequence], convention: Convention):
@@ -101,6 +105,9 @@ def _compute(group: str, op: str, args: Sequence[Sequence], convention: Conventi
         out = row_major(JACOBIANS[op](module.hat, module.vee, convention, values[0]))
     elif op in ANGLE_OPS:
         out, theta = getattr(module, ANGLE_OPS[op])(convention, values[0])
+    elif op in LOG_JACOBIANS:
+        tau, theta = module.log_angle(convention, values[0])
+        out = row_major(LOG_JACOBIANS[op](module.hat, module.vee, convention, tau))
     else:
         out = getattr(module, op)(convention, *values)
     if spec.output == "tangent":
