@@ -58,6 +58,12 @@ SHORTFALL: dict[tuple[str, str, str], tuple[float, str]] = {
     ("Sim3", "jr_inv", "float32"): (3.0, "as jl_inv"),
     ("Sim3", "V_inv", "float32"): (2.5, "near π with λ = 4: Wi_c = 2(wBK₂ + w̄BD)/den rounds "
                                    "to 2.2 eps"),
+    # J⁻¹(Log X) composed in float64: Log's error in ρ (|ρ| ≫ 1, near π) goes through the Q
+    # block of J⁻¹ and adds to J⁻¹'s own; figures over seeds 0–3 on AVX2 only, + 0.5 eps
+    ("SE3", "jl_inv_log", "float64"): (3.5, "Log then J_l⁻¹ near π with |ρ| = 1e6: 3.04"),
+    ("SE3", "jr_inv_log", "float64"): (3.5, "Log then J_r⁻¹ near π with |ρ| = 1e6: 2.96"),
+    ("Sim3", "jl_inv_log", "float64"): (3.5, "Log then J_l⁻¹ near π with λ = 4: 3.02"),
+    ("Sim3", "jr_inv_log", "float64"): (4.0, "Log then J_r⁻¹ near π with λ = 4: 3.41"),
 }
 
 CASES = [(g, o, d) for (g, o) in target.ops for d in ("float64", "float32")]

@@ -18,6 +18,7 @@ from __future__ import annotations
 import numpy as np
 
 from verify.exemplary import _rotation as rot
+from verify.exemplary import _wide as wide
 from verify.exemplary import so2
 from verify.exemplary.coefficients import evaluate as coef
 
@@ -121,3 +122,16 @@ def inverse(x: np.ndarray) -> np.ndarray:
 def act(x: np.ndarray, p: np.ndarray) -> np.ndarray:
     r, t = _split(x)
     return rot.affine_accurate(r, p, t)
+
+
+def jl_inv_log(x: np.ndarray) -> np.ndarray:
+    """J_l⁻¹(Log X): this module's jl_inv at its own Log (the pole of J⁻¹ is at θ = 2π, out of
+    the principal range, so near π the composition only adds the two ops' roundings: up to
+    3–3.5 eps in float64 with a large translation). A float32 X is composed in float64 and
+    rounded once (``_wide.once``): composed in float32 the two ops' errors reached 4.2 eps."""
+    return wide.once(lambda y: jl_inv(log(y)), x)
+
+
+def jr_inv_log(x: np.ndarray) -> np.ndarray:
+    """J_r⁻¹(Log X): jr_inv at this module's Log, as ``jl_inv_log``."""
+    return wide.once(lambda y: jr_inv(log(y)), x)

@@ -420,3 +420,16 @@ def jl_inv(tau: np.ndarray) -> np.ndarray:
 
 def jr_inv(tau: np.ndarray) -> np.ndarray:
     return jl_inv(-tau)
+
+
+def jl_inv_log(x: np.ndarray) -> np.ndarray:
+    """J_l⁻¹(Log X): this module's jl_inv at its own Log (the pole of J⁻¹ is at θ = 2π, out of
+    the principal range, so near π the composition only adds the two ops' roundings: up to
+    3–3.5 eps in float64 with a large translation). A float32 X is composed in float64 and
+    rounded once (``_wide.once``): composed in float32 the two ops' errors reached 4.2 eps."""
+    return wide.once(lambda y: jl_inv(log(y)), x)
+
+
+def jr_inv_log(x: np.ndarray) -> np.ndarray:
+    """J_r⁻¹(Log X): jr_inv at this module's Log, as ``jl_inv_log``."""
+    return wide.once(lambda y: jr_inv(log(y)), x)

@@ -37,6 +37,7 @@ def _one(x: np.ndarray) -> np.ndarray:
 
 
 jl = jr = jl_inv = jr_inv = _one
+jl_inv_log = jr_inv_log = _one  # J⁻¹ at Log X: [1] as well
 
 
 def adjoint(r: np.ndarray) -> np.ndarray:

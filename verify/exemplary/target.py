@@ -15,8 +15,8 @@ MODULES = {"SO3": so3, "S3": s3, "SE3": se3, "SO2": so2, "SE2": se2}
 _EXTRA_OPS = {"SO3": ("to_quaternion", "from_quaternion"), "SE3": ("V", "V_inv")}
 SIM3_OPS = ("V", "V_inv")
 """Sim(3) offers the common operations and W, W⁻¹ (``V``, ``V_inv``): every catalogue op."""
-COMMON_OPS = ("exp", "log", "jl", "jr", "jl_inv", "jr_inv", "adjoint", "compose", "inverse",
-              "act")
+COMMON_OPS = ("exp", "log", "jl", "jr", "jl_inv", "jr_inv", "jl_inv_log", "jr_inv_log",
+              "adjoint", "compose", "inverse", "act")
 
 
 def build() -> Target:
