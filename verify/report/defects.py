@@ -14,10 +14,10 @@ regimes on one side, π and 2π on the other — or their measured onsets coinci
 ``ONSET_FACTOR``. The dtype does not split a defect. The groups are the connected components.
 
 **Onset** (``measure_onset``). Along the worst finding's input direction — the rotation part φ of
-a tangent input scaled to ‖φ‖ = θ, keeping the rest; for an element input (Log), the reference
-Exp of the reference Log of the input, scaled the same way — the target is called through its
-worker at a geometric grid of θ, then every crossing of the bound (``BOUND``: excess error
-normwise / max(κ, 1) > 4 eps, or a non-finite output) is bisected in batches
+a tangent input scaled to ‖φ‖ = θ, keeping the rest; for an element input (Log, J⁻¹(Log X)), the
+reference Exp of the reference Log of the input, scaled the same way — the target is called
+through its worker at a geometric grid of θ, then every crossing of the bound (``BOUND``: excess
+error normwise / max(κ, 1) > 4 eps, or a non-finite output) is bisected in batches
 (``REFINE_POINTS`` points a round) down to a few ulps of θ. The onset reads "wrong below θ ≈ …",
 "above" or "between". At the worst input's φ the same is done along |λ| (Sim(3)) and along the
 translation's scale ‖ρ‖ (``secondary_directions``), and the onset holds (``along``) each axis the
@@ -76,8 +76,14 @@ ONSET_FACTOR = 4.0
 
 OP_FAMILIES = {"exp": ("exp",), "V": ("exp", "jacobian"), "jl": ("jacobian",),
                "jr": ("jacobian",), "jl_inv": ("jacobian",), "jr_inv": ("jacobian",),
-               "V_inv": ("jacobian",), "log": ("log",)}
-"""The code paths an op shares; an op not listed is its own family."""
+               "V_inv": ("jacobian",), "log": ("log",), "jl_inv_log": ("log", "jacobian"),
+               "jr_inv_log": ("log", "jacobian")}
+"""The code paths an op shares; an op not listed is its own family. J⁻¹(Log X) runs a Log and
+then a Jacobian inverse: it meets both families."""
+
+LOG_OF_ELEMENT = ("log", "jl_inv_log", "jr_inv_log")
+"""Ops of an element whose θ is that of the element's principal Log: their direction is the
+reference Exp of the reference Log of the input, scaled (``element_log``)."""
 
 GROUP_FAMILIES = {"SO3": "3d", "SE3": "3d", "Sim3": "3d", "SO2": "2d", "SE2": "2d", "S3": "S3"}
 """Groups whose code a library shares (SE(3) Exp calls SO(3) Exp): measured onsets that coincide
@@ -269,6 +275,28 @@ def _hexes(values) -> np.ndarray:
     return np.array([float.fromhex(h) if isinstance(h, str) else float(h) for h in values])
 
 
+def element_log(f: dict, convention) -> np.ndarray | None:
+    """The reference principal Log (hi + lo, in the convention's order) of a finding's element
+    input, for the ops of ``LOG_OF_ELEMENT``: Log's own expected value, or for J⁻¹(Log X) the
+    reference Log of the input element; None for other ops or without the values."""
+    from reference.precise import evaluate
+
+    group, op, r = f["group"], f["op"], f.get("reproducer") or {}
+    if op not in LOG_OF_ELEMENT or not r.get("input"):
+        return None
+    if op == "log":
+        hi = r.get("expected_hi")
+        if not hi:
+            return None
+        return _hexes(hi) + _hexes(r.get("expected_lo") or ["0"] * len(hi))
+    x = _hexes(r["input"][0])[None, :]
+    try:
+        ref = evaluate(group, "log", [x], convention, dtype=f["dtype"])
+    except ValueError:
+        return None
+    return ref.hi[0] + ref.lo[0]
+
+
 @dataclass
 class Direction:
     """θ ↦ the inputs of one call: ``inputs(thetas)`` gives the arrays for the target."""
@@ -315,11 +343,8 @@ def direction(f: dict, convention) -> Direction | None:
 
         return Direction(group, op, dtype, norm, tangents, 4 * math.pi,
                          class_family(f["class"]))
-    if op == "log" and len(kinds) == 1:
-        hi, lo = r.get("expected_hi"), r.get("expected_lo")
-        if not hi:
-            return None
-        tau = _hexes(hi) + _hexes(lo or ["0"] * len(hi))
+    tau = element_log(f, convention) if len(kinds) == 1 else None
+    if tau is not None:
         norm = _norm(tau[rot])
         if norm == 0 or not math.isfinite(norm):
             return None
@@ -372,9 +397,8 @@ def secondary_directions(f: dict, convention) -> list[Direction]:
         return []
     if kinds[0] == "tangent":
         tau, element = _hexes(r["input"][0]), False
-    elif op == "log" and r.get("expected_hi"):
-        hi = _hexes(r["expected_hi"])
-        tau, element = hi + _hexes(r.get("expected_lo") or ["0"] * hi.size), True
+    elif element_log(f, convention) is not None:
+        tau, element = element_log(f, convention), True
     else:
         return []
     if not np.all(np.isfinite(tau)):
@@ -914,6 +938,12 @@ COEFFICIENTS = {
     ("SE2", "exp"): ("A", "B"), ("SE2", "log"): ("E",), ("SE2", "jl"): ("A", "B"),
     ("SE2", "jr"): ("A", "B"), ("SE2", "jl_inv"): ("E",), ("SE2", "jr_inv"): ("E",),
     ("S3", "exp"): ("A",), ("S3", "log"): ("A",),
+    # J⁻¹(Log X): the Log's coefficients, then the Jacobian inverse's
+    ("SO3", "jl_inv_log"): ("A", "E", "D"), ("SO3", "jr_inv_log"): ("A", "E", "D"),
+    ("SE3", "jl_inv_log"): ("A", "E", "D", "Q00", "Q11", "Q21"),
+    ("SE3", "jr_inv_log"): ("A", "E", "D", "Q00", "Q11", "Q21"),
+    ("SE2", "jl_inv_log"): ("E",), ("SE2", "jr_inv_log"): ("E",),
+    ("S3", "jl_inv_log"): ("A", "D"), ("S3", "jr_inv_log"): ("A", "D"),
 }
 """The coefficient functions (``verify.exemplary.coefficients``) an op's closed form uses."""
 
@@ -1010,10 +1040,8 @@ def exemplary_error(f: dict, client, convention) -> float | None:
     if kinds == ("tangent",) or list(kinds) == ["tangent"]:
         tau = _to_note_tangent(group, _hexes(r["input"][0]), convention)
         x = tau[None, :].astype(dt)
-    elif op == "log" and r.get("expected_hi"):
-        hi = _hexes(r["expected_hi"])
-        tau = hi + _hexes(r.get("expected_lo") or ["0"] * hi.size)
-        tau = _to_note_tangent(group, tau, convention)
+    elif element_log(f, convention) is not None:
+        tau = _to_note_tangent(group, element_log(f, convention), convention)
         x = np.asarray(evaluate(group, "exp", [tau[None, :]], NOTE, dtype=dtype).rounded, dt)
     else:
         return None

@@ -36,7 +36,8 @@ import numpy as np
 from reference.conventions import Convention
 
 TOLERANCE = 1e-6
-SIDES = {"jl": "jr", "jr": "jl", "jl_inv": "jr_inv", "jr_inv": "jl_inv"}
+SIDES = {"jl": "jr", "jr": "jl", "jl_inv": "jr_inv", "jr_inv": "jl_inv",
+         "jl_inv_log": "jr_inv_log", "jr_inv_log": "jl_inv_log"}
 DTYPE = "float64"
 FORMAT = "lieverify-conformance"
 VERSION = 1
