@@ -65,9 +65,12 @@ def test_standard_run_gives_outputs_for_every_offered_case():
         assert cr.result.error is None, f"{cr.result.name}: {cr.result.error}"
         assert cr.outputs is not None, cr.result.name
         for s in cr.result.summaries:
-            # The only failures: Jexp6's NaN at a full turn (1/(1 − cos θ) in its formula).
+            # The only failures: Jexp6's NaN at a full turn (1/(1 − cos θ) in its formula), and
+            # Jlog3/Jlog6's lost digits at small angles and through log3 (tests below).
             if (cr.case.group, cr.case.op) == ("SE3", "jr") and s.regime == "near_2pi":
                 assert set(s.failure_reasons) <= {"nan"}, s.failure_reasons
+            elif cr.case.op == "jr_inv_log" and s.regime in ("small", "medium"):
+                assert "nan" not in s.failure_reasons, s.failure_reasons
             else:
                 assert s.failures == 0, f"{cr.result.name} {s.regime}: {s.failure_reasons}"
     assert_gate_and_report_agree(run, "pinocchio")
@@ -141,6 +144,44 @@ def test_log6_loses_digits_at_a_generic_point():
                  "0x1.73974d1b560e2p-4", "-0x1.d70df91035650p-1", "0x1.6fae6337ee79bp-3",
                  "0x0.0p+0", "0x0.0p+0", "0x0.0p+0", "0x1.0000000000000p+0"])
     _, error, kappa = _measured("SE3", "log", x)
+    assert kappa < 1
+    assert error > 1000, f"error {error:.3g} eps, κ {kappa:.3g}"
+
+
+def test_jlog3_loses_digits_above_its_taylor_threshold():
+    # θ = 1.5e-4: Jlog3's sin θ/(1 − cos θ) carries the rounding of 1 − cos θ ≈ θ²/2, eps/θ²
+    # relative, into its diagonal θ sin θ/(2(1 − cos θ)) ≈ 1 and into 1/θ² − sin θ/(2θ(1 − cos
+    # θ)) ≈ 1/12, which cancels: millions of eps where κ is below 1e-3.
+    x = hex_row(["0x1.ffffffa009c16p-1", "0x1.c77f1e5167495p-38", "0x1.3978f297fd61ep-13",
+                 "-0x1.c7ff474a53513p-38", "0x1.0000000000000p+0", "0x1.a2a5d69616569p-35",
+                 "-0x1.3978f297fd61ep-13", "-0x1.a2a804a62d29bp-35", "0x1.ffffffa009c16p-1"])
+    _, error, kappa = _measured("SO3", "jr_inv_log", x)
+    assert kappa < 1e-3
+    assert error > 1e6, f"error {error:.3g} eps, κ {kappa:.3g}"
+
+
+def test_jlog6_loses_digits_above_the_taylor_threshold():
+    # θ = 1.6e-4 with ‖t‖ ≈ 50: Jlog3's lost digits (above) are multiplied by the translation
+    # in the block J·Jlog3: 1e11 eps where κ is 1.
+    x = hex_row(["0x1.ffffff97cd6aep-1", "0x0.0p+0", "-0x1.46a5a87669be4p-13",
+                 "-0x1.2741860c09434p+3", "0x0.0p+0", "0x1.0000000000000p+0", "0x0.0p+0",
+                 "-0x1.7b0d04c4786b3p+5", "0x1.46a5a87669be4p-13", "0x0.0p+0",
+                 "0x1.ffffff97cd6aep-1", "-0x1.705a53022d6b1p+4", "0x0.0p+0", "0x0.0p+0",
+                 "0x0.0p+0", "0x1.0000000000000p+0"])
+    _, error, kappa = _measured("SE3", "jr_inv_log", x)
+    assert kappa < 2
+    assert error > 1e10, f"error {error:.3g} eps, κ {kappa:.3g}"
+
+
+def test_jlog6_inherits_log3_below_pi():
+    # the point of test_log6_loses_digits_at_a_generic_point (θ ≈ 3.13): Jlog6 is J_r⁻¹ at
+    # log6's value, whose lost digits it keeps: thousands of eps where κ is below 1.
+    x = hex_row(["0x1.94be94fa97f71p-1", "0x1.ef9dfe2f54f81p-2", "0x1.804669ebd04f9p-2",
+                 "-0x1.47141c4ac4ef2p-2", "0x1.ead7f07bfc928p-2", "-0x1.bd9ec8df60b88p-1",
+                 "0x1.cdfa7df09bb18p-4", "-0x1.ad78600618ac4p-7", "0x1.865aa6fac3c39p-2",
+                 "0x1.73974d1b560e2p-4", "-0x1.d70df91035650p-1", "0x1.6fae6337ee79bp-3",
+                 "0x0.0p+0", "0x0.0p+0", "0x0.0p+0", "0x1.0000000000000p+0"])
+    _, error, kappa = _measured("SE3", "jr_inv_log", x)
     assert kappa < 1
     assert error > 1000, f"error {error:.3g} eps, κ {kappa:.3g}"
 

@@ -20,6 +20,10 @@ SO3  exp              ``pin.exp3(p)``: Rodrigues' formula with θ² = ‖φ‖²
      jr               ``pin.Jexp3(p)``: the right Jacobian J_r(φ) = sinθ/θ I − (1 − cosθ)/θ²
                       [φ]× + (1 − sinθ/θ)/θ² φφᵀ (its documented formula, "right
                       differentiation ... unless otherwise specified")
+     jr_inv_log       ``pin.Jlog3(R)``: "the right derivative of log3" (``explog.hxx``),
+                      J_r⁻¹ at Pinocchio's own log3(R): (θ sin θ/(2(1 − cos θ))) I + ½[log]×
+                      + (1/θ² − sin θ/(2θ(1 − cos θ))) log logᵀ, a Taylor expansion below
+                      ``precision<3>()``
      to_quaternion    ``Q(R).coeffs()``: Eigen's matrix → quaternion; [x, y, z, w] storage;
                       its sign as Eigen returns it
      from_quaternion  ``Q(q).toRotationMatrix()``: Eigen's formula for a unit quaternion (no
@@ -30,6 +34,8 @@ SE3  exp              ``pin.exp6(p).homogeneous``: the tangent is a ``Motion`` [
      jr               ``pin.Jexp6(p)``: the right Jacobian of exp6 in [v; ω] order ("Derivative
                       of exp6"; Pinocchio's Jacobians are right ones), built from ``Jexp3`` and
                       the closed form of its off-diagonal block
+     jr_inv_log       ``pin.Jlog6(M(p))``: "the right derivative of log6" (``explog.hxx``),
+                      J_r⁻¹ at log6(M) in [v; ω] order, [[Jlog3, J·Jlog3], [0, Jlog3]]
      adjoint          ``M(p).action``: the 6×6 action matrix of the SE(3) element on motions,
                       [[R, [t]×R], [0, R]] in [v; ω] order, our Ad(X)
      compose          ``(M(p) * M(v)).homogeneous``
@@ -61,7 +67,11 @@ quick``, errors against the reference, κ its condition number at the point):
   √(2(1 − cos θ)) = 2 sin(θ/2), whose error θ²/24 reaches θ/sin θ as θ⁴/72 (1500 eps at
   θ = 2.2e-3, κ 2); just below π, acos((tr R − 1)/2) near −1 and the factor θ/sin θ amplify
   the trace's rounding (550 eps for SO(3) at θ ≈ 3.11, 3200 eps for SE(3) at θ ≈ 3.13, κ below
-  0.6).
+  0.6). ``Jlog3``/``Jlog6`` keep it (J_r⁻¹ at log3's value): 668 and 3950 eps, κ below 0.6.
+- ``Jlog3`` (and ``Jlog6`` through it) above its Taylor threshold: sin θ/(1 − cos θ) carries
+  the rounding of 1 − cos θ, eps/θ² relative, into the diagonal (≈ 1) and into
+  1/θ² − sin θ/(2θ(1 − cos θ)) (≈ 1/12, which cancels): 6.8e6 eps for SO(3) at θ = 1.5e-4
+  (κ 1e-4), 1.1e11 eps for SE(3) at θ = 1.6e-4 with ‖t‖ ≈ 50 (κ 1).
 
 Conventions (declared in ``target()``; every field checked by ``lieverify conformance
 pinocchio``): tangent [v; ω] (``Motion``: "linear" then "angular"), ``tangent_order=rho_phi``;
@@ -71,10 +81,10 @@ are 4×4 homogeneous matrices (``SE3(H)``, ``.homogeneous``), matrices act on co
 
 dtypes: float64 only (the bindings are compiled for double; float32 input is converted).
 
-Not offered: ``pin.Jlog3(R)`` and ``pin.Jlog6(M)``: they are J_r⁻¹ at Log(X) of an element X,
-and the catalogue's ``jr_inv`` takes the tangent; measuring them as ``jr_inv`` would mean
-feeding them ``exp3(φ)``, Pinocchio's own rounding of the input. They wait for a catalogue op
-"Jacobian of Log at an element". SO(3) compose, inverse and act (numpy matrix arithmetic in
+Not offered: ``jr_inv`` (Pinocchio's J_r⁻¹ is ``Jlog3``/``Jlog6`` of an element, offered as
+``jr_inv_log``; measuring them as ``jr_inv`` would mean feeding them ``exp3(φ)``, Pinocchio's own
+rounding of the input); S³ ``jr_inv_log`` (the Python ``Jlog3`` takes a matrix only). SO(3)
+compose, inverse and act (numpy matrix arithmetic in
 Python), SO(3)/SE(3) left Jacobians and their inverses (Pinocchio has none), SE(3) V,
 Sim(3), SO(2), SE(2) (Pinocchio's SE(2) lives in its Lie-group module on configuration
 vectors, not as a spatial-algebra type).
@@ -94,7 +104,8 @@ FILES = "envs/main/pin.txt"
 
 ADAPTERS = [Adapter(
     "pinocchio", __name__, "target", "pin", env="main",
-    description="Pinocchio spatial algebra: SO(3) exp3/log3/Jexp3, SE(3) exp6/log6/Jexp6 and "
+    description="Pinocchio spatial algebra: SO(3) exp3/log3/Jexp3/Jlog3, SE(3) "
+                "exp6/log6/Jexp6/Jlog6 and "
                 "SE3 methods, quaternions (xyzw), float64, one point per call",
     homepage="https://github.com/stack-of-tasks/pinocchio")]
 
@@ -107,11 +118,13 @@ EXPRESSIONS: dict[tuple[str, str], str] = {
     ("SO3", "exp"): "pin.exp3(p)",
     ("SO3", "log"): "pin.log3(p.reshape(3, 3))",
     ("SO3", "jr"): "pin.Jexp3(p)",
+    ("SO3", "jr_inv_log"): "pin.Jlog3(p.reshape(3, 3))",
     ("SO3", "to_quaternion"): "pin.Quaternion(p.reshape(3, 3)).coeffs()",
     ("SO3", "from_quaternion"): "pin.Quaternion(p).toRotationMatrix()",
     ("SE3", "exp"): "pin.exp6(p).homogeneous",
     ("SE3", "log"): f"pin.log6({_M}).vector",
     ("SE3", "jr"): "pin.Jexp6(p)",
+    ("SE3", "jr_inv_log"): f"pin.Jlog6({_M})",
     ("SE3", "adjoint"): f"{_M}.action",
     ("SE3", "compose"): f"({_M} * pin.SE3(v.reshape(4, 4))).homogeneous",
     ("SE3", "inverse"): f"{_M}.inverse().homogeneous",
