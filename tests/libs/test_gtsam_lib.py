@@ -28,7 +28,11 @@ NAMES = ("gtsam", "gtsam-se2")
 PIN = Path(__file__).resolve().parents[2] / "envs" / "main" / "gtsam.txt"
 EPS = np.finfo(np.float64).eps
 # inf outputs, a real defect (see NOT_FINITE below): Pose2::LogmapDerivative at θ = ±fl(2π).
-KNOWN_FAILURES = {("SE2", "jl_inv"): {"near_2pi"}, ("SE2", "jr_inv"): {"near_2pi"}}
+KNOWN_FAILURES = {("SE2", "jl_inv"): {"near_2pi"}, ("SE2", "jr_inv"): {"near_2pi"},
+                  # Logmap's H is LogmapDerivative at Logmap's value: its defects (DEFECTS)
+                  ("SO3", "jr_inv_log"): {"near_pi"},
+                  ("SE3", "jr_inv_log"): {"small", "medium", "near_pi"},
+                  ("SE2", "jr_inv_log"): {"tiny", "small", "medium"}}
 
 
 def test_adapters_are_listed_with_the_pinned_version():
@@ -118,6 +122,29 @@ DEFECTS = [
     # 7.5e14 eps (κ = 1.2e4).
     ("gtsam-se2", "SE2", "jr_inv",
      [["0x1.c0e31cfb2915ep+15", "-0x1.73b20032044d5p+15", "-0x1.56a2998c6aeabp-17"]], 1e14),
+]
+
+DEFECTS += [
+    # Rot3.Logmap(R, H) at θ ≈ π − 1e-3: H = LogmapDerivative of the Log, through the same
+    # near-π Taylor branch of so3::DexpFunctor as jr_inv: 2.5e7 eps (κ = 0.52).
+    ("gtsam", "SO3", "jr_inv_log", [[
+        "-0x1.d3d7a8ce7b17cp-1", "0x1.584a74ccc6efbp-2", "-0x1.d30c8c6882877p-3",
+        "0x1.57d12fdb49122p-2", "0x1.3c59c01df3d60p-2", "-0x1.c799c91c47637p-1",
+        "-0x1.d47159c4c9d06p-3", "-0x1.c782e38451538p-1", "-0x1.94aa62a19978ap-2"]], 1e6),
+    # Pose3.Logmap(X, H) at θ = 1e-3 with |t| = 1.2e5: the Q block of Pose3's
+    # LogmapDerivative at small θ: 611 eps (κ ≤ 1).
+    ("gtsam", "SE3", "jr_inv_log", [[
+        "0x1.ffffeef21a690p-1", "-0x1.1ff3de9f5bf85p-15", "0x1.08257f23513b6p-10",
+        "-0x1.566a15934bb40p+16", "0x1.20212cdfa66aap-15", "0x1.fffffff90da47p-1",
+        "-0x1.5efa20b98d4bdp-16", "-0x1.5dfbee2e7645cp+16", "-0x1.082572c975a75p-10",
+        "0x1.5f8ebb3dcda41p-16", "0x1.ffffeef548cb1p-1", "-0x1.9e15e651cc451p+16",
+        "0x0.0p+0", "0x0.0p+0", "0x0.0p+0", "0x1.0000000000000p+0"]], 100),
+    # Pose2.Logmap(P, H) at θ = 1e-5 with |t| = 2.9e5: Pose2::LogmapDerivative's small-θ
+    # branch (as jr_inv above): 4.9e14 eps (κ = 1).
+    ("gtsam-se2", "SE2", "jr_inv_log", [[
+        "0x1.ffffffff8d24ap-1", "-0x1.56f2ba07f3aa7p-17", "-0x1.1f58911ed1974p+18",
+        "0x1.56f2ba07f3aa7p-17", "0x1.ffffffff8d24ap-1", "-0x1.80f0c467ccac4p+0",
+        "0x0.0p+0", "0x0.0p+0", "0x1.0000000000000p+0"]], 1e13),
 ]
 
 # Outputs that are not finite where the reference is: Pose2::LogmapDerivative at θ = −fl(2π).

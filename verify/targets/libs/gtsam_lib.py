@@ -26,6 +26,8 @@ SO3   exp, log      ``Rot3.Expmap(a).matrix()``, ``Rot3.Logmap(Rot3(R))``
       jl, jl_inv    ``so3.DexpFunctor(a).leftJacobian()``, ``f.InvJacobian().left()`` with
                     ``f = so3.DexpFunctor(a)`` kept alive (see "Binding hazard" below)
       adjoint       ``Rot3(R).AdjointMap()``; compose, inverse, act (``rotate``)
+      jr_inv_log    ``Rot3.Logmap(Rot3(R), H)``: the wrapper fills the numpy array H with
+                    the OptionalJacobian of Logmap, J_r⁻¹ at its own Log (``Rot3.cpp``)
       to_quaternion ``Rot3(R).toQuaternion()`` → [w, x, y, z] (Eigen's matrix → quaternion; w
                     may come out negative: the metric accepts ±q and counts sign flips)
       from_quaternion ``Rot3.Quaternion(w, x, y, z).matrix()``
@@ -38,6 +40,9 @@ SE3   exp, log      ``Pose3.Expmap(a).matrix()``, ``Pose3.Logmap(Pose3(X))``
                     matrix that ``Pose3::Expmap`` applies to v (``Pose3.cpp``:
                     ``local.applyLeftJacobian(v)``)
       adjoint       ``Pose3(X).AdjointMap()``; compose, inverse, act (``transformFrom``)
+      jr_inv_log    ``Pose3.Logmap(Pose3(X), H)``: ``Pose3.cpp``: "if (Hpose) *Hpose =
+                    LogmapDerivative(xi)" at its own Log ξ (likewise ``Rot2.Logmap(R, H)``,
+                    [1], and ``Pose2.Logmap(P, H)``); Similarity3's Logmap has no H
 Sim3  exp, log      ``Similarity3.Expmap(a).matrix()``, ``Similarity3.Logmap(Similarity3(X))``
       adjoint       ``Similarity3(X).AdjointMap()``; compose, inverse, act (``transformFrom``)
 SE2   (gtsam-se2) exp, log ``Pose2.Expmap(a).matrix()``, ``Pose2.Logmap(P)`` with
@@ -108,6 +113,7 @@ _ROT2_B = _ROT2_A.replace("a[", "b[")
 EXPRESSIONS: dict[tuple[str, str], str] = {
     ("SO2", "exp"): "gtsam.Rot2.Expmap(a).matrix()",
     ("SO2", "log"): f"gtsam.Rot2.Logmap({_ROT2_A})",
+    ("SO2", "jr_inv_log"): f"[gtsam.Rot2.Logmap({_ROT2_A}, h := np.zeros((1, 1))), h][1]",
     ("SO2", "adjoint"): f"{_ROT2_A}.AdjointMap()",
     ("SO2", "compose"): f"{_ROT2_A}.compose({_ROT2_B}).matrix()",
     ("SO2", "inverse"): f"{_ROT2_A}.inverse().matrix()",
@@ -116,6 +122,8 @@ EXPRESSIONS: dict[tuple[str, str], str] = {
     ("SO3", "log"): "gtsam.Rot3.Logmap(gtsam.Rot3(a.reshape(3, 3)))",
     ("SO3", "jr"): "gtsam.Rot3.ExpmapDerivative(a)",
     ("SO3", "jr_inv"): "gtsam.Rot3.LogmapDerivative(a)",
+    ("SO3", "jr_inv_log"): "[gtsam.Rot3.Logmap(gtsam.Rot3(a.reshape(3, 3)), "
+                           "h := np.zeros((3, 3))), h][1]",
     ("SO3", "jl"): "gtsam.so3.DexpFunctor(a).leftJacobian()",
     ("SO3", "jl_inv"): "(f := gtsam.so3.DexpFunctor(a)).InvJacobian().left()",
     ("SO3", "adjoint"): "gtsam.Rot3(a.reshape(3, 3)).AdjointMap()",
@@ -130,6 +138,8 @@ EXPRESSIONS: dict[tuple[str, str], str] = {
     ("SE3", "log"): "gtsam.Pose3.Logmap(gtsam.Pose3(a.reshape(4, 4)))",
     ("SE3", "jr"): "gtsam.Pose3.ExpmapDerivative(a)",
     ("SE3", "jr_inv"): "gtsam.Pose3.LogmapDerivative(a)",
+    ("SE3", "jr_inv_log"): "[gtsam.Pose3.Logmap(gtsam.Pose3(a.reshape(4, 4)), "
+                           "h := np.zeros((6, 6))), h][1]",
     ("SE3", "jl"): "gtsam.Pose3.ExpmapDerivative(-a)",
     ("SE3", "jl_inv"): "gtsam.Pose3.LogmapDerivative(-a)",
     ("SE3", "V"): "gtsam.so3.DexpFunctor(a[:3]).leftJacobian()",
@@ -150,6 +160,7 @@ EXPRESSIONS: dict[tuple[str, str], str] = {
     ("SE2", "log"): f"gtsam.Pose2.Logmap({_POSE2_A})",
     ("SE2", "jr"): "gtsam.Pose2.ExpmapDerivative(a)",
     ("SE2", "jr_inv"): "gtsam.Pose2.LogmapDerivative(a)",
+    ("SE2", "jr_inv_log"): f"[gtsam.Pose2.Logmap({_POSE2_A}, h := np.zeros((3, 3))), h][1]",
     ("SE2", "jl"): "gtsam.Pose2.ExpmapDerivative(-a)",
     ("SE2", "jl_inv"): "gtsam.Pose2.LogmapDerivative(-a)",
     ("SE2", "adjoint"): f"{_POSE2_A}.AdjointMap()",
