@@ -33,8 +33,14 @@ lint: setup
 # verify/drivers/build/ and installing what it needs.
 DRIVER_DIRS := $(patsubst %/Makefile,%,$(wildcard verify/drivers/*/Makefile))
 
-drivers:
-	@for d in $(DRIVER_DIRS); do $(MAKE) -j2 -C $$d || exit 1; done
+# One job per driver folder: under `make -jN` (as `make test` runs it) they build side by
+# side; their apt installs take turns on one lock (APT_LOCK in each Makefile).
+DRIVER_JOBS := $(addprefix driver-,$(notdir $(DRIVER_DIRS)))
+.PHONY: $(DRIVER_JOBS)
+drivers: $(DRIVER_JOBS)
+
+$(DRIVER_JOBS): driver-%:
+	$(MAKE) -C verify/drivers/$*
 
 # The Python set-up (mostly downloads) and the driver builds (compilers) run side by side.
 # Then the tests that compare float outputs with stored ones (marked `dispatch`) run again as

@@ -23,6 +23,8 @@ JAR     := target/commons-math-driver.jar
 OUTPUTS := $(BUILD)/commons-math $(BUILD)/commons-math.json
 APTGET  ?= apt-get
 APT     := DEBIAN_FRONTEND=noninteractive $(APTGET) -qq -y --no-install-recommends
+# apt and dpkg take one lock: driver builds that run side by side take their turns here
+APT_LOCK ?= flock /tmp/lieverify-apt.lock
 MVNOPTS := -q -B -Dstyle.color=never
 JVMOPTS := -XX:+UseSerialGC -Xshare:auto
 
@@ -34,8 +36,8 @@ all:
 	@if [ "$$(id -u)" = 0 ]; then sudo=; elif command -v sudo >/dev/null 2>&1; then sudo="sudo -n"; \
 	else echo "java driver: java/mvn not found and this user cannot install them (need root); not built."; exit 0; fi; \
 	echo "java driver: java/mvn not found (JAVA='$(JAVA)' MVN='$(MVN)'); installing openjdk-17-jdk-headless maven"; \
-	{ $$sudo env $(APT) install openjdk-17-jdk-headless maven >/dev/null 2>&1 || \
-	  { $$sudo $(APTGET) -qq update >/dev/null 2>&1 && $$sudo env $(APT) install openjdk-17-jdk-headless maven >/dev/null 2>&1; }; } && \
+	{ $$sudo $(APT_LOCK) env $(APT) install openjdk-17-jdk-headless maven >/dev/null 2>&1 || \
+	  { $$sudo $(APT_LOCK) $(APTGET) -qq update >/dev/null 2>&1 && $$sudo $(APT_LOCK) env $(APT) install openjdk-17-jdk-headless maven >/dev/null 2>&1; }; } && \
 	java=$$(command -v java) && mvn=$$(command -v mvn) && \
 	$(MAKE) --no-print-directory all JAVA="$$java" MVN="$$mvn" || \
 	echo "java driver: could not install java and maven; not built."

@@ -17,6 +17,8 @@ NAMES   := gl-matrix three
 STAMP   := node_modules/.package-lock.json
 OUTPUTS := $(foreach n,$(NAMES),$(BUILD)/$(n) $(BUILD)/$(n).json)
 APT     := DEBIAN_FRONTEND=noninteractive apt-get -qq -y --no-install-recommends
+# apt and dpkg take one lock: driver builds that run side by side take their turns here
+APT_LOCK ?= flock /tmp/lieverify-apt.lock
 
 .PHONY: all clean
 ifeq ($(and $(NODE),$(NPM)),)
@@ -25,8 +27,8 @@ all:
 	@if [ "$$(id -u)" = 0 ]; then sudo=; elif command -v sudo >/dev/null 2>&1; then sudo="sudo -n"; \
 	else echo "js drivers: node/npm not found and this user cannot install them (need root); not built."; exit 0; fi; \
 	echo "js drivers: installing nodejs npm"; \
-	{ $$sudo env $(APT) install nodejs npm >/dev/null 2>&1 || \
-	  { $$sudo apt-get -qq update >/dev/null && $$sudo env $(APT) install nodejs npm >/dev/null; }; } && \
+	{ $$sudo $(APT_LOCK) env $(APT) install nodejs npm >/dev/null 2>&1 || \
+	  { $$sudo $(APT_LOCK) apt-get -qq update >/dev/null && $$sudo $(APT_LOCK) env $(APT) install nodejs npm >/dev/null; }; } && \
 	command -v node >/dev/null && command -v npm >/dev/null && $(MAKE) --no-print-directory all || \
 	echo "js drivers: could not install nodejs and npm; not built."
 else
