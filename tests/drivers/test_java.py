@@ -360,7 +360,7 @@ def test_snippet_kernels_are_the_drivers_methods_and_inputs_are_exact_literals()
         values = [[(k + 1) * 2.0**-1074 * (-1) ** j + j for j in range(s)]
                   for k, s in enumerate(sizes)]
         text = snippet(NAME, group, op, "float64", [[v.hex() for v in vs] for vs in values])
-        kernel = java_targets.OPS[(group, op)]
+        kernel = java_targets._table()[(group, op)]
         method = java_targets.kernel_source(kernel)
         assert method in text and method in source
         assert "public final class Repro" in text and "public static void main" in text

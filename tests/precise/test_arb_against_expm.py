@@ -190,7 +190,14 @@ def test_against_independent_mpmath(group, op, conv):
         elif op in ("jl_inv_log", "jr_inv_log"):
             # J⁻¹ of the checked principal Log (Newton on expm(τ^) = X from the Arb Log, or the
             # quaternion's own Log), by the series Σ adⁿ/(n+1)! and mpmath's inverse
+            # the op is the certified Log (checked above on every element) fed to J⁻¹ (checked
+            # above on every tangent): every third element and each on the branch cut check
+            # the composition, at a third of the mpmath series' cost
             x = elements(group, conv)
+            cut = evaluate(group, "log", [x], conv).branch_cut
+            keep = np.zeros(len(x), bool)
+            keep[::3] = True
+            x = x[keep | cut]
             t = evaluate(group, op, [x], conv)
             logs = evaluate(group, "log", [x], conv)
             assert (t.branch_cut == logs.branch_cut).all()

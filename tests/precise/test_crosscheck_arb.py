@@ -105,6 +105,10 @@ def inputs_for(group: str, op: str, conv: Convention) -> list[np.ndarray]:
         q = evaluate("S3", "exp", [_tangents("S3", conv)], conv).rounded
         return [np.vstack([q, 3.7 * q[2:4], (1 + 2**-30) * q[5:6]])]
     x = _elements(group, conv)
+    if op in ("jl_inv_log", "jr_inv_log"):
+        # Log and J⁻¹ are compared on every probe on their own: every third element checks
+        # that the two backends compose them alike
+        return [x[::3]]
     if kinds == ("element",):
         return [x]
     if kinds == ("element", "element"):

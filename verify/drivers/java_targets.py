@@ -9,7 +9,7 @@ orthogonality correction, then ``mat2quat``), SO(3) from_quaternion and S³ adjo
 catalogue's R(q/‖q‖)), S³ compose (``applyTo(Rotation)``, i.e. ``compose(r,
 VECTOR_OPERATOR)``), inverse (``revert()``) and act (``applyTo(Vector3D)``); and, from
 ``org.apache.commons.math3.linear``, SO(3) compose / inverse / act by
-``Array2DRowRealMatrix.multiply`` / ``transpose`` / ``operate``. ``OPS`` below is the mapping,
+``Array2DRowRealMatrix.multiply`` / ``transpose`` / ``operate``. ``_table()`` is the mapping,
 as data, read from ``Driver.java`` itself; the kernels there are what the driver runs.
 
 Conventions (declared in the driver's hello; ``CONVENTION`` and ``QUATERNION_SENSE`` here):
@@ -82,7 +82,11 @@ _OP = re.compile(r'op\("(\w+)", "(\w+)", [^;]*?in -> (k_\w+)\(', re.S)
 
 
 def _source() -> str:
-    return SOURCE.read_text(encoding="utf-8")
+    try:
+        return SOURCE.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise FileNotFoundError(f"{SOURCE}: the Java driver's source is not in this "
+                                "installation (a wheel carries no driver sources)") from None
 
 
 def pinned_version() -> str:
@@ -104,12 +108,12 @@ DRIVERS = [Driver(NAME, "Java", NAME, description=DESCRIPTION, build=_build())]
 
 
 def _table() -> dict[tuple[str, str], str]:
-    """(group, op) → the kernel method of Driver.java serving it."""
+    """(group, op) → the kernel method of Driver.java serving it (its comment says which
+    Commons Math call); read when asked, so that an installation without the driver's
+    source (a wheel) still imports this module."""
     return {(g, o): k for g, o, k in _OP.findall(_source())}
 
 
-OPS = _table()
-"""(group, op) → the kernel method in Driver.java (its comment says which Commons Math call)."""
 
 
 def ops_of(target_name: str) -> list[tuple[str, str]]:

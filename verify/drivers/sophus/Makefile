@@ -24,7 +24,8 @@ PROTOCOL  := ../eigen/protocol.hpp
 
 # ../shared/vendor beside the repository, and beside the main checkout of a worktree.
 COMMON    := $(shell git -C $(ROOT) rev-parse --path-format=absolute --git-common-dir 2>/dev/null)
-VENDORS   := $(abspath $(ROOT)/../shared/vendor) $(if $(COMMON),$(abspath $(COMMON)/../../shared/vendor))
+OWN_VENDOR := $(abspath $(ROOT)/../shared/vendor)
+VENDORS   := $(OWN_VENDOR) $(filter-out $(OWN_VENDOR),$(if $(COMMON),$(abspath $(COMMON)/../../shared/vendor)))
 find       = $(patsubst %/$(2),%,$(firstword $(wildcard $(addsuffix /$(1)/$(2),$(VENDORS)))))
 
 SOPHUS_DIR ?= $(call find,sophus-1.24.6,sophus/so3.hpp)
