@@ -79,19 +79,30 @@ def terms_needed(bits: int) -> int:
     return max(2, math.ceil(bits / -math.log2(R_MAX / RHO)))
 
 
-_COEFFS: dict[tuple[str, int], tuple[list[arb], bool, arb]] = {}
+_COEFFS: dict[tuple[str, int, int], tuple[list[arb], bool, arb]] = {}
 
 
-def _prepared(name: str, bits: int) -> tuple[list[arb], bool, arb]:
-    """(coefficients c_0..c_N at this precision, whether f is even, M) for the worst |θ|."""
-    key = (name, bits)
+def _prepared(name: str, bits: int, order: int) -> tuple[list[arb], bool, arb]:
+    """(coefficients c_0..c_order at this precision, whether f is even, M)."""
+    key = (name, bits, order)
     cached = _COEFFS.get(key)
     if cached is None:
-        rationals = _rationals(name, terms_needed(bits + 8))
+        rationals = _rationals(name, order)
         even = all(c == 0 for c in rationals[1::2])
         cached = ([arb(int(c.p)) / int(c.q) for c in rationals], even, cauchy_bound(name))
         _COEFFS[key] = cached
     return cached
+
+
+def order_for(bits: int, log_r: float) -> int:
+    """The series order to prepare for |θ| ≤ 2^log_r at ``bits``: the fewest terms whose tail
+    is below 2^−(bits+8) there, rounded up to a multiple of 16 (few distinct expansions, each
+    exact and cached) and never more than the worst case |θ| = R_MAX needs. The exact rational
+    series is costly to expand (the order-684 one that 4096 bits need at R_MAX took minutes),
+    while a tiny θ needs only a handful of terms at any precision."""
+    worst = terms_needed(bits + 8)
+    need = math.ceil((bits + 8) / -log_r) if log_r < 0 else worst
+    return min(worst, max(16, -(-need // 16) * 16))
 
 
 def evaluate(names: Sequence[str], theta: arb) -> list[arb]:
@@ -101,11 +112,12 @@ def evaluate(names: Sequence[str], theta: arb) -> list[arb]:
     if not r <= R_MAX:
         raise ValueError(f"series for {', '.join(names)} used at |θ| = {theta} > {R_MAX}")
     bits = ctx.prec
-    prepared = [_prepared(name, bits) for name in names]
     if r.is_zero():
-        return [p[0][0] for p in prepared]
+        return [_prepared(name, bits, 2)[0][0] for name in names]
     rf = float(r)
     log_r = math.log2(rf) if rf > 0 else -1075.0
+    order = order_for(bits, log_r)
+    prepared = [_prepared(name, bits, order) for name in names]
     q = r / RHO
     t2 = theta * theta
     out = []
