@@ -97,7 +97,7 @@ def test_jacobian_near_pi_is_wrong_inside_a_batch(worker):
         # The second point is not near π and is unaffected.
         assert normwise_eps(batched[1:], evaluate("SO3", op, [batch[1:]], NOTE)) < 4
     # The same with the library's public API alone.
-    program = lib.IMPORTS + (
+    program = "import numpy as np\n" + lib.IMPORTS + (
         "\nimport json\n"
         f"x = np.array({[[v.hex() for v in row] for row in batch]!r})\n"
         "x = np.vectorize(float.fromhex)(x)\n"

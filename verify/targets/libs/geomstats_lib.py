@@ -81,12 +81,10 @@ column picked). ``snippet`` prints the same expression as a program.
 
 from __future__ import annotations
 
-import glob
-import importlib.metadata
-import json
 import os
 
-from verify.targets.libs import VENVS, Adapter, LibraryNotInstalled, in_env, install_hint
+from verify.targets.libs import Adapter, LibraryNotInstalled
+from verify.targets.libs._expressions import Library
 
 REQUIREMENT = ["geomstats==2.8.0", "numpy==2.3.5", "scipy==1.17.1"]
 FILES = "envs/own/geomstats.txt"
@@ -100,7 +98,6 @@ IMPORTS = """import os
 
 os.environ["GEOMSTATS_BACKEND"] = "numpy"
 
-import numpy as np
 from geomstats.geometry.special_euclidean import SpecialEuclidean
 from geomstats.geometry.special_orthogonal import SpecialOrthogonal
 
@@ -133,81 +130,18 @@ EXPRESSIONS: dict[tuple[str, str], str] = {
 }
 
 
-def _venv_version() -> str:
-    """The geomstats version installed in .venvs/geomstats, read from its metadata."""
-    paths = glob.glob(str(VENVS / "geomstats" / "lib" / "python*" / "site-packages"))
-    for dist in importlib.metadata.distributions(name="geomstats", path=paths):
-        return dist.version
-    return "unknown"
-
-
-def _namespace() -> dict:
+def _numpy_backend() -> None:
+    """The numpy backend is what is measured: refuse another one set by the user."""
     backend = os.environ.get("GEOMSTATS_BACKEND", "numpy")
     if backend != "numpy":
         raise LibraryNotInstalled(f"the geomstats adapter measures the numpy backend, but "
                                   f"GEOMSTATS_BACKEND={backend!r}; unset it or set it to numpy")
-    os.environ["GEOMSTATS_BACKEND"] = "numpy"
-    namespace: dict = {}
-    try:
-        exec(compile(IMPORTS, "<geomstats imports>", "exec"), namespace)  # fixed text above
-    except ImportError as exc:
-        raise LibraryNotInstalled(
-            f"geomstats is not importable ({exc}); "
-            f"{install_hint(REQUIREMENT, 'own', 'geomstats', FILES)}") from None
-    return namespace
 
 
-def _function(group: str, op: str, expression: str, namespace: dict):
-    np = namespace["np"]
-    code = compile(f"lambda x0, x1=None: {expression}", f"<geomstats {group}.{op}>", "eval")
-    f = eval(code, namespace)  # our fixed expressions above, never input
-    return lambda *inputs: f(*(np.ascontiguousarray(x, dtype=np.float64) for x in inputs))
-
-
-def target():
-    from reference.conventions import Convention
-    from verify.targets.base import Target
-
-    adapter = ADAPTERS[0]
-    # phi_rho: SE(3) vectors are [rot_vec, translation]; wxyz: cos(θ/2) first.
-    convention = Convention(tangent_order="phi_rho", quaternion_order="wxyz",
-                            rotation_form="matrix")
-    if not in_env(adapter):
-        python = adapter.python()
-        if python is None:
-            raise LibraryNotInstalled(
-                f"geomstats runs in its own environment {VENVS / 'geomstats'}, which is missing: "
-                f"{install_hint(REQUIREMENT, 'own', 'geomstats', FILES)}")
-        t = Target("geomstats", _venv_version(), convention=convention, dtypes=("float64",),
-                   description=adapter.description, python=python)
-        for group, op in EXPRESSIONS:
-            t.add(group, op, _runs_in_own_env)
-        return t
-    namespace = _namespace()
-    t = Target("geomstats", importlib.metadata.version("geomstats"), convention=convention,
-               dtypes=("float64",),  # numpy backend constants are float64
-               description=adapter.description)
-    for (group, op), expression in EXPRESSIONS.items():
-        t.add(group, op, _function(group, op, expression, namespace))
-    return t
-
-
-def _runs_in_own_env(*inputs):
-    raise LibraryNotInstalled("geomstats ops run in .venvs/geomstats through the worker "
-                              "protocol (WorkerClient.for_target('geomstats')), not here")
-
-
-def snippet(group: str, op: str, dtype: str, inputs_hex: list[list[str]]) -> str:
-    """A stand-alone program computing ``group.op`` at one point as the adapter does (run it
-    with .venvs/geomstats/bin/python); it prints one line, a JSON list of the output entries as
-    hex strings (our layout)."""
-    if (group, op) not in EXPRESSIONS:
-        raise ValueError(f"geomstats adapter does not offer {group}.{op}")
-    if dtype != "float64":
-        raise ValueError(f"geomstats adapter computes in float64 only, not {dtype!r}")
-    lines = ["import json", IMPORTS, ""]
-    for i, values in enumerate(inputs_hex):
-        lines.append(f"x{i} = np.array([[float.fromhex(h) for h in {json.dumps(values)}]])")
-    lines.append(f"out = {EXPRESSIONS[(group, op)]}")
-    lines.append("print(json.dumps([float(v).hex() for v in np.asarray(out).ravel()]))")
-    return "\n".join(lines) + "\n"
+LIBRARY = Library(
+    ADAPTERS[0], REQUIREMENT, FILES, IMPORTS, EXPRESSIONS, check=_numpy_backend,
+    # phi_rho: SE(3) vectors are [rot_vec, translation]; wxyz: cos(θ/2) first; the numpy
+    # backend's constants are float64.
+    convention_fields={"tangent_order": "phi_rho", "quaternion_order": "wxyz",
+                       "rotation_form": "matrix"})
+target, snippet, _convention = LIBRARY.target, LIBRARY.snippet, LIBRARY.convention

@@ -84,9 +84,8 @@ expression as a stand-alone program.
 
 from __future__ import annotations
 
-import json
-
-from verify.targets.libs import Adapter, LibraryNotInstalled, install_hint, version
+from verify.targets.libs import Adapter
+from verify.targets.libs._expressions import Library
 
 REQUIREMENT = "gtsam==4.3.0"
 FILES = "envs/main/gtsam.txt"
@@ -170,79 +169,31 @@ EXPRESSIONS: dict[tuple[str, str], str] = {
 }
 
 
-def _namespace() -> dict:
-    try:
-        import gtsam
-        import numpy as np
-    except ImportError as exc:
-        raise LibraryNotInstalled(
-            f"gtsam is not importable ({exc}); "
-            f"{install_hint(REQUIREMENT, files=FILES)}") from None
-    return {"np": np, "gtsam": gtsam}
+IMPORTS = "import gtsam"
+
+# wxyz: Rot3.Quaternion(w, x, y, z); R_t_sinv: Similarity3::matrix() is [R t; 0 1/s];
+# tangent order: Pose3/Similarity3 [ω, v(, λ)] (phi_rho), Pose2 [x, y, θ] (rho_phi).
+_CONVENTION = {"quaternion_order": "wxyz", "sim3_matrix": "R_t_sinv", "rotation_form": "matrix"}
 
 
-def _per_point(group: str, op: str, expression: str, namespace: dict, size: int):
-    """The batched op: the expression at each point in turn (GTSAM has no batched API)."""
-    code = compile(f"lambda a, b=None: {expression}", f"<gtsam {group}.{op}>", "eval")
-    one = eval(code, namespace)  # our fixed expressions above, never input
-    np = namespace["np"]
-
-    def batched(x0, x1=None):
-        out = np.empty((x0.shape[0], size), np.float64)
-        for i in range(x0.shape[0]):
-            value = one(x0[i]) if x1 is None else one(x0[i], x1[i])
-            out[i] = np.asarray(value, np.float64).ravel()
-        return out
-
-    return batched
+def _library(adapter: Adapter, groups: set[str], tangent_order: str) -> Library:
+    """``adapter``'s ops (those of ``groups``), one point at a time (GTSAM has no batched
+    API): the inputs are a (and b)."""
+    return Library(adapter, REQUIREMENT, FILES, IMPORTS,
+                   {key: e for key, e in EXPRESSIONS.items() if key[0] in groups},
+                   convention_fields={**_CONVENTION, "tangent_order": tangent_order},
+                   per_point=True, arguments=("a", "b"))
 
 
-def _build(name: str, groups: tuple[str, ...], tangent_order: str):
-    from reference.conventions import Convention
-    from verify.targets.base import Target, signature
+LIBRARIES = {"gtsam": _library(ADAPTERS[0], {"SO2", "SO3", "SE3", "Sim3"}, "phi_rho"),
+             "gtsam-se2": _library(ADAPTERS[1], {"SE2"}, "rho_phi")}
 
-    namespace = _namespace()
-    adapter = next(a for a in ADAPTERS if a.name == name)
-    t = Target(
-        name, version("gtsam") or "unknown",
-        # wxyz: Rot3.Quaternion(w, x, y, z); R_t_sinv: Similarity3::matrix() is [R t; 0 1/s];
-        # tangent order: Pose3/Similarity3 [ω, v(, λ)] (phi_rho), Pose2 [x, y, θ] (rho_phi).
-        convention=Convention(tangent_order=tangent_order, quaternion_order="wxyz",
-                              sim3_matrix="R_t_sinv", rotation_form="matrix"),
-        dtypes=("float64",),
-        description=adapter.description)
-    for (group, op), expression in EXPRESSIONS.items():
-        if group in groups:
-            size = signature(group, op, t.convention).output
-            t.add(group, op, _per_point(group, op, expression, namespace, size))
-    return t
-
-
-def target():
-    """SO(2), SO(3), SE(3), Sim(3): tangents rotation first."""
-    return _build("gtsam", ("SO2", "SO3", "SE3", "Sim3"), "phi_rho")
-
-
-def target_se2():
-    """SE(2) (Pose2): tangent [x, y, θ], translation first."""
-    return _build("gtsam-se2", ("SE2",), "rho_phi")
+target = LIBRARIES["gtsam"].target  # SO(2), SO(3), SE(3), Sim(3): tangents rotation first
+target_se2 = LIBRARIES["gtsam-se2"].target  # SE(2) (Pose2): tangent [x, y, θ]
 
 
 def snippet(group: str, op: str, dtype: str, inputs_hex: list[list[str]]) -> str:
-    """A stand-alone program computing ``group.op`` at one point as the adapter does.
-
-    ``inputs_hex`` holds one list per input of the op, that input's entries as hex floats (our
-    layout: SE(2) tangents [x, y, θ], the others rotation first). The program prints one line:
-    a JSON list of the output entries as hex strings.
-    """
-    if (group, op) not in EXPRESSIONS:
-        raise ValueError(f"gtsam adapter does not offer {group}.{op}")
-    if dtype != "float64":
-        raise ValueError(f"gtsam adapter computes in float64 only, not {dtype!r}")
-    lines = ["import json", "", "import numpy as np", "", "import gtsam", ""]
-    for name, values in zip("ab", inputs_hex):
-        lines.append(f"{name} = np.array([float.fromhex(h) for h in {json.dumps(values)}])")
-    lines.append(f"out = {EXPRESSIONS[(group, op)]}")
-    lines.append("print(json.dumps([float(v).hex() for v in "
-                 "np.asarray(out, np.float64).ravel()]))")
-    return "\n".join(lines) + "\n"
+    """A stand-alone program computing ``group.op`` at one point as the adapter does (SE(2)
+    tangents [x, y, θ], the others rotation first); see ``Library.snippet``."""
+    return LIBRARIES["gtsam-se2" if group == "SE2" else "gtsam"].snippet(group, op, dtype,
+                                                                          inputs_hex)

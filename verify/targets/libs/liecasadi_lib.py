@@ -77,9 +77,8 @@ row, its output only reshaped. ``snippet`` prints the same expression as a progr
 
 from __future__ import annotations
 
-import json
-
-from verify.targets.libs import Adapter, LibraryNotInstalled, install_hint, version
+from verify.targets.libs import Adapter
+from verify.targets.libs._expressions import Library
 
 REQUIREMENT = ["liecasadi==0.0.7", "casadi==3.8.2"]
 FILES = "envs/main/liecasadi.txt"
@@ -122,68 +121,9 @@ EXPRESSIONS: dict[tuple[str, str], str] = {
     ("S3", "adjoint"): f"{_Q}.as_matrix()",
 }
 
-
-def _namespace() -> dict:
-    try:
-        import casadi as cs
-        import numpy as np
-        from liecasadi import SE3, SO3, SE3Tangent, SO3Tangent
-    except ImportError as exc:
-        raise LibraryNotInstalled(
-            f"liecasadi is not importable ({exc}); "
-            f"{install_hint(REQUIREMENT, files=FILES)}") from None
-    return {"np": np, "cs": cs, "SE3": SE3, "SO3": SO3, "SE3Tangent": SE3Tangent,
-            "SO3Tangent": SO3Tangent}
-
-
-def _convention():
-    from reference.conventions import Convention
-
-    # [v; ω], xyzw, SE3 as (quaternion, position): see the docstring.
-    return Convention(tangent_order="rho_phi", quaternion_order="xyzw",
-                      rotation_form="quaternion")
-
-
-def _function(group: str, op: str, expression: str, namespace: dict):
-    from reference.ops import output_size
-
-    np = namespace["np"]
-    m = output_size(group, op, _convention())
-    code = compile(f"lambda p, v=None: {expression}", f"<liecasadi {group}.{op}>", "eval")
-    f = eval(code, namespace)  # our fixed expressions above, never input
-
-    def call(*inputs):
-        rows = zip(*(np.asarray(x, dtype=np.float64) for x in inputs))
-        out = [np.asarray(f(*points), dtype=np.float64).ravel() for points in rows]
-        return np.array(out).reshape(len(inputs[0]), m)
-
-    return call
-
-
-def target():
-    from verify.targets.base import Target
-
-    namespace = _namespace()
-    t = Target(
-        "liecasadi", version("liecasadi") or "unknown",
-        convention=_convention(),
-        dtypes=("float64",),  # casadi.DM is double
-        description=ADAPTERS[0].description)
-    for (group, op), expression in EXPRESSIONS.items():
-        t.add(group, op, _function(group, op, expression, namespace))
-    return t
-
-
-def snippet(group: str, op: str, dtype: str, inputs_hex: list[list[str]]) -> str:
-    """A stand-alone program computing ``group.op`` at one point as the adapter does; it prints
-    one line, a JSON list of the output entries as hex strings (our layout)."""
-    if (group, op) not in EXPRESSIONS:
-        raise ValueError(f"liecasadi adapter does not offer {group}.{op}")
-    if dtype != "float64":
-        raise ValueError(f"liecasadi adapter computes in float64 only, not {dtype!r}")
-    lines = ["import json", "", "import numpy as np", IMPORTS, ""]
-    for name, values in zip(("p", "v"), inputs_hex):
-        lines.append(f"{name} = np.array([float.fromhex(h) for h in {json.dumps(values)}])")
-    lines.append(f"out = {EXPRESSIONS[(group, op)]}")
-    lines.append("print(json.dumps([float(x).hex() for x in np.asarray(out).ravel()]))")
-    return "\n".join(lines) + "\n"
+LIBRARY = Library(
+    ADAPTERS[0], REQUIREMENT, FILES, IMPORTS, EXPRESSIONS, per_point=True,
+    # [v; ω], xyzw, SE3 as (quaternion, position): see the docstring; casadi.DM is double.
+    convention_fields={"tangent_order": "rho_phi", "quaternion_order": "xyzw",
+                       "rotation_form": "quaternion"})
+target, snippet, _convention = LIBRARY.target, LIBRARY.snippet, LIBRARY.convention

@@ -47,9 +47,8 @@ stand-alone program.
 
 from __future__ import annotations
 
-import json
-
-from verify.targets.libs import Adapter, LibraryNotInstalled, install_hint, version
+from verify.targets.libs import Adapter
+from verify.targets.libs._expressions import Library, each_row
 
 REQUIREMENT = "lielab==0.5.2"
 FILES = "envs/main/lielab.txt"
@@ -63,13 +62,6 @@ ADAPTERS = [Adapter(
 IMPORTS = "import lielab\nD = lielab.domain\nF = lielab.functions"
 
 
-def _loop(call: str, *args: str) -> str:
-    """One library call per row; ``args`` name the rows of x0, x1 inside ``call``."""
-    rows = ", ".join(args)
-    source = "x0" if len(args) == 1 else "zip(x0, x1)"
-    return f"np.array([np.asarray({call}).ravel() for {rows} in {source}])"
-
-
 # group -> (algebra class, group class, matrix size, basis size parameter n, dof)
 _GROUPS = {"SO2": ("D.so", "D.SO", 2, 2, 1), "SE2": ("D.se", "D.SE", 3, 2, 3),
            "SO3": ("D.so", "D.SO", 3, 3, 3), "SE3": ("D.se", "D.SE", 4, 3, 6)}
@@ -78,76 +70,25 @@ _GROUPS = {"SO2": ("D.so", "D.SO", 2, 2, 1), "SE2": ("D.se", "D.SE", 3, 2, 3),
 EXPRESSIONS: dict[tuple[str, str], str] = {}
 for _g, (_alg, _grp, _d, _n, _dof) in _GROUPS.items():
     _X = f"{_grp}(m.reshape({_d}, {_d}))"
-    EXPRESSIONS[(_g, "exp")] = _loop(f"F.exp({_alg}.from_vector(v)).get_matrix()", "v")
-    EXPRESSIONS[(_g, "log")] = _loop(f"F.log({_X}).get_vector()", "m")
-    EXPRESSIONS[(_g, "jl")] = _loop(f"F.dexp({_alg}.from_vector(v)).get_matrix()", "v")
-    EXPRESSIONS[(_g, "jl_inv")] = _loop(f"F.dexpinv({_alg}.from_vector(v)).get_matrix()", "v")
-    EXPRESSIONS[(_g, "adjoint")] = _loop(
+    EXPRESSIONS[(_g, "exp")] = each_row(f"F.exp({_alg}.from_vector(v)).get_matrix()", "v")
+    EXPRESSIONS[(_g, "log")] = each_row(f"F.log({_X}).get_vector()", "m")
+    EXPRESSIONS[(_g, "jl")] = each_row(f"F.dexp({_alg}.from_vector(v)).get_matrix()", "v")
+    EXPRESSIONS[(_g, "jl_inv")] = each_row(f"F.dexpinv({_alg}.from_vector(v)).get_matrix()", "v")
+    EXPRESSIONS[(_g, "adjoint")] = each_row(
         f"np.column_stack([F.Ad({_X}, {_alg}.basis(i, {_n})).get_vector() "
         f"for i in range({_dof})])", "m")
-    EXPRESSIONS[(_g, "compose")] = _loop(
+    EXPRESSIONS[(_g, "compose")] = each_row(
         f"({_grp}(a.reshape({_d}, {_d})) * {_grp}(b.reshape({_d}, {_d}))).get_matrix()",
         "a", "b")
-    EXPRESSIONS[(_g, "inverse")] = _loop(f"{_X}.inverse().get_matrix()", "m")
+    EXPRESSIONS[(_g, "inverse")] = each_row(f"{_X}.inverse().get_matrix()", "m")
 del _g, _alg, _grp, _d, _n, _dof, _X
-EXPRESSIONS[("SO3", "to_quaternion")] = _loop("D.SO(m.reshape(3, 3)).to_quaternion()", "m")
-EXPRESSIONS[("SO3", "from_quaternion")] = _loop(
+EXPRESSIONS[("SO3", "to_quaternion")] = each_row("D.SO(m.reshape(3, 3)).to_quaternion()", "m")
+EXPRESSIONS[("SO3", "from_quaternion")] = each_row(
     "D.SO.from_quaternion(*(float(c) for c in q)).get_matrix()", "q")
 
-
-def _convention():
-    from reference.conventions import Convention
-
-    # [x, w] (translation first) se vectors; [w, x, y, z]; matrices. See the docstring.
-    return Convention(tangent_order="rho_phi", quaternion_order="wxyz", rotation_form="matrix")
-
-
-def _namespace() -> dict:
-    try:
-        import lielab
-        import numpy as np
-    except ImportError as exc:
-        raise LibraryNotInstalled(
-            f"lielab is not importable ({exc}); "
-            f"{install_hint(REQUIREMENT, files=FILES)}") from None
-    return {"np": np, "D": lielab.domain, "F": lielab.functions}
-
-
-def _function(group: str, op: str, expression: str, namespace: dict, convention):
-    from reference.ops import output_size
-
-    m = output_size(group, op, convention)
-    code = compile(f"lambda x0, x1=None: ({expression}).reshape(len(x0), {m})",
-                   f"<lielab {group}.{op}>", "eval")
-    return eval(code, namespace)  # our fixed expressions above, never input
-
-
-def target():
-    from verify.targets.base import Target
-
-    namespace = _namespace()
-    convention = _convention()
-    t = Target("lielab", version("lielab") or "unknown", convention=convention,
-               dtypes=("float64",),  # Eigen double throughout
-               description=ADAPTERS[0].description)
-    for (group, op), expression in EXPRESSIONS.items():
-        t.add(group, op, _function(group, op, expression, namespace, convention))
-    return t
-
-
-def snippet(group: str, op: str, dtype: str, inputs_hex: list[list[str]]) -> str:
-    """A stand-alone program computing ``group.op`` at one point as the adapter does.
-
-    ``inputs_hex`` holds one list per input of the op, that input's entries as hex floats (our
-    layout). The program prints one line: a JSON list of the output entries as hex strings.
-    """
-    if (group, op) not in EXPRESSIONS:
-        raise ValueError(f"lielab adapter does not offer {group}.{op}")
-    if dtype != "float64":
-        raise ValueError(f"lielab adapter computes in float64 only, not {dtype!r}")
-    lines = ["import json", "", "import numpy as np", IMPORTS, ""]
-    for i, values in enumerate(inputs_hex):
-        lines.append(f"x{i} = np.array([[float.fromhex(h) for h in {json.dumps(values)}]])")
-    lines.append(f"out = {EXPRESSIONS[(group, op)]}")
-    lines.append("print(json.dumps([float(v).hex() for v in np.asarray(out).ravel()]))")
-    return "\n".join(lines) + "\n"
+LIBRARY = Library(
+    ADAPTERS[0], REQUIREMENT, FILES, IMPORTS, EXPRESSIONS,
+    # [x, w] (translation first) se vectors; [w, x, y, z]; matrices; Eigen double throughout.
+    convention_fields={"tangent_order": "rho_phi", "quaternion_order": "wxyz",
+                       "rotation_form": "matrix"})
+target, snippet, _convention = LIBRARY.target, LIBRARY.snippet, LIBRARY.convention

@@ -68,17 +68,8 @@ stand-alone program (run it with ``.venvs/mrob/bin/python``).
 
 from __future__ import annotations
 
-import json
-
-from verify.targets.libs import (
-    VENVS,
-    Adapter,
-    LibraryNotInstalled,
-    env_version,
-    in_env,
-    install_hint,
-    version,
-)
+from verify.targets.libs import Adapter
+from verify.targets.libs._expressions import Library, each_row
 
 REQUIREMENT = ["mrob==0.0.17", "numpy==1.26.4"]
 FILES = "envs/own/mrob.txt"
@@ -93,99 +84,30 @@ ADAPTERS = [Adapter(
 IMPORTS = "import mrob\n\ng = mrob.geometry"
 
 
-def _loop(call: str, *args: str) -> str:
-    """One library call per row; ``args`` name the rows of x0, x1 inside ``call``."""
-    rows = ", ".join(args)
-    source = "x0" if len(args) == 1 else "zip(x0, x1)"
-    return f"np.array([np.asarray({call}).ravel() for {rows} in {source}])"
-
-
 _R, _T = "g.SO3(m.reshape(3, 3))", "g.SE3(m.reshape(4, 4))"
 
 # (group, op) -> the library calls on the input batches x0, x1, one point (row) at a time.
 EXPRESSIONS: dict[tuple[str, str], str] = {
-    ("SO3", "exp"): _loop("g.SO3(v).R()", "v"),
-    ("SO3", "log"): _loop(f"{_R}.Ln()", "m"),
-    ("SO3", "adjoint"): _loop(f"{_R}.adj()", "m"),
-    ("SO3", "compose"): _loop("g.SO3(a.reshape(3, 3)).mul(g.SO3(b.reshape(3, 3))).R()",
-                              "a", "b"),
-    ("SO3", "inverse"): _loop(f"{_R}.inv().R()", "m"),
-    ("SO3", "to_quaternion"): _loop("g.so3_to_quat(m.reshape(3, 3))", "m"),
-    ("SO3", "from_quaternion"): _loop("g.quat_to_so3(q)", "q"),
-    ("SE3", "exp"): _loop("g.SE3(v).T()", "v"),
-    ("SE3", "log"): _loop(f"{_T}.Ln()", "m"),
-    ("SE3", "adjoint"): _loop(f"{_T}.adj()", "m"),
-    ("SE3", "compose"): _loop("g.SE3(a.reshape(4, 4)).mul(g.SE3(b.reshape(4, 4))).T()",
-                              "a", "b"),
-    ("SE3", "inverse"): _loop(f"{_T}.inv().T()", "m"),
-    ("SE3", "act"): _loop(f"{_T}.transform(p)", "m", "p"),
+    ("SO3", "exp"): each_row("g.SO3(v).R()", "v"),
+    ("SO3", "log"): each_row(f"{_R}.Ln()", "m"),
+    ("SO3", "adjoint"): each_row(f"{_R}.adj()", "m"),
+    ("SO3", "compose"): each_row("g.SO3(a.reshape(3, 3)).mul(g.SO3(b.reshape(3, 3))).R()",
+                                 "a", "b"),
+    ("SO3", "inverse"): each_row(f"{_R}.inv().R()", "m"),
+    ("SO3", "to_quaternion"): each_row("g.so3_to_quat(m.reshape(3, 3))", "m"),
+    ("SO3", "from_quaternion"): each_row("g.quat_to_so3(q)", "q"),
+    ("SE3", "exp"): each_row("g.SE3(v).T()", "v"),
+    ("SE3", "log"): each_row(f"{_T}.Ln()", "m"),
+    ("SE3", "adjoint"): each_row(f"{_T}.adj()", "m"),
+    ("SE3", "compose"): each_row("g.SE3(a.reshape(4, 4)).mul(g.SE3(b.reshape(4, 4))).T()",
+                                 "a", "b"),
+    ("SE3", "inverse"): each_row(f"{_T}.inv().T()", "m"),
+    ("SE3", "act"): each_row(f"{_T}.transform(p)", "m", "p"),
 }
 
-
-def _convention():
-    from reference.conventions import Convention
-
-    # [ω; v] (SE3::exp, vee6); so3_to_quat's [qx, qy, qz, qw]; matrices. See the docstring.
-    return Convention(tangent_order="phi_rho", quaternion_order="xyzw", rotation_form="matrix")
-
-
-def _namespace() -> dict:
-    try:
-        import mrob
-        import numpy as np
-    except ImportError as exc:
-        raise LibraryNotInstalled(
-            f"mrob is not importable in {VENVS / 'mrob'} ({exc}); "
-            f"{install_hint(REQUIREMENT, 'own', 'mrob', FILES)}") from None
-    return {"np": np, "g": mrob.geometry}
-
-
-def _function(group: str, op: str, expression: str, namespace: dict, convention):
-    from reference.ops import output_size
-
-    m = output_size(group, op, convention)
-    code = compile(f"lambda x0, x1=None: ({expression}).reshape(len(x0), {m})",
-                   f"<mrob {group}.{op}>", "eval")
-    return eval(code, namespace)  # our fixed expressions above, never input
-
-
-def target():
-    from verify.targets.base import Target
-
-    adapter = ADAPTERS[0]
-    convention = _convention()
-    if not in_env(adapter):
-        python = adapter.python()
-        if python is None:
-            raise LibraryNotInstalled(
-                f"mrob runs in its own environment {VENVS / 'mrob'}, which does not exist: "
-                f"{install_hint(REQUIREMENT, 'own', 'mrob', FILES)}")
-        # The worker protocol runs this same factory under that interpreter (in_env there).
-        return Target("mrob", env_version("mrob", "mrob") or "unknown", convention=convention,
-                      dtypes=("float64",), description=adapter.description, python=python)
-    namespace = _namespace()
-    t = Target("mrob", version("mrob") or "unknown", convention=convention,
-               dtypes=("float64",),  # matData_t is double
-               description=adapter.description)
-    for (group, op), expression in EXPRESSIONS.items():
-        t.add(group, op, _function(group, op, expression, namespace, convention))
-    return t
-
-
-def snippet(group: str, op: str, dtype: str, inputs_hex: list[list[str]]) -> str:
-    """A stand-alone program computing ``group.op`` at one point as the adapter does.
-
-    ``inputs_hex`` holds one list per input of the op, that input's entries as hex floats (our
-    layout). The program prints one line: a JSON list of the output entries as hex strings.
-    Run it with ``.venvs/mrob/bin/python`` (numpy 1.26).
-    """
-    if (group, op) not in EXPRESSIONS:
-        raise ValueError(f"mrob adapter does not offer {group}.{op}")
-    if dtype != "float64":
-        raise ValueError(f"mrob adapter computes in float64 only, not {dtype!r}")
-    lines = ["import json", "", "import numpy as np", IMPORTS, ""]
-    for i, values in enumerate(inputs_hex):
-        lines.append(f"x{i} = np.array([[float.fromhex(h) for h in {json.dumps(values)}]])")
-    lines.append(f"out = {EXPRESSIONS[(group, op)]}")
-    lines.append("print(json.dumps([float(v).hex() for v in np.asarray(out).ravel()]))")
-    return "\n".join(lines) + "\n"
+LIBRARY = Library(
+    ADAPTERS[0], REQUIREMENT, FILES, IMPORTS, EXPRESSIONS,
+    # [ω; v] (SE3::exp, vee6); so3_to_quat's [qx, qy, qz, qw]; matrices; matData_t is double.
+    convention_fields={"tangent_order": "phi_rho", "quaternion_order": "xyzw",
+                       "rotation_form": "matrix"})
+target, snippet, _convention = LIBRARY.target, LIBRARY.snippet, LIBRARY.convention

@@ -67,9 +67,8 @@ input batches, its output only reshaped. ``snippet`` prints the same expression 
 
 from __future__ import annotations
 
-import json
-
-from verify.targets.libs import Adapter, LibraryNotInstalled, install_hint, version
+from verify.targets.libs import Adapter
+from verify.targets.libs._expressions import Library
 
 REQUIREMENT = "numpy-quaternion==2024.0.13"
 FILES = "envs/main/numpy-quaternion.txt"
@@ -101,57 +100,9 @@ EXPRESSIONS: dict[tuple[str, str], str] = {
     ("S3", "adjoint"): f"quaternion.as_rotation_matrix({_Q0}).reshape(-1, 9)",
 }
 
-
-def _namespace() -> dict:
-    try:
-        import numpy as np
-        import quaternion
-    except ImportError as exc:
-        raise LibraryNotInstalled(
-            f"numpy-quaternion is not importable ({exc}); "
-            f"{install_hint(REQUIREMENT, files=FILES)}") from None
-    return {"np": np, "quaternion": quaternion}
-
-
-def _function(group: str, op: str, expression: str, namespace: dict):
-    np = namespace["np"]
-    code = compile(f"lambda x0, x1=None: {expression}", f"<numpy-quaternion {group}.{op}>",
-                   "eval")
-    f = eval(code, namespace)  # our fixed expressions above, never input
-
-    def call(*inputs):
-        # from_float_array views the floats, so it needs C-contiguous float64 rows.
-        return f(*(np.ascontiguousarray(x, dtype=np.float64) for x in inputs))
-
-    return call
-
-
-def target():
-    from reference.conventions import Convention
-    from verify.targets.base import Target
-
-    namespace = _namespace()
-    t = Target(
-        "numpy-quaternion", version("numpy-quaternion") or namespace["quaternion"].__version__,
-        # wxyz: as_float_array's documented order (w, x, y, z).
-        convention=Convention(quaternion_order="wxyz"),
-        dtypes=("float64",),  # the quaternion dtype is four float64
-        description=ADAPTERS[0].description)
-    for (group, op), expression in EXPRESSIONS.items():
-        t.add(group, op, _function(group, op, expression, namespace))
-    return t
-
-
-def snippet(group: str, op: str, dtype: str, inputs_hex: list[list[str]]) -> str:
-    """A stand-alone program computing ``group.op`` at one point as the adapter does; it prints
-    one line, a JSON list of the output entries as hex strings (our layout)."""
-    if (group, op) not in EXPRESSIONS:
-        raise ValueError(f"numpy-quaternion adapter does not offer {group}.{op}")
-    if dtype != "float64":
-        raise ValueError(f"numpy-quaternion adapter computes in float64 only, not {dtype!r}")
-    lines = ["import json", "", "import numpy as np", IMPORTS, ""]
-    for i, values in enumerate(inputs_hex):
-        lines.append(f"x{i} = np.array([[float.fromhex(h) for h in {json.dumps(values)}]])")
-    lines.append(f"out = {EXPRESSIONS[(group, op)]}")
-    lines.append("print(json.dumps([float(v).hex() for v in np.asarray(out).ravel()]))")
-    return "\n".join(lines) + "\n"
+LIBRARY = Library(
+    ADAPTERS[0], REQUIREMENT, FILES, IMPORTS, EXPRESSIONS, label="numpy-quaternion",
+    # wxyz: as_float_array's documented order (w, x, y, z); the quaternion dtype is four
+    # float64 (from_float_array views the floats: the inputs are C-contiguous float64 rows).
+    convention_fields={"quaternion_order": "wxyz"})
+target, snippet, _convention = LIBRARY.target, LIBRARY.snippet, LIBRARY.convention

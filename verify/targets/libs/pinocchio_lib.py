@@ -95,9 +95,8 @@ row, its output only reshaped. ``snippet`` prints the same expression as a progr
 
 from __future__ import annotations
 
-import json
-
-from verify.targets.libs import Adapter, LibraryNotInstalled, install_hint, version
+from verify.targets.libs import Adapter
+from verify.targets.libs._expressions import Library
 
 REQUIREMENT = "pin==4.1.0"
 FILES = "envs/main/pin.txt"
@@ -137,64 +136,8 @@ EXPRESSIONS: dict[tuple[str, str], str] = {
     ("S3", "adjoint"): "pin.Quaternion(p).toRotationMatrix()",
 }
 
-
-def _namespace() -> dict:
-    try:
-        import numpy as np
-        import pinocchio as pin
-    except ImportError as exc:
-        raise LibraryNotInstalled(
-            f"Pinocchio is not importable ({exc}); "
-            f"{install_hint(REQUIREMENT, files=FILES)}") from None
-    return {"np": np, "pin": pin}
-
-
-def _convention():
-    from reference.conventions import Convention
-
-    return Convention(tangent_order="rho_phi", quaternion_order="xyzw")
-
-
-def _function(group: str, op: str, expression: str, namespace: dict):
-    from reference.ops import output_size
-
-    np = namespace["np"]
-    m = output_size(group, op, _convention())
-    code = compile(f"lambda p, v=None: {expression}", f"<pinocchio {group}.{op}>", "eval")
-    f = eval(code, namespace)  # our fixed expressions above, never input
-
-    def call(*inputs):
-        rows = zip(*(np.asarray(x, dtype=np.float64) for x in inputs))
-        out = [np.asarray(f(*points), dtype=np.float64).ravel() for points in rows]
-        return np.array(out).reshape(len(inputs[0]), m)
-
-    return call
-
-
-def target():
-    from verify.targets.base import Target
-
-    namespace = _namespace()
-    t = Target(
-        "pinocchio", version("pin") or namespace["pin"].__version__,
-        convention=_convention(),  # Motion [v; ω]; Quaternion coeffs xyzw
-        dtypes=("float64",),  # the bindings are compiled for double
-        description=ADAPTERS[0].description)
-    for (group, op), expression in EXPRESSIONS.items():
-        t.add(group, op, _function(group, op, expression, namespace))
-    return t
-
-
-def snippet(group: str, op: str, dtype: str, inputs_hex: list[list[str]]) -> str:
-    """A stand-alone program computing ``group.op`` at one point as the adapter does; it prints
-    one line, a JSON list of the output entries as hex strings (our layout)."""
-    if (group, op) not in EXPRESSIONS:
-        raise ValueError(f"pinocchio adapter does not offer {group}.{op}")
-    if dtype != "float64":
-        raise ValueError(f"pinocchio adapter computes in float64 only, not {dtype!r}")
-    lines = ["import json", "", "import numpy as np", IMPORTS, ""]
-    for name, values in zip(("p", "v"), inputs_hex):
-        lines.append(f"{name} = np.array([float.fromhex(h) for h in {json.dumps(values)}])")
-    lines.append(f"out = {EXPRESSIONS[(group, op)]}")
-    lines.append("print(json.dumps([float(x).hex() for x in np.asarray(out).ravel()]))")
-    return "\n".join(lines) + "\n"
+LIBRARY = Library(
+    ADAPTERS[0], REQUIREMENT, FILES, IMPORTS, EXPRESSIONS, per_point=True, label="Pinocchio",
+    # Motion [v; ω]; Quaternion coeffs xyzw; the bindings are compiled for double.
+    convention_fields={"tangent_order": "rho_phi", "quaternion_order": "xyzw"})
+target, snippet, _convention = LIBRARY.target, LIBRARY.snippet, LIBRARY.convention

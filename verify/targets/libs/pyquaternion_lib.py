@@ -76,9 +76,8 @@ row, its output only reshaped. ``snippet`` prints the same expression as a progr
 
 from __future__ import annotations
 
-import json
-
-from verify.targets.libs import Adapter, LibraryNotInstalled, install_hint, version
+from verify.targets.libs import Adapter
+from verify.targets.libs._expressions import Library
 
 REQUIREMENT = "pyquaternion==0.9.9"
 FILES = "envs/main/pyquaternion.txt"
@@ -89,7 +88,7 @@ ADAPTERS = [Adapter(
                 "(wxyz), float64, one point per call",
     homepage="https://kieranwynn.github.io/pyquaternion/")]
 
-IMPORTS = "from pyquaternion import Quaternion"
+IMPORTS = "import math\n\nfrom pyquaternion import Quaternion"
 
 _FROM_R = "(q := Quaternion(matrix=p.reshape(3, 3)))"
 
@@ -107,64 +106,8 @@ EXPRESSIONS: dict[tuple[str, str], str] = {
     ("S3", "adjoint"): "Quaternion(p).rotation_matrix",
 }
 
-
-def _namespace() -> dict:
-    try:
-        import math
-
-        import numpy as np
-        from pyquaternion import Quaternion
-    except ImportError as exc:
-        raise LibraryNotInstalled(
-            f"pyquaternion is not importable ({exc}); "
-            f"{install_hint(REQUIREMENT, files=FILES)}") from None
-    return {"np": np, "math": math, "Quaternion": Quaternion}
-
-
-def _function(group: str, op: str, expression: str, namespace: dict):
-    from reference.ops import output_size
-
-    np = namespace["np"]
-    m = output_size(group, op)  # the same in every convention for SO(3) and S³
-    code = compile(f"lambda p, v=None: {expression}", f"<pyquaternion {group}.{op}>", "eval")
-    f = eval(code, namespace)  # our fixed expressions above, never input
-
-    def row(*points):
-        return np.asarray(f(*points), dtype=np.float64).ravel()
-
-    def call(*inputs):
-        rows = zip(*(np.asarray(x, dtype=np.float64) for x in inputs))
-        return np.array([row(*points) for points in rows]).reshape(len(inputs[0]), m)
-
-    return call
-
-
-def target():
-    from reference.conventions import Convention
-    from verify.targets.base import Target
-
-    namespace = _namespace()
-    t = Target(
-        "pyquaternion", version("pyquaternion") or "unknown",
-        convention=Convention(quaternion_order="wxyz"),  # q = hstack((scalar, vector))
-        dtypes=("float64",),  # every entry goes through float()
-        description=ADAPTERS[0].description)
-    for (group, op), expression in EXPRESSIONS.items():
-        t.add(group, op, _function(group, op, expression, namespace))
-    return t
-
-
-def snippet(group: str, op: str, dtype: str, inputs_hex: list[list[str]]) -> str:
-    """A stand-alone program computing ``group.op`` at one point as the adapter does; it prints
-    one line, a JSON list of the output entries as hex strings (our layout). Where the library
-    raises, so does the program."""
-    if (group, op) not in EXPRESSIONS:
-        raise ValueError(f"pyquaternion adapter does not offer {group}.{op}")
-    if dtype != "float64":
-        raise ValueError(f"pyquaternion adapter computes in float64 only, not {dtype!r}")
-    lines = ["import json", "import math", "", "import numpy as np", IMPORTS, ""]
-    for name, values in zip(("p", "v"), inputs_hex):
-        lines.append(f"{name} = np.array([float.fromhex(h) for h in {json.dumps(values)}])")
-    lines.append(f"out = {EXPRESSIONS[(group, op)]}")
-    lines.append("print(json.dumps([float(x).hex() for x in np.asarray(out).ravel()]))")
-    return "\n".join(lines) + "\n"
+LIBRARY = Library(
+    ADAPTERS[0], REQUIREMENT, FILES, IMPORTS, EXPRESSIONS, per_point=True,
+    # q = hstack((scalar, vector)); every entry goes through float().
+    convention_fields={"quaternion_order": "wxyz"})
+target, snippet, _convention = LIBRARY.target, LIBRARY.snippet, LIBRARY.convention

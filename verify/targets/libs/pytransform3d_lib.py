@@ -60,9 +60,8 @@ Sim(3).
 
 from __future__ import annotations
 
-import json
-
-from verify.targets.libs import Adapter, LibraryNotInstalled, install_hint, version
+from verify.targets.libs import Adapter
+from verify.targets.libs._expressions import Library
 
 REQUIREMENT = "pytransform3d==3.18.0"
 FILES = "envs/main/pytransform3d.txt"
@@ -106,58 +105,10 @@ EXPRESSIONS: dict[tuple[str, str], str] = {
         "[pt.transform(m.reshape(4, 4), np.append(p, 1.0))[:3] for m, p in zip(x0, x1)]",
 }
 
-
-def _namespace() -> dict:
-    try:
-        import numpy as np
-        import pytransform3d.rotations as pr
-        import pytransform3d.transformations as pt
-    except ImportError as exc:
-        raise LibraryNotInstalled(
-            f"pytransform3d is not importable ({exc}); "
-            f"{install_hint(REQUIREMENT, files=FILES)}") from None
-    return {"np": np, "pr": pr, "pt": pt}
-
-
-def _function(group: str, op: str, expression: str, namespace: dict):
-    from reference.ops import output_size
-
-    m = output_size(group, op)  # matrix form and any tangent order: the same sizes
-    code = compile(f"lambda x0, x1=None: np.array({expression}, dtype=float)"
-                   f".reshape(len(x0), {m})", f"<pytransform3d {group}.{op}>", "eval")
-    return eval(code, namespace)  # our fixed expressions above, never input
-
-
-def target():
-    from reference.conventions import Convention
-    from verify.targets.base import Target
-
-    namespace = _namespace()
-    t = Target(
-        "pytransform3d", version("pytransform3d") or "unknown",
-        # phi_rho: (omega, v) theta; wxyz: (w, x, y, z); 4x4 matrices. See the docstring.
-        convention=Convention(tangent_order="phi_rho", quaternion_order="wxyz",
-                              rotation_form="matrix"),
-        dtypes=("float64",),  # every check_* converts to float64
-        description=ADAPTERS[0].description)
-    for (group, op), expression in EXPRESSIONS.items():
-        t.add(group, op, _function(group, op, expression, namespace))
-    return t
-
-
-def snippet(group: str, op: str, dtype: str, inputs_hex: list[list[str]]) -> str:
-    """A stand-alone program computing ``group.op`` at one point as the adapter does.
-
-    ``inputs_hex`` holds one list per input of the op, that input's entries as hex floats (our
-    layout). The program prints one line: a JSON list of the output entries as hex strings.
-    """
-    if (group, op) not in EXPRESSIONS:
-        raise ValueError(f"pytransform3d adapter does not offer {group}.{op}")
-    if dtype != "float64":
-        raise ValueError(f"pytransform3d adapter computes in float64 only, not {dtype!r}")
-    lines = ["import json", "", "import numpy as np", IMPORTS, ""]
-    for i, values in enumerate(inputs_hex):
-        lines.append(f"x{i} = np.array([[float.fromhex(h) for h in {json.dumps(values)}]])")
-    lines.append(f"out = {EXPRESSIONS[(group, op)]}")
-    lines.append("print(json.dumps([float(v).hex() for v in np.asarray(out).ravel()]))")
-    return "\n".join(lines) + "\n"
+LIBRARY = Library(
+    ADAPTERS[0], REQUIREMENT, FILES, IMPORTS, EXPRESSIONS,
+    # phi_rho: (omega, v) theta; wxyz: (w, x, y, z); 4x4 matrices; every check_* converts to
+    # float64. See the docstring.
+    convention_fields={"tangent_order": "phi_rho", "quaternion_order": "wxyz",
+                       "rotation_form": "matrix"})
+target, snippet, _convention = LIBRARY.target, LIBRARY.snippet, LIBRARY.convention

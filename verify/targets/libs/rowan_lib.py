@@ -63,9 +63,8 @@ input batches, its output only reshaped. ``snippet`` prints the same expression 
 
 from __future__ import annotations
 
-import json
-
-from verify.targets.libs import Adapter, LibraryNotInstalled, install_hint, version
+from verify.targets.libs import Adapter
+from verify.targets.libs._expressions import Library
 
 REQUIREMENT = "rowan==1.3.2"
 FILES = "envs/main/rowan.txt"
@@ -89,54 +88,8 @@ EXPRESSIONS: dict[tuple[str, str], str] = {
     ("S3", "adjoint"): "rowan.to_matrix(x0).reshape(-1, 9)",
 }
 
-
-def _namespace() -> dict:
-    try:
-        import numpy as np
-        import rowan
-    except ImportError as exc:
-        raise LibraryNotInstalled(
-            f"rowan is not importable ({exc}); "
-            f"{install_hint(REQUIREMENT, files=FILES)}") from None
-    return {"np": np, "rowan": rowan}
-
-
-def _function(group: str, op: str, expression: str, namespace: dict):
-    np = namespace["np"]
-    code = compile(f"lambda x0, x1=None: {expression}", f"<rowan {group}.{op}>", "eval")
-    f = eval(code, namespace)  # our fixed expressions above, never input
-
-    def call(*inputs):
-        return f(*(np.asarray(x, dtype=np.float64) for x in inputs))
-
-    return call
-
-
-def target():
-    from reference.conventions import Convention
-    from verify.targets.base import Target
-
-    namespace = _namespace()
-    t = Target(
-        "rowan", version("rowan") or namespace["rowan"].__version__,
-        convention=Convention(quaternion_order="wxyz"),  # real part first (package docstring)
-        dtypes=("float64",),  # its functions allocate float64 outputs: see the docstring
-        description=ADAPTERS[0].description)
-    for (group, op), expression in EXPRESSIONS.items():
-        t.add(group, op, _function(group, op, expression, namespace))
-    return t
-
-
-def snippet(group: str, op: str, dtype: str, inputs_hex: list[list[str]]) -> str:
-    """A stand-alone program computing ``group.op`` at one point as the adapter does; it prints
-    one line, a JSON list of the output entries as hex strings (our layout)."""
-    if (group, op) not in EXPRESSIONS:
-        raise ValueError(f"rowan adapter does not offer {group}.{op}")
-    if dtype != "float64":
-        raise ValueError(f"rowan adapter computes in float64 only, not {dtype!r}")
-    lines = ["import json", "", "import numpy as np", IMPORTS, ""]
-    for i, values in enumerate(inputs_hex):
-        lines.append(f"x{i} = np.array([[float.fromhex(h) for h in {json.dumps(values)}]])")
-    lines.append(f"out = {EXPRESSIONS[(group, op)]}")
-    lines.append("print(json.dumps([float(v).hex() for v in np.asarray(out).ravel()]))")
-    return "\n".join(lines) + "\n"
+LIBRARY = Library(
+    ADAPTERS[0], REQUIREMENT, FILES, IMPORTS, EXPRESSIONS,
+    # real part first (package docstring); its functions allocate float64 outputs.
+    convention_fields={"quaternion_order": "wxyz"})
+target, snippet, _convention = LIBRARY.target, LIBRARY.snippet, LIBRARY.convention

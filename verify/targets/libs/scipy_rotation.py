@@ -59,9 +59,8 @@ stand-alone program.
 
 from __future__ import annotations
 
-import json
-
-from verify.targets.libs import Adapter, LibraryNotInstalled, install_hint, version
+from verify.targets.libs import Adapter
+from verify.targets.libs._expressions import Library
 
 REQUIREMENT = "scipy==1.17.1"
 FILES = "envs/main/scipy.txt"
@@ -102,53 +101,10 @@ EXPRESSIONS: dict[tuple[str, str], str] = {
     ("SE3", "act"): "RigidTransform.from_matrix(x0.reshape(-1, 4, 4)).apply(x1)",
 }
 
-
-def _namespace() -> dict:
-    try:
-        import numpy as np
-        from scipy.spatial.transform import RigidTransform, Rotation
-    except ImportError as exc:
-        raise LibraryNotInstalled(
-            f"scipy is not importable ({exc}); "
-            f"{install_hint(REQUIREMENT, files=FILES)}") from None
-    return {"np": np, "Rotation": Rotation, "RigidTransform": RigidTransform}
-
-
-def _function(group: str, op: str, expression: str, namespace: dict):
-    code = compile(f"lambda x0, x1=None: {expression}", f"<scipy {group}.{op}>", "eval")
-    return eval(code, namespace)  # our fixed expressions above, never input
-
-
-def target():
-    from reference.conventions import Convention
-    from verify.targets.base import Target
-
-    namespace = _namespace()
-    t = Target(
-        "scipy", version("scipy") or "unknown",
-        # xyzw: Rotation.as_quat default (scalar_first=False); phi_rho: from_exp_coords order.
-        convention=Convention(tangent_order="phi_rho", quaternion_order="xyzw",
-                              rotation_form="matrix"),
-        dtypes=("float64",),  # the Cython backend returns float64 for float32 input
-        description=ADAPTERS[0].description)
-    for (group, op), expression in EXPRESSIONS.items():
-        t.add(group, op, _function(group, op, expression, namespace))
-    return t
-
-
-def snippet(group: str, op: str, dtype: str, inputs_hex: list[list[str]]) -> str:
-    """A stand-alone program computing ``group.op`` at one point as the adapter does.
-
-    ``inputs_hex`` holds one list per input of the op, that input's entries as hex floats (our
-    layout). The program prints one line: a JSON list of the output entries as hex strings.
-    """
-    if (group, op) not in EXPRESSIONS:
-        raise ValueError(f"scipy adapter does not offer {group}.{op}")
-    if dtype != "float64":
-        raise ValueError(f"scipy adapter computes in float64 only, not {dtype!r}")
-    lines = ["import json", "", "import numpy as np", IMPORTS, ""]
-    for i, values in enumerate(inputs_hex):
-        lines.append(f"x{i} = np.array([[float.fromhex(h) for h in {json.dumps(values)}]])")
-    lines.append(f"out = {EXPRESSIONS[(group, op)]}")
-    lines.append("print(json.dumps([float(v).hex() for v in np.asarray(out).ravel()]))")
-    return "\n".join(lines) + "\n"
+LIBRARY = Library(
+    ADAPTERS[0], REQUIREMENT, FILES, IMPORTS, EXPRESSIONS,
+    # xyzw: Rotation.as_quat default (scalar_first=False); phi_rho: from_exp_coords order.
+    # float64 only: the Cython backend returns float64 for float32 input.
+    convention_fields={"tangent_order": "phi_rho", "quaternion_order": "xyzw",
+                       "rotation_form": "matrix"})
+target, snippet, _convention = LIBRARY.target, LIBRARY.snippet, LIBRARY.convention

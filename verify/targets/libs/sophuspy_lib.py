@@ -48,9 +48,8 @@ a float. ``snippet`` prints the same expression as a stand-alone program (run it
 
 from __future__ import annotations
 
-import json
-
-from verify.targets.libs import VENVS, Adapter, LibraryNotInstalled, in_env, install_hint, version
+from verify.targets.libs import Adapter
+from verify.targets.libs._expressions import Library, each_row
 
 REQUIREMENT = ["sophuspy==1.2.0", "numpy==1.26.4"]
 FILES = "envs/own/sophuspy.txt"
@@ -64,107 +63,26 @@ ADAPTERS = [Adapter(
 IMPORTS = "import sophuspy as sp"
 
 
-def _loop(call: str, *args: str) -> str:
-    """One library call per row; ``args`` name the rows of x0, x1 inside ``call``."""
-    rows = ", ".join(args)
-    source = "x0" if len(args) == 1 else "zip(x0, x1)"
-    return f"np.array([np.asarray({call}).ravel() for {rows} in {source}])"
-
-
 _GROUPS = {"SO2": ("sp.SO2", 2), "SE2": ("sp.SE2", 3), "SO3": ("sp.SO3", 3), "SE3": ("sp.SE3", 4)}
 
 # (group, op) -> the library calls on the input batches x0, x1, one point (row) at a time.
 EXPRESSIONS: dict[tuple[str, str], str] = {
-    ("SO2", "exp"): _loop("sp.SO2.exp(float(t[0])).matrix()", "t"),
-    ("SE2", "exp"): _loop("sp.SE2.exp(t).matrix()", "t"),
-    ("SO3", "exp"): _loop("sp.SO3.exp(v).matrix()", "v"),
-    ("SE3", "exp"): _loop("sp.SE3.exp(v).matrix()", "v"),
+    ("SO2", "exp"): each_row("sp.SO2.exp(float(t[0])).matrix()", "t"),
+    ("SE2", "exp"): each_row("sp.SE2.exp(t).matrix()", "t"),
+    ("SO3", "exp"): each_row("sp.SO3.exp(v).matrix()", "v"),
+    ("SE3", "exp"): each_row("sp.SE3.exp(v).matrix()", "v"),
 }
 for _g, (_cls, _d) in _GROUPS.items():
     _m = f"{_cls}(m.reshape({_d}, {_d}))"
-    EXPRESSIONS[(_g, "log")] = _loop(f"{_m}.log()", "m")
-    EXPRESSIONS[(_g, "compose")] = _loop(
+    EXPRESSIONS[(_g, "log")] = each_row(f"{_m}.log()", "m")
+    EXPRESSIONS[(_g, "compose")] = each_row(
         f"({_cls}(a.reshape({_d}, {_d})) * {_cls}(b.reshape({_d}, {_d}))).matrix()", "a", "b")
-    EXPRESSIONS[(_g, "inverse")] = _loop(f"{_m}.inverse().matrix()", "m")
-    EXPRESSIONS[(_g, "act")] = _loop(f"{_m} * p", "m", "p")
+    EXPRESSIONS[(_g, "inverse")] = each_row(f"{_m}.inverse().matrix()", "m")
+    EXPRESSIONS[(_g, "act")] = each_row(f"{_m} * p", "m", "p")
 del _g, _cls, _d, _m
 
-
-def _convention():
-    from reference.conventions import Convention
-
-    # [υ, ω]: translation first (se3.hpp, se2.hpp); matrices. See the docstring.
-    return Convention(tangent_order="rho_phi", rotation_form="matrix")
-
-
-def _venv_version() -> str:
-    """sophuspy's version as installed in .venvs/sophuspy (read from its metadata)."""
-    import importlib.metadata
-
-    paths = [str(p) for p in (VENVS / "sophuspy").glob("lib/python*/site-packages")]
-    for dist in importlib.metadata.distributions(path=paths):
-        if dist.metadata["Name"] == "sophuspy":
-            return dist.version
-    return "unknown"
-
-
-def _namespace() -> dict:
-    try:
-        import numpy as np
-        import sophuspy as sp
-    except ImportError as exc:
-        raise LibraryNotInstalled(
-            f"sophuspy is not importable in {VENVS / 'sophuspy'} ({exc}); "
-            f"{install_hint(REQUIREMENT, 'own', 'sophuspy', FILES)}") from None
-    return {"np": np, "sp": sp}
-
-
-def _function(group: str, op: str, expression: str, namespace: dict, convention):
-    from reference.ops import output_size
-
-    m = output_size(group, op, convention)
-    code = compile(f"lambda x0, x1=None: ({expression}).reshape(len(x0), {m})",
-                   f"<sophuspy {group}.{op}>", "eval")
-    return eval(code, namespace)  # our fixed expressions above, never input
-
-
-def target():
-    from verify.targets.base import Target
-
-    adapter = ADAPTERS[0]
-    convention = _convention()
-    if not in_env(adapter):
-        python = adapter.python()
-        if python is None:
-            raise LibraryNotInstalled(
-                f"sophuspy runs in its own environment {VENVS / 'sophuspy'}, which does not "
-                f"exist: {install_hint(REQUIREMENT, 'own', 'sophuspy', FILES)}")
-        # The worker protocol runs this same factory under that interpreter (in_env there).
-        return Target("sophuspy", _venv_version(), convention=convention, dtypes=("float64",),
-                      description=adapter.description, python=python)
-    namespace = _namespace()
-    t = Target("sophuspy", version("sophuspy") or "unknown", convention=convention,
-               dtypes=("float64",),  # SO3d/SE3d: double only
-               description=adapter.description)
-    for (group, op), expression in EXPRESSIONS.items():
-        t.add(group, op, _function(group, op, expression, namespace, convention))
-    return t
-
-
-def snippet(group: str, op: str, dtype: str, inputs_hex: list[list[str]]) -> str:
-    """A stand-alone program computing ``group.op`` at one point as the adapter does.
-
-    ``inputs_hex`` holds one list per input of the op, that input's entries as hex floats (our
-    layout). The program prints one line: a JSON list of the output entries as hex strings.
-    Run it with ``.venvs/sophuspy/bin/python`` (numpy 1.26).
-    """
-    if (group, op) not in EXPRESSIONS:
-        raise ValueError(f"sophuspy adapter does not offer {group}.{op}")
-    if dtype != "float64":
-        raise ValueError(f"sophuspy adapter computes in float64 only, not {dtype!r}")
-    lines = ["import json", "", "import numpy as np", IMPORTS, ""]
-    for i, values in enumerate(inputs_hex):
-        lines.append(f"x{i} = np.array([[float.fromhex(h) for h in {json.dumps(values)}]])")
-    lines.append(f"out = {EXPRESSIONS[(group, op)]}")
-    lines.append("print(json.dumps([float(v).hex() for v in np.asarray(out).ravel()]))")
-    return "\n".join(lines) + "\n"
+LIBRARY = Library(
+    ADAPTERS[0], REQUIREMENT, FILES, IMPORTS, EXPRESSIONS,
+    # [υ, ω]: translation first (se3.hpp, se2.hpp); matrices; SO3d/SE3d: double only.
+    convention_fields={"tangent_order": "rho_phi", "rotation_form": "matrix"})
+target, snippet, _convention = LIBRARY.target, LIBRARY.snippet, LIBRARY.convention

@@ -73,9 +73,8 @@ stand-alone program.
 
 from __future__ import annotations
 
-import json
-
-from verify.targets.libs import Adapter, LibraryNotInstalled, install_hint, version
+from verify.targets.libs import Adapter
+from verify.targets.libs._expressions import Library, each_row
 
 REQUIREMENT = "spatialmath-python==1.1.19"
 FILES = "envs/main/spatialmath.txt"
@@ -90,116 +89,56 @@ IMPORTS = ("import spatialmath.base as smb\n"
            "from spatialmath import SE2, SE3, SO2, SO3, UnitQuaternion")
 
 
-def _loop(call: str, *args: str) -> str:
-    """One library call per row; ``args`` name the rows of x0, x1 inside ``call``."""
-    rows = ", ".join(args)
-    source = "x0" if len(args) == 1 else "zip(x0, x1)"
-    return f"np.array([np.asarray({call}).ravel() for {rows} in {source}])"
-
-
 # (group, op) -> the library calls on the input batches x0, x1, one point (row) at a time.
 EXPRESSIONS: dict[tuple[str, str], str] = {
-    ("SO2", "exp"): _loop("SO2.Exp(t).A", "t"),
-    ("SO2", "log"): _loop("SO2(m.reshape(2, 2), check=False).log(twist=True)", "m"),
-    ("SO2", "adjoint"): _loop("smb.tr2adjoint2(m.reshape(2, 2))", "m"),
+    ("SO2", "exp"): each_row("SO2.Exp(t).A", "t"),
+    ("SO2", "log"): each_row("SO2(m.reshape(2, 2), check=False).log(twist=True)", "m"),
+    ("SO2", "adjoint"): each_row("smb.tr2adjoint2(m.reshape(2, 2))", "m"),
     ("SO2", "compose"):
-        _loop("(SO2(a.reshape(2, 2), check=False) * SO2(b.reshape(2, 2), check=False)).A",
-              "a", "b"),
-    ("SO2", "inverse"): _loop("SO2(m.reshape(2, 2), check=False).inv().A", "m"),
-    ("SO2", "act"): _loop("SO2(m.reshape(2, 2), check=False) * p", "m", "p"),
-    ("SE2", "exp"): _loop("SE2.Exp(t).A", "t"),
-    ("SE2", "log"): _loop("SE2(m.reshape(3, 3), check=False).log(twist=True)", "m"),
-    ("SE2", "adjoint"): _loop("SE2(m.reshape(3, 3), check=False).Ad()", "m"),
+        each_row("(SO2(a.reshape(2, 2), check=False) * SO2(b.reshape(2, 2), check=False)).A",
+                 "a", "b"),
+    ("SO2", "inverse"): each_row("SO2(m.reshape(2, 2), check=False).inv().A", "m"),
+    ("SO2", "act"): each_row("SO2(m.reshape(2, 2), check=False) * p", "m", "p"),
+    ("SE2", "exp"): each_row("SE2.Exp(t).A", "t"),
+    ("SE2", "log"): each_row("SE2(m.reshape(3, 3), check=False).log(twist=True)", "m"),
+    ("SE2", "adjoint"): each_row("SE2(m.reshape(3, 3), check=False).Ad()", "m"),
     ("SE2", "compose"):
-        _loop("(SE2(a.reshape(3, 3), check=False) * SE2(b.reshape(3, 3), check=False)).A",
-              "a", "b"),
-    ("SE2", "inverse"): _loop("SE2(m.reshape(3, 3), check=False).inv().A", "m"),
-    ("SE2", "act"): _loop("SE2(m.reshape(3, 3), check=False) * p", "m", "p"),
-    ("SO3", "exp"): _loop("SO3.Exp(v).A", "v"),
-    ("SO3", "log"): _loop("SO3(m.reshape(3, 3), check=False).log(twist=True)", "m"),
-    ("SO3", "jl"): _loop("smb.exp2jac(v)", "v"),
-    ("SO3", "jl_inv"): _loop("smb.rotvelxform(v, representation='exp', inverse=True)", "v"),
-    ("SO3", "adjoint"): _loop("smb.tr2adjoint(m.reshape(3, 3))", "m"),
+        each_row("(SE2(a.reshape(3, 3), check=False) * SE2(b.reshape(3, 3), check=False)).A",
+                 "a", "b"),
+    ("SE2", "inverse"): each_row("SE2(m.reshape(3, 3), check=False).inv().A", "m"),
+    ("SE2", "act"): each_row("SE2(m.reshape(3, 3), check=False) * p", "m", "p"),
+    ("SO3", "exp"): each_row("SO3.Exp(v).A", "v"),
+    ("SO3", "log"): each_row("SO3(m.reshape(3, 3), check=False).log(twist=True)", "m"),
+    ("SO3", "jl"): each_row("smb.exp2jac(v)", "v"),
+    ("SO3", "jl_inv"): each_row("smb.rotvelxform(v, representation='exp', inverse=True)", "v"),
+    ("SO3", "adjoint"): each_row("smb.tr2adjoint(m.reshape(3, 3))", "m"),
     ("SO3", "compose"):
-        _loop("(SO3(a.reshape(3, 3), check=False) * SO3(b.reshape(3, 3), check=False)).A",
-              "a", "b"),
-    ("SO3", "inverse"): _loop("SO3(m.reshape(3, 3), check=False).inv().A", "m"),
-    ("SO3", "act"): _loop("SO3(m.reshape(3, 3), check=False) * p", "m", "p"),
+        each_row("(SO3(a.reshape(3, 3), check=False) * SO3(b.reshape(3, 3), check=False)).A",
+                 "a", "b"),
+    ("SO3", "inverse"): each_row("SO3(m.reshape(3, 3), check=False).inv().A", "m"),
+    ("SO3", "act"): each_row("SO3(m.reshape(3, 3), check=False) * p", "m", "p"),
     ("SO3", "to_quaternion"):
-        _loop("SO3(m.reshape(3, 3), check=False).UnitQuaternion().vec", "m"),
-    ("SO3", "from_quaternion"): _loop("UnitQuaternion(q).R", "q"),
-    ("SE3", "exp"): _loop("SE3.Exp(v).A", "v"),
-    ("SE3", "log"): _loop("SE3(m.reshape(4, 4), check=False).log(twist=True)", "m"),
-    ("SE3", "adjoint"): _loop("SE3(m.reshape(4, 4), check=False).Ad()", "m"),
+        each_row("SO3(m.reshape(3, 3), check=False).UnitQuaternion().vec", "m"),
+    ("SO3", "from_quaternion"): each_row("UnitQuaternion(q).R", "q"),
+    ("SE3", "exp"): each_row("SE3.Exp(v).A", "v"),
+    ("SE3", "log"): each_row("SE3(m.reshape(4, 4), check=False).log(twist=True)", "m"),
+    ("SE3", "adjoint"): each_row("SE3(m.reshape(4, 4), check=False).Ad()", "m"),
     ("SE3", "compose"):
-        _loop("(SE3(a.reshape(4, 4), check=False) * SE3(b.reshape(4, 4), check=False)).A",
-              "a", "b"),
-    ("SE3", "inverse"): _loop("SE3(m.reshape(4, 4), check=False).inv().A", "m"),
-    ("SE3", "act"): _loop("SE3(m.reshape(4, 4), check=False) * p", "m", "p"),
-    ("S3", "exp"): _loop("UnitQuaternion.EulerVec(v).vec", "v"),
-    ("S3", "log"): _loop("2 * UnitQuaternion(q).log().v", "q"),
-    ("S3", "compose"): _loop("(UnitQuaternion(p) * UnitQuaternion(q)).vec", "p", "q"),
-    ("S3", "inverse"): _loop("UnitQuaternion(q).inv().vec", "q"),
-    ("S3", "act"): _loop("UnitQuaternion(q) * v", "q", "v"),
+        each_row("(SE3(a.reshape(4, 4), check=False) * SE3(b.reshape(4, 4), check=False)).A",
+                 "a", "b"),
+    ("SE3", "inverse"): each_row("SE3(m.reshape(4, 4), check=False).inv().A", "m"),
+    ("SE3", "act"): each_row("SE3(m.reshape(4, 4), check=False) * p", "m", "p"),
+    ("S3", "exp"): each_row("UnitQuaternion.EulerVec(v).vec", "v"),
+    ("S3", "log"): each_row("2 * UnitQuaternion(q).log().v", "q"),
+    ("S3", "compose"): each_row("(UnitQuaternion(p) * UnitQuaternion(q)).vec", "p", "q"),
+    ("S3", "inverse"): each_row("UnitQuaternion(q).inv().vec", "q"),
+    ("S3", "act"): each_row("UnitQuaternion(q) * v", "q", "v"),
 }
 
-
-def _convention():
-    from reference.conventions import Convention
-
-    # [v, ω] twists (translation first); [s, v] quaternions; 4×4 matrices: see the docstring.
-    return Convention(tangent_order="rho_phi", quaternion_order="wxyz", rotation_form="matrix")
-
-
-def _namespace() -> dict:
-    try:
-        import numpy as np
-        import spatialmath.base as smb
-        from spatialmath import SE2, SE3, SO2, SO3, UnitQuaternion
-    except ImportError as exc:
-        raise LibraryNotInstalled(
-            f"spatialmath is not importable ({exc}); "
-            f"{install_hint(REQUIREMENT, files=FILES)}") from None
-    return {"np": np, "smb": smb, "SO2": SO2, "SE2": SE2, "SO3": SO3, "SE3": SE3,
-            "UnitQuaternion": UnitQuaternion}
-
-
-def _function(group: str, op: str, expression: str, namespace: dict, convention):
-    from reference.ops import output_size
-
-    m = output_size(group, op, convention)
-    code = compile(f"lambda x0, x1=None: ({expression}).reshape(len(x0), {m})",
-                   f"<spatialmath {group}.{op}>", "eval")
-    return eval(code, namespace)  # our fixed expressions above, never input
-
-
-def target():
-    from verify.targets.base import Target
-
-    namespace = _namespace()
-    convention = _convention()
-    t = Target("spatialmath", version("spatialmath-python") or "unknown",
-               convention=convention,
-               dtypes=("float64",),  # math.sin/cos in double: see the docstring
-               description=ADAPTERS[0].description)
-    for (group, op), expression in EXPRESSIONS.items():
-        t.add(group, op, _function(group, op, expression, namespace, convention))
-    return t
-
-
-def snippet(group: str, op: str, dtype: str, inputs_hex: list[list[str]]) -> str:
-    """A stand-alone program computing ``group.op`` at one point as the adapter does.
-
-    ``inputs_hex`` holds one list per input of the op, that input's entries as hex floats (our
-    layout). The program prints one line: a JSON list of the output entries as hex strings.
-    """
-    if (group, op) not in EXPRESSIONS:
-        raise ValueError(f"spatialmath adapter does not offer {group}.{op}")
-    if dtype != "float64":
-        raise ValueError(f"spatialmath adapter computes in float64 only, not {dtype!r}")
-    lines = ["import json", "", "import numpy as np", IMPORTS, ""]
-    for i, values in enumerate(inputs_hex):
-        lines.append(f"x{i} = np.array([[float.fromhex(h) for h in {json.dumps(values)}]])")
-    lines.append(f"out = {EXPRESSIONS[(group, op)]}")
-    lines.append("print(json.dumps([float(v).hex() for v in np.asarray(out).ravel()]))")
-    return "\n".join(lines) + "\n"
+LIBRARY = Library(
+    ADAPTERS[0], REQUIREMENT, FILES, IMPORTS, EXPRESSIONS,
+    # [v, ω] twists (translation first); [s, v] quaternions; 4×4 matrices; math.sin/cos in
+    # double. See the docstring.
+    convention_fields={"tangent_order": "rho_phi", "quaternion_order": "wxyz",
+                       "rotation_form": "matrix"})
+target, snippet, _convention = LIBRARY.target, LIBRARY.snippet, LIBRARY.convention

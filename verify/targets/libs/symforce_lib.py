@@ -74,9 +74,8 @@ output only flattened. ``snippet`` prints the same expression as a stand-alone p
 
 from __future__ import annotations
 
-import json
-
-from verify.targets.libs import Adapter, LibraryNotInstalled, install_hint, version
+from verify.targets.libs import Adapter
+from verify.targets.libs._expressions import Library
 
 REQUIREMENT = "symforce-sym==0.12.0"
 FILES = "envs/main/symforce.txt"
@@ -141,80 +140,25 @@ def expressions(name: str) -> dict[tuple[str, str], str]:
     return {key: t.format(**EPSILON_ARGUMENTS[name]) for key, t in TEMPLATES.items()}
 
 
-def _namespace() -> dict:
-    try:
-        import numpy as np
-        import sym
-    except ImportError as exc:
-        raise LibraryNotInstalled(
-            f"sym (SymForce's runtime package) is not importable ({exc}); "
-            f"{install_hint(REQUIREMENT, files=FILES)}") from None
-    return {"np": np, "sym": sym}
+# xyzw: Rot3 storage [qx, qy, qz, qw]; SE(3) elements are Pose3's storage [q, t];
+# phi_rho: Pose3 tangent [rot, trans] (no SE(n) tangent op is offered, though).
+LIBRARIES = {
+    adapter.name: Library(
+        adapter, REQUIREMENT, FILES, "import sym", expressions(adapter.name),
+        convention_fields={"tangent_order": "phi_rho", "quaternion_order": "xyzw",
+                           "rotation_form": "quaternion"},
+        per_point=True, arguments=("a", "b"), label="sym (SymForce's runtime package)")
+    for adapter in ADAPTERS}
 
-
-def _per_point(name: str, group: str, op: str, expression: str, namespace: dict, size: int):
-    """The batched op: the expression at each point in turn (``sym`` is scalar code)."""
-    code = compile(f"lambda a, b=None: {expression}", f"<{name} {group}.{op}>", "eval")
-    one = eval(code, namespace)  # our fixed expressions above, never input
-    np = namespace["np"]
-
-    def batched(x0, x1=None):
-        out = np.empty((x0.shape[0], size), np.float64)
-        for i in range(x0.shape[0]):
-            value = one(x0[i]) if x1 is None else one(x0[i], x1[i])
-            out[i] = np.asarray(value, np.float64).ravel()
-        return out
-
-    return batched
-
-
-def _build(name: str):
-    from reference.conventions import Convention
-    from verify.targets.base import Target, signature
-
-    namespace = _namespace()
-    adapter = next(a for a in ADAPTERS if a.name == name)
-    t = Target(
-        name, version("symforce-sym") or "unknown",
-        # xyzw: Rot3 storage [qx, qy, qz, qw]; SE(3) elements are Pose3's storage [q, t];
-        # phi_rho: Pose3 tangent [rot, trans] (no SE(n) tangent op is offered, though).
-        convention=Convention(tangent_order="phi_rho", quaternion_order="xyzw",
-                              rotation_form="quaternion"),
-        dtypes=("float64",),
-        description=adapter.description)
-    for (group, op), expression in expressions(name).items():
-        size = signature(group, op, t.convention).output
-        t.add(group, op, _per_point(name, group, op, expression, namespace, size))
-    return t
-
-
-def target():
-    """Every method at its default epsilon argument."""
-    return _build("symforce")
-
-
-def target_eps():
-    """Every method given ``epsilon=sym.epsilon``."""
-    return _build("symforce-eps")
+target = LIBRARIES["symforce"].target  # every method at its default epsilon argument
+target_eps = LIBRARIES["symforce-eps"].target  # every method given epsilon=sym.epsilon
+_convention = LIBRARIES["symforce"].convention
 
 
 def snippet(group: str, op: str, dtype: str, inputs_hex: list[list[str]],
             name: str = "symforce") -> str:
-    """A stand-alone program computing ``group.op`` at one point as target ``name`` does.
-
-    ``inputs_hex`` holds one list per input of the op, that input's entries as hex floats (our
-    layout: quaternions xyzw, SE(3) elements [q, t]). The program prints one line: a JSON list
-    of the output entries as hex strings.
-    """
-    exprs = expressions(name)
-    if (group, op) not in exprs:
-        raise ValueError(f"{name} adapter does not offer {group}.{op}")
-    if dtype != "float64":
-        raise ValueError(f"{name} adapter computes in float64 only, not {dtype!r}")
-    lines = ["import json", "", "import numpy as np", "import sym", ""]
-    for var, values in zip("ab", inputs_hex):
-        lines.append(f"{var} = np.array([float.fromhex(h) for h in {json.dumps(values)}])")
-    lines.append(f"out = {exprs[(group, op)]}")
-    lines.append("print(json.dumps([float(v).hex() for v in "
-                 "np.asarray(out, np.float64).ravel()]))")
-    return "\n".join(lines) + "\n"
+    """A stand-alone program computing ``group.op`` at one point as target ``name`` does
+    (quaternions xyzw, SE(3) elements [q, t]); see ``Library.snippet``."""
+    if name not in LIBRARIES:
+        raise ValueError(f"no symforce target {name!r}; known: {', '.join(LIBRARIES)}")
+    return LIBRARIES[name].snippet(group, op, dtype, inputs_hex)

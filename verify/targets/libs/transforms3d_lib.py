@@ -48,9 +48,8 @@ Not offered: SO(3) compose, inverse, act (transforms3d has no functions for them
 
 from __future__ import annotations
 
-import json
-
-from verify.targets.libs import Adapter, LibraryNotInstalled, install_hint, version
+from verify.targets.libs import Adapter
+from verify.targets.libs._expressions import Library
 
 REQUIREMENT = "transforms3d==0.4.2"
 FILES = "envs/main/transforms3d.txt"
@@ -61,7 +60,7 @@ ADAPTERS = [Adapter(
                 "S³ (wxyz), float64, one point per call",
     homepage="https://matthew-brett.github.io/transforms3d/")]
 
-IMPORTS = "from transforms3d import axangles, quaternions"
+IMPORTS = "import math\n\nfrom transforms3d import axangles, quaternions"
 
 # (group, op) -> the library calls on the input batches x0, x1, one point (row) at a time.
 EXPRESSIONS: dict[tuple[str, str], str] = {
@@ -82,57 +81,8 @@ EXPRESSIONS: dict[tuple[str, str], str] = {
     ("S3", "act"): "np.array([quaternions.rotate_vector(v, q) for q, v in zip(x0, x1)])",
 }
 
-
-def _namespace() -> dict:
-    try:
-        import math
-
-        import numpy as np
-        from transforms3d import axangles, quaternions
-    except ImportError as exc:
-        raise LibraryNotInstalled(
-            f"transforms3d is not importable ({exc}); "
-            f"{install_hint(REQUIREMENT, files=FILES)}") from None
-    return {"np": np, "math": math, "axangles": axangles, "quaternions": quaternions}
-
-
-def _function(group: str, op: str, expression: str, namespace: dict):
-    from reference.ops import output_size
-
-    m = output_size(group, op)  # the same in every convention for SO(3) and S³
-    code = compile(f"lambda x0, x1=None: ({expression}).reshape(len(x0), {m})",
-                   f"<transforms3d {group}.{op}>", "eval")
-    return eval(code, namespace)  # our fixed expressions above, never input
-
-
-def target():
-    from reference.conventions import Convention
-    from verify.targets.base import Target
-
-    namespace = _namespace()
-    t = Target(
-        "transforms3d", version("transforms3d") or "unknown",
-        convention=Convention(quaternion_order="wxyz"),  # "w, i, j, k" in quaternions.py
-        dtypes=("float64",),  # some functions promote float32 to float64: see the docstring
-        description=ADAPTERS[0].description)
-    for (group, op), expression in EXPRESSIONS.items():
-        t.add(group, op, _function(group, op, expression, namespace))
-    return t
-
-
-def snippet(group: str, op: str, dtype: str, inputs_hex: list[list[str]]) -> str:
-    """A stand-alone program computing ``group.op`` at one point as the adapter does.
-
-    ``inputs_hex`` holds one list per input of the op, that input's entries as hex floats (our
-    layout). The program prints one line: a JSON list of the output entries as hex strings.
-    """
-    if (group, op) not in EXPRESSIONS:
-        raise ValueError(f"transforms3d adapter does not offer {group}.{op}")
-    if dtype != "float64":
-        raise ValueError(f"transforms3d adapter computes in float64 only, not {dtype!r}")
-    lines = ["import json", "import math", "", "import numpy as np", IMPORTS, ""]
-    for i, values in enumerate(inputs_hex):
-        lines.append(f"x{i} = np.array([[float.fromhex(h) for h in {json.dumps(values)}]])")
-    lines.append(f"out = {EXPRESSIONS[(group, op)]}")
-    lines.append("print(json.dumps([float(v).hex() for v in np.asarray(out).ravel()]))")
-    return "\n".join(lines) + "\n"
+LIBRARY = Library(
+    ADAPTERS[0], REQUIREMENT, FILES, IMPORTS, EXPRESSIONS,
+    # "w, i, j, k" in quaternions.py; float64 only: some functions promote float32 to float64.
+    convention_fields={"quaternion_order": "wxyz"})
+target, snippet, _convention = LIBRARY.target, LIBRARY.snippet, LIBRARY.convention
