@@ -12,6 +12,16 @@ Kinds of value:
 ``quaternion``  a unit quaternion (4, in the convention's quaternion order)
 ``jacobian``    a dof×dof matrix (Jacobians and the adjoint), row-major
 ``block``       a 3×3 matrix (V and V⁻¹ of SE(3) and Sim(3)), row-major
+``scalar``      one real number (the parameter t of interpolate and slerp)
+
+The manifold operations (⊕/⊖ and interpolation) are defined by the group operations on the
+exact inputs, without rounding in between: rplus(X, τ) = X · Exp(τ) (GTSAM's retract at its
+default chart, manif's rplus, Sophus' ``X * Exp(τ)``), lplus(X, τ) = Exp(τ) · X, rminus(Y, X)
+= Log(X⁻¹ · Y) (localCoordinates, manif's rminus ``Y - X``), lminus(Y, X) = Log(Y · X⁻¹), and
+interpolate(X, Y, t) = X · Exp(t · Log(X⁻¹ · Y)) with the principal Log (for S³ the w ≥ 0
+representative: the shortest arc, slerp with the sign flip). ``S3.slerp`` is Shoemake's slerp
+of the quaternions as given, q₀ (q₀⁻¹ q₁)^t along the arc of angle Ω = ∠(q₀, q₁) ∈ [0, π]
+(no sign flip: q₁ and −q₁ give the two arcs); undefined at q₁ = −q₀ exactly.
 """
 
 from __future__ import annotations
@@ -66,6 +76,12 @@ def _common(group: str) -> list[Op]:
         Op(group, "compose", ("element", "element"), "element", "X · Y"),
         Op(group, "inverse", ("element",), "element", "X⁻¹ by the group's inverse formula"),
         Op(group, "act", ("element", "point"), "point", "X · p"),
+        Op(group, "rplus", ("element", "tangent"), "element", "X ⊕ τ = X · Exp(τ)"),
+        Op(group, "lplus", ("element", "tangent"), "element", "τ ⊕ X = Exp(τ) · X"),
+        Op(group, "rminus", ("element", "element"), "tangent", "Y ⊖ X = Log(X⁻¹ · Y)"),
+        Op(group, "lminus", ("element", "element"), "tangent", "Y ⊖ X = Log(Y · X⁻¹), left"),
+        Op(group, "interpolate", ("element", "element", "scalar"), "element",
+           "X · Exp(t · Log(X⁻¹ · Y)), principal Log"),
     ]
 
 
@@ -74,6 +90,8 @@ for _g in GROUPS:
     for _op in _common(_g):
         OPS[(_g, _op.name)] = _op
 for _op in (
+    Op("S3", "slerp", ("element", "element", "scalar"), "element",
+       "q₀ (q₀⁻¹ q₁)^t along the arc as given, no sign flip"),
     Op("SO3", "to_quaternion", ("element",), "quaternion", "matrix → quaternion with w ≥ 0"),
     Op("SO3", "from_quaternion", ("quaternion",), "element", "quaternion → rotation matrix"),
     Op("SE3", "V", ("tangent",), "block", "V(φ) = J_l(φ), the matrix that multiplies ρ"),
@@ -128,6 +146,8 @@ def size(group_name: str, kind: str, convention: Convention = NOTE) -> int:
         return g.dof * g.dof
     if kind == "block":
         return 9
+    if kind == "scalar":
+        return 1
     if kind == "element":
         if g.name == "S3":
             return 4

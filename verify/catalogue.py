@@ -31,6 +31,8 @@ KINDS = {
     "jacobian": "a dof×dof matrix, row-major (Jacobians and the adjoint), rows and columns in "
                 "the tangent_order",
     "block": "a 3×3 matrix, row-major (V and V⁻¹ of SE3 and Sim3)",
+    "scalar": "one real number: the parameter t of interpolate and slerp (0 gives the first "
+              "element, 1 the second; outside [0, 1] extrapolates)",
 }
 """What each kind of value is (the layouts of ``reference.ops``)."""
 

@@ -27,7 +27,10 @@ is closer the point is flagged ``SIGN_FLIP`` (the same rotation, the other S³ e
 whose input lies within rounding of the branch cut (``branch_cut`` from the reference) accept the
 antipodal rotation vector φ(1 − 2π/θ) as well (flag ``BRANCH_CUT``); a log output equal to another
 valid branch φ + 2πk·u away from the cut is flagged ``OTHER_BRANCH``: valid but not principal,
-reported apart from wrong answers and kept out of the error statistics.
+reported apart from wrong answers and kept out of the error statistics. ⊖ (rminus, lminus) is a
+Log of X⁻¹Y and follows the same rules; interpolate's element output at the cut (X⁻¹Y a
+half-turn, either way round is right) is flagged ``BRANCH_CUT`` and kept out of the error
+statistics (``CUT_ELEMENT_OPS``).
 
 Conditioning. ``condition`` (optional; NaN where not computed) is the mixed condition number κ
 of the operation at the input — relative change of the output, normwise, when every input
@@ -263,8 +266,13 @@ def _measure(
         exact[flip, q] = -exact[flip, q]
     rot = rotation_part(group, kind, convention, exact)
 
-    if kind == "tangent" and op_name == "log":
+    if kind == "tangent" and op_name in LOG_OPS:
         d, flags = _branches(group, convention, got, hi, lo, d, flags, branch_cut, is_a_log)
+    either_way = np.zeros(n, bool)
+    if op_name in CUT_ELEMENT_OPS and branch_cut is not None:
+        # X⁻¹Y a half-turn: X·Exp(±tπu) are both right and the reference picks one
+        either_way = np.asarray(branch_cut, bool)
+        flags[either_way] |= Flag.BRANCH_CUT
 
     normwise = _normwise(d, exact, eps, float(np.finfo(dtype).tiny))
     componentwise = _componentwise(d, exact, dtype, eps)
@@ -288,7 +296,7 @@ def _measure(
         failure[~np.asarray(certified, bool)] = Failure.UNCERTIFIED
     bad = failure != Failure.OK
     for arr in (normwise, componentwise, defect, geodesic):
-        arr[bad] = np.nan
+        arr[bad | either_way] = np.nan
 
     kappa = None if condition is None else np.asarray(condition, np.float64)
     # κ is NaN where it was not computed: there excess = normwise, an upper bound
@@ -353,6 +361,15 @@ def exp_reproduces(group: str, convention: Convention, element: np.ndarray,
 def _relative(d: np.ndarray, x: np.ndarray) -> np.ndarray:
     scale = _norm(x)
     return _norm(d) / np.where(scale > 0, scale, 1.0)
+
+
+LOG_OPS = frozenset({"log", "rminus", "lminus"})
+"""Ops whose output is a principal Log (of X, X⁻¹Y or Y X⁻¹): the branch rules below apply."""
+
+CUT_ELEMENT_OPS = frozenset({"interpolate"})
+"""Ops whose element output goes through a principal Log: where the reference puts the input
+on the cut, the two half-turns give two right answers, so the point is flagged ``BRANCH_CUT``
+and its errors are NaN, kept out of the statistics (a NaN or inf output there still fails)."""
 
 
 def _branches(group, convention, got, hi, lo, d, flags, branch_cut, is_a_log=None):
@@ -446,7 +463,7 @@ def summarize(errors: PointErrors, regimes: Sequence[str]) -> list[RegimeSummary
         stats = {m: _stat(getattr(errors, m)[keep]) for m in PointErrors.METRICS}
         if np.any(real_fail):
             worst = int(idx[np.flatnonzero(real_fail)[0]])
-        elif keep.size:
+        elif keep.size and not np.isnan(errors.normwise[keep]).all():
             worst = int(keep[np.nanargmax(errors.normwise[keep])])
         else:
             worst = None

@@ -140,3 +140,42 @@ def with_log_jacobians(table: dict[str, Callable]) -> dict[str, Callable]:
     """``table`` with jl_inv_log = J_l⁻¹(Log X) and jr_inv_log = J_r⁻¹(Log X) added."""
     return {**table, "jl_inv_log": at_log(table["log"], table["jl_inv"]),
             "jr_inv_log": at_log(table["log"], table["jr_inv"])}
+
+
+def manifold_ops(table: dict[str, Callable]) -> dict[str, Callable]:
+    """⊕, ⊖ and interpolation (``reference.ops``) from the group's own certified exp, log,
+    compose and inverse, on balls: nothing is rounded between the steps, so the result is
+    certified like each step. Elements, tangents and the scalar t are in the convention's
+    layout throughout (scaling a tangent by t moves no entry); Log's branch-cut flag is kept
+    (rminus and interpolate are on the cut where X⁻¹Y is a half-turn)."""
+    exp, log, compose, inverse = (table[k] for k in ("exp", "log", "compose", "inverse"))
+
+    def rplus(args, cx):
+        x, tau = args
+        return compose([x, exp([tau], cx)[0]], cx)[0], False
+
+    def lplus(args, cx):
+        x, tau = args
+        return compose([exp([tau], cx)[0], x], cx)[0], False
+
+    def rminus(args, cx):
+        y, x = args
+        return log([compose([inverse([x], cx)[0], y], cx)[0]], cx)
+
+    def lminus(args, cx):
+        y, x = args
+        return log([compose([y, inverse([x], cx)[0]], cx)[0]], cx)
+
+    def interpolate(args, cx):
+        x, y, (t,) = args
+        tau, cut = rminus([y, x], cx)
+        return compose([x, exp([[t * c for c in tau]], cx)[0]], cx)[0], cut
+
+    return {"rplus": rplus, "lplus": lplus, "rminus": rminus, "lminus": lminus,
+            "interpolate": interpolate}
+
+
+def with_derived_ops(table: dict[str, Callable]) -> dict[str, Callable]:
+    """``table`` with the Log Jacobians at an element and the manifold operations added."""
+    table = with_log_jacobians(table)
+    return {**table, **manifold_ops(table)}

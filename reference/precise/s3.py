@@ -10,6 +10,8 @@ log        q is first normalised exactly, then the representative with w ≥ 0 i
 jl, ...    those of SO(3) (the tangent is the same rotation vector)
 adjoint    R(q/‖q‖), the rotation acting on the rotation vector
 compose    q₁ ⊗ q₂ of the exact inputs; inverse the conjugate q̄; act R(q/‖q‖) p
+slerp      q₀ ⊗ (cos tΩ, sin tΩ u) from q₀⁻¹q₁ ∝ (cos Ω, sin Ω u), Ω ∈ [0, π], no sign flip
+           (``interpolate``, from ``algebra.manifold_ops``, is the shortest arc)
 """
 
 from __future__ import annotations
@@ -94,14 +96,35 @@ def act(args, cx: Context):
     return la.flat(r * la.col(args[1])), False
 
 
+def slerp(args, cx: Context):
+    """Shoemake's slerp of q₀, q₁ as given: q₀ ⊗ (cos tΩ, sin tΩ u), where q₀⁻¹q₁ (the
+    conjugate, exact) is a positive multiple of (cos Ω, sin Ω u) with Ω = atan2(‖v‖, w) ∈
+    [0, π] (atan2 and u = v/‖v‖ do not depend on that multiple); no sign flip. At q₁ = −q₀
+    every great circle is an arc: undecidable at any precision (``Undetermined``)."""
+    q0, q1 = (quat_in(cx.conv, a) for a in args[:2])
+    (t,) = args[2]
+    d = la.qmul(la.qconj(q0), q1)
+    v = d[1:]
+    n = la.norm(v)
+    if n.is_zero():
+        if d[0] > 0:
+            return quat_out(cx.conv, list(q0)), False
+        if d[0].is_zero():
+            raise la.NotInGroup("zero quaternion")
+        raise la.Undetermined("slerp of antipodal quaternions: every great circle is an arc")
+    a = t * arb.atan2(n, d[0])
+    s = a.sin() / n
+    return quat_out(cx.conv, la.qmul(q0, [a.cos()] + [s * x for x in v])), False
+
+
 def generic_exp(args, cx: Context):
     return quat_out(cx.conv, generic_exp_quaternion(args[0])), False
 
 
 GENERIC = {**so3.GENERIC, "exp": generic_exp}
 
-OPS = algebra.with_log_jacobians({
+OPS = algebra.with_derived_ops({
     "exp": exp, "log": log, **{k: so3.OPS[k] for k in ("jl", "jr", "jl_inv", "jr_inv")},
     "adjoint": adjoint, "compose": compose, "inverse": inverse,
-    "act": act,
+    "act": act, "slerp": slerp,
 })

@@ -115,7 +115,7 @@ GENERIC = {
     "jr_inv": _jac(-1, True),
 }
 
-OPS = algebra.with_log_jacobians({
+OPS = algebra.with_derived_ops({
     **{k: _form_op(k) for k in ("jl", "jr", "jl_inv", "jr_inv")},
     "exp": exp, "log": log, "adjoint": adjoint, "compose": compose, "inverse": inverse,
     "act": act,

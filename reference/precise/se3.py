@@ -185,7 +185,7 @@ GENERIC = {
 }
 """exp, V, V_inv and the Jacobians straight from their definitions."""
 
-OPS = algebra.with_log_jacobians({
+OPS = algebra.with_derived_ops({
     **{k: _form_op(k) for k in ("jl", "jr", "jl_inv", "jr_inv", "V", "V_inv")},
     "exp": exp, "log": log, "adjoint": adjoint, "compose": compose, "inverse": inverse,
     "act": act,

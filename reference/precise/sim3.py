@@ -290,7 +290,7 @@ GENERIC = {
 }
 """exp, V, V_inv and the Jacobians straight from their definitions."""
 
-OPS = algebra.with_log_jacobians({
+OPS = algebra.with_derived_ops({
     **{k: _hybrid(k, GENERIC[k]) for k in ("V", "V_inv", "jl", "jr", "jl_inv", "jr_inv")},
     "exp": exp, "log": log, "adjoint": adjoint, "compose": compose, "inverse": inverse,
     "act": act,

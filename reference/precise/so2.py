@@ -92,7 +92,7 @@ def act(args, cx: Context):
 
 GENERIC = {"exp": generic_exp}
 
-OPS = algebra.with_log_jacobians({
+OPS = algebra.with_derived_ops({
     "exp": exp, "log": log, "jl": _jac(1, False), "jr": _jac(-1, False),
     "jl_inv": _jac(1, True), "jr_inv": _jac(-1, True), "adjoint": adjoint,
     "compose": compose, "inverse": inverse, "act": act,

@@ -57,7 +57,11 @@ def log_rotation(q: arb_mat, dtype: str, *, symmetric: bool = False) -> tuple[li
         return [theta * x for x in pi_axis(q, theta)], True
     minus = q - q.transpose()
     d = la.vee3(minus)  # 2 sin θ · u
-    theta = arb.atan2(la.norm(d) / 2, c)
+    n = _norm_at_least_zero(d)
+    if not n > 0 and c < 0:  # atan2 of a y-ball reaching 0 at x < 0 would span ±π
+        theta = arb.pi() - arb.atan2(n / 2, -c)
+    else:
+        theta = arb.atan2(n / 2, c)
     cut = near_pi(theta, dtype)
     if c.mid() > -0.5:
         if all(x.is_zero() for x in d):
@@ -68,9 +72,29 @@ def log_rotation(q: arb_mat, dtype: str, *, symmetric: bool = False) -> tuple[li
         return la.vee3(formeval.matrix(form, co, {"R_minus_RT": minus}, 3)), cut
     # near π, log_R = θ/(2 sin θ) blows up: take the axis from the symmetric part instead
     u = pi_axis(q, theta)
-    if la.sign(la.dot(u, d)) < 0:
+    try:
+        flip = la.sign(la.dot(u, d)) < 0
+    except la.Undetermined:
+        # d = (Q − Qᵀ)^∨ not known to be off 0 at any precision: Q a half-turn exactly (the
+        # polar factor of X⁻¹·(X·H), say, for H a half-turn), which no test of the input
+        # itself shows; on the cut both signs are the principal Log: u as pi_axis gives it
+        if not cut:
+            raise
+        flip = False
+    if flip:
         u = [-x for x in u]
     return [theta * x for x in u], cut
+
+
+def _norm_at_least_zero(v: Sequence[arb]) -> arb:
+    """‖v‖ where the balls of v may contain 0: the enclosure [0, √(upper bound of ‖v‖²)] when
+    the ball of ‖v‖² reaches below 0 (its square root would be NaN), else ‖v‖ itself. Only a Q
+    that is a half-turn within its ball has such a d (see ``log_rotation``)."""
+    n2 = la.dot(v, v)
+    if n2 > 0 or n2.is_zero():
+        return n2.sqrt()
+    top = n2.upper().sqrt()
+    return arb(top / 2, top / 2)
 
 
 def pi_axis(q: arb_mat, theta: arb) -> list[arb]:
@@ -193,7 +217,7 @@ GENERIC = {
 }
 """The tangent ops straight from their definitions (expm, Σ adⁿ/(n+1)!, inverses)."""
 
-OPS = algebra.with_log_jacobians({
+OPS = algebra.with_derived_ops({
     **{k: _form_op(k) for k in ("exp", "jl", "jr", "jl_inv", "jr_inv")},
     "log": log, "adjoint": adjoint, "compose": compose, "inverse": inverse, "act": act,
     "to_quaternion": to_quaternion, "from_quaternion": from_quaternion,

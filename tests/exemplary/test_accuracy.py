@@ -66,7 +66,14 @@ SHORTFALL: dict[tuple[str, str, str], tuple[float, str]] = {
     ("Sim3", "jr_inv_log", "float64"): (4.0, "Log then J_r⁻¹ near π with λ = 4: 3.41"),
 }
 
-CASES = [(g, o, d) for (g, o) in target.ops for d in ("float64", "float32")]
+MANIFOLD_OPS = ("rplus", "lplus", "rminus", "lminus", "interpolate", "slerp")
+"""⊕, ⊖, interpolate and slerp are judged by their excess over κ, not by a normwise bound: ⊖
+of nearby elements is ill-conditioned (κ ≈ 1/‖Y ⊖ X‖), so no code reaches 2 eps normwise
+there. The quick gate holds them to 4 eps of excess in every regime
+(``tests/harness/test_runner.py::test_exemplary_passes_the_quick_gate_everywhere``)."""
+
+CASES = [(g, o, d) for (g, o) in target.ops if o not in MANIFOLD_OPS
+         for d in ("float64", "float32")]
 
 
 @pytest.mark.parametrize("group,op,dtype", CASES, ids=[f"{g}.{o}-{d}" for g, o, d in CASES])

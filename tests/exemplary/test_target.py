@@ -29,10 +29,12 @@ def test_outputs_have_the_catalogue_shape_and_dtype():
     for (group, op), sig in target.info().ops.items():
         for dtype in target.dtypes:
             inputs = [rng.normal(size=(5, k)).astype(dtype) for k in sig.inputs]
-            if ops.op(group, op).inputs[0] == "element":
+            for k, kind in enumerate(ops.op(group, op).inputs):
+                if kind != "element":
+                    continue
                 tangent = rng.normal(size=(5, ops.GROUPS[group].dof)).astype(dtype)
                 exp = target if target.offers(group, "exp") else None
-                inputs[0] = (exp.run(group, "exp", [tangent], dtype) if exp else
+                inputs[k] = (exp.run(group, "exp", [tangent], dtype) if exp else
                              rounded(group, "exp", [tangent], dtype))
             if ops.op(group, op).inputs == ("quaternion",):
                 inputs[0] = target.run("S3", "exp", [inputs[0][:, :3]], dtype)

@@ -30,6 +30,13 @@ def _verdict(target, cache, *, group, op, budget="quick", **kw):
     ("bad-dropped-term", "SE3", "V", {"small"}, {"zero", "tiny", "near_pi"}),
     ("bad-v-is-r", "SE3", "V", {"tiny", "small"}, {"zero", "near_pi"}),
     ("bad-quat-log-sign", "S3", "log", {"near_pi"}, {"zero", "tiny", "small"}),
+    # the regimes of ⊖ and slerp are those of the angle between the two elements
+    ("bad-slerp-unguarded", "S3", "slerp", {"zero", "near_2pi"},
+     {"tiny", "small", "medium", "near_pi"}),
+    ("bad-slerp-nlerp", "S3", "slerp", {"small", "medium"},
+     {"zero", "tiny", "near_pi", "near_2pi"}),
+    ("bad-rminus-log-difference", "SO3", "rminus", {"tiny", "small", "medium", "near_pi"},
+     {"zero", "subnormal"}),
 ])
 def test_known_bad_specimens_fail_in_the_regime_they_break(cache, target, group, op, breaks,
                                                            holds):

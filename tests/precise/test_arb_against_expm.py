@@ -235,5 +235,58 @@ def test_against_independent_mpmath(group, op, conv):
             p = points(len(x), ops.group(group).space_dim)
             t = evaluate(group, op, [x, p], conv)
             check(t, [ref.act(group, conv, a, b) for a, b in zip(x, p)])
+        elif op in ("rplus", "lplus"):
+            # X · expm(τ^) (Exp(τ) · X) by the series and mpmath's products; every fourth
+            # element (exp and compose are checked above on every one)
+            x = elements(group, conv)[::4]
+            tau = tangents(group, conv)[::-1][: len(x)]
+            t = evaluate(group, op, [x, tau], conv)
+            expected = [ref.compose(group, conv, a, ref.exp(group, conv, b)) if op == "rplus"
+                        else ref.compose(group, conv, ref.exp(group, conv, b), a)
+                        for a, b in zip(x, tau)]
+            check(t, expected)
+        elif op in ("rminus", "lminus", "interpolate"):
+            # the checked principal Log (Newton on expm(τ^) = the product, from the Arb value)
+            # of mpmath's X⁻¹Y (Y X⁻¹), then for interpolate X · expm(t τ^)
+            x = elements(group, conv)[::4]
+            y = np.vstack([x[:1], x[::-1][1:]])  # Y = X at the first point
+            pairs = [ref.compose(group, conv, ref.inverse(group, conv, a), b) if op != "lminus"
+                     else ref.compose(group, conv, b, ref.inverse(group, conv, a))
+                     for a, b in zip(x, y)]
+            d = evaluate(group, "lminus" if op == "lminus" else "rminus", [y, x], conv)
+            taus = []
+            for prod, hi, lo in zip(pairs, d.hi, d.lo):
+                if group == "S3":
+                    taus.append(ref.log(group, conv, prod))
+                    continue
+                start = [mp.mpf(a) + mp.mpf(b) for a, b in zip(hi, lo)]
+                tau, residual = ref.log_checked(group, conv, prod, start)
+                scale = max(1, max(abs(mp.mpf(v)) for v in prod))  # Sim(3): s up to e¹⁰
+                assert residual < mp.mpf(10) ** -40 * scale, residual
+                taus.append(tau)
+            if op == "interpolate":
+                ts = np.resize([0.3, 1.0, -0.5, 1.7, 1e-10], (len(x), 1))
+                t = evaluate(group, op, [x, y, ts], conv)
+                expected = [ref.compose(group, conv, a, ref.exp(group, conv,
+                                                               [mp.mpf(float(c)) * v for v in tau]))
+                            for a, tau, (c,) in zip(x, taus, ts)]
+            else:
+                t, expected = d, taus
+            check(t, expected, slack=mp.mpf(10) ** -30, signs=t.branch_cut)
+        elif op == "slerp":
+            # q₀ ⊗ Exp(t φ) with φ the quaternion q₀*q₁'s own rotation vector (angle in [0, 2π]:
+            # no sign flip), from mpmath's product
+            q0 = elements(group, conv)[::4]
+            q1 = -np.vstack([q0[1:], q0[:1]])  # the longer arc at some points
+            ts = np.resize([0.3, 1.0, -0.5, 1.7, 1e-10], (len(q0), 1))
+            t = evaluate(group, op, [q0, q1, ts], conv)
+            expected = []
+            for a, b, (c,) in zip(q0, q1, ts):
+                d = ref.qmul(ref.q_in(conv, ref.inverse(group, conv, a)), ref.q_in(conv, b))
+                v = mp.sqrt(sum(x * x for x in d[1:]))
+                phi = [2 * mp.atan2(v, d[0]) / v * x for x in d[1:]]
+                expected.append(ref.compose(group, conv, a, ref.exp(
+                    group, conv, [mp.mpf(float(c)) * x for x in phi])))
+            check(t, expected)
         else:
             pytest.fail(f"untested op {group}.{op} with inputs {kinds}")

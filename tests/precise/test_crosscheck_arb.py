@@ -43,6 +43,9 @@ ELEMENT_CONVENTIONS = {
 }
 
 
+MANIFOLD_OPS = ("rplus", "lplus", "rminus", "lminus", "interpolate", "slerp")
+
+
 def _cases():
     for (g, name), o in ops.OPS.items():
         tangent_only = all(k == "tangent" for k in o.inputs) and o.output != "element"
@@ -109,6 +112,18 @@ def inputs_for(group: str, op: str, conv: Convention) -> list[np.ndarray]:
         # Log and J⁻¹ are compared on every probe on their own: every third element checks
         # that the two backends compose them alike
         return [x[::3]]
+    if op in MANIFOLD_OPS:
+        # exp, log, compose and inverse are compared on every probe on their own; every
+        # fourth element (with the exact half-turn) checks that the backends compose them
+        # alike, with a second element equal, reversed or the first's neighbour
+        x = np.vstack([x[::4], x[-1:]])
+        if kinds == ("element", "tangent"):
+            return [x, _tangents(group, conv)[::-1][:len(x)]]
+        y = np.vstack([x[:2], x[::-1][2:]])  # Y = X for the first two points
+        if kinds == ("element", "element"):
+            return [y, x]
+        t = np.resize([0.0, 1.0, 0.3, -0.5, 1.7, 1e-10], (len(x), 1))
+        return [x, y, t]
     if kinds == ("element",):
         return [x]
     if kinds == ("element", "element"):
@@ -134,6 +149,11 @@ def compare(group: str, op: str, inputs, conv: Convention) -> tuple[int, list[st
             compared += 1
             if arb.branch_cut[i] != mp.branch_cut[i]:
                 bad.append(f"point {i}: branch_cut arb={arb.branch_cut[i]} mp={mp.branch_cut[i]}")
+            if arb.branch_cut[i] and op in MANIFOLD_OPS:
+                # X⁻¹Y within rounding of a half-turn that neither input shows exactly: both
+                # branches are the principal Log and each backend may take either (mpmath's
+                # polar iteration does not keep a 1e-323 sine's sign)
+                continue
             for j, (a, b) in enumerate(zip(arb.decimal[i], mp.decimal[i])):
                 if not _agree(a, b):
                     hexes = [[float(v).hex() for v in arr[i]] for arr in inputs]

@@ -163,7 +163,11 @@ def test_every_specimen_op_is_covered():
         ("note-program-taylor-loose", "SE3", "V_inv")} | {
         ("note-group", g, o) for g in ("SO3", "SE3", "Sim3") for o in ("compose", "inverse",
                                                                       "act")} | {
-        (n, g, o) for n, t in BUILTIN_TARGETS.items() for g, o in t.ops if o == "log"}
+        (n, g, o) for n, t in BUILTIN_TARGETS.items() for g, o in t.ops if o == "log"} | {
+        # the manifold specimens: their regimes are the distance between two elements, which
+        # this θ grid does not draw; tests/harness/test_runner.py gates them per regime
+        ("bad-slerp-unguarded", "S3", "slerp"), ("bad-slerp-nlerp", "S3", "slerp"),
+        ("bad-rminus-log-difference", "SO3", "rminus")}
     offered = {(n, g, o) for n, t in BUILTIN_TARGETS.items() for g, o in t.ops}
     assert offered <= covered, sorted(offered - covered)
 

@@ -51,7 +51,9 @@ def test_standard_corpus_plumbing_at_a_small_count(tmp_path, monkeypatch, pool):
     # log, adjoint and inverse of a group share their elements (one Exp, computed once)
     assert np.array_equal(corpus[("SE3", "log")].samples.inputs[0],
                           corpus[("SE3", "inverse")].samples.inputs[0])
-    sources = 6 * 2 + 1  # per group element.0 and compose's element.1; SO3's quaternions
+    # per group element.0, compose's element.1 and the offset element of ⊖, interpolate and
+    # slerp (one draw for all four); SO3's quaternions
+    sources = 6 * 3 + 1
     assert cache.stats["stored"] == len(ops.OPS) + sources
     again = tr.TruthCache(tmp_path)
     tr.standard_corpus(executor=pool, cache=again, progress=False)

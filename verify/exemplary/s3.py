@@ -5,6 +5,8 @@ log       with w ≥ 0 (q and −q are one rotation): φ = (2 atan2(‖v‖, w)/
           quaternion that is not exactly unit is read as q/‖q‖
 jl, ...   those of SO(3): the tangent is the same rotation vector
 adjoint   R(q/‖q‖); compose q₁ ⊗ q₂; inverse q̄; act R(q/‖q‖) p
+slerp     q₀ ⊗ (cos tΩ, (sin tΩ/‖v‖) v) with (w, v) = q̄₀ ⊗ q₁ and Ω = atan2(‖v‖, w): no
+          division by sin Ω, no acos (the classic slerp mistakes), no sign flip
 """
 
 from __future__ import annotations
@@ -77,3 +79,23 @@ def jl_inv_log(x: np.ndarray) -> np.ndarray:
 def jr_inv_log(x: np.ndarray) -> np.ndarray:
     """J_r⁻¹(Log X): jr_inv at this module's Log, as ``jl_inv_log``."""
     return wide.once(lambda y: jr_inv(log(y)), x)
+
+
+def slerp(q0: np.ndarray, q1: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """Shoemake's slerp of q₀, q₁ as given (see the module docstring). q̄₀ ⊗ q₁ is a positive
+    multiple of (cos Ω, sin Ω u): atan2 reads Ω from it whatever its norm, accurate at every
+    angle (acos of the dot product loses half the digits near 0 and π), and sin(tΩ)/‖v‖ has
+    no cancellation. At q₁ = −q₀ exactly (v = 0, w < 0) no arc is defined: NaN."""
+    return wide.once(_slerp, q0, q1, t)
+
+
+def _slerp(q0: np.ndarray, q1: np.ndarray, t: np.ndarray) -> np.ndarray:
+    d = compose(inverse(q0), q1)
+    n = rot.norm3(d[:, 1:])
+    a = t[:, 0] * np.arctan2(n, d[:, 0])
+    with np.errstate(invalid="ignore", divide="ignore"):
+        k = np.where(n > 0, np.sin(a) / np.where(n > 0, n, 1), np.where(d[:, 0] > 0, 0, np.nan))
+    power = np.empty_like(d)
+    power[:, 0] = np.where((n > 0) | (d[:, 0] > 0), np.cos(a), np.nan)
+    power[:, 1:] = k[:, None] * d[:, 1:]
+    return compose(q0, power)

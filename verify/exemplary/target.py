@@ -4,7 +4,7 @@ column of a report. Note's convention, float64 and float32, computing in the inp
 from __future__ import annotations
 
 from reference.conventions import NOTE
-from verify.exemplary import s3, se2, se3, sim3, so2, so3
+from verify.exemplary import manifold, s3, se2, se3, sim3, so2, so3
 from verify.targets.base import Target
 
 VERSION = "1"
@@ -12,7 +12,8 @@ VERSION = "1"
 MODULES = {"SO3": so3, "S3": s3, "SE3": se3, "SO2": so2, "SE2": se2}
 """Group → module; each offers the catalogue's operations it defines (no stubs)."""
 
-_EXTRA_OPS = {"SO3": ("to_quaternion", "from_quaternion"), "SE3": ("V", "V_inv")}
+_EXTRA_OPS = {"SO3": ("to_quaternion", "from_quaternion"), "SE3": ("V", "V_inv"),
+              "S3": ("slerp",)}
 SIM3_OPS = ("V", "V_inv")
 """Sim(3) offers the common operations and W, W⁻¹ (``V``, ``V_inv``): every catalogue op."""
 COMMON_OPS = ("exp", "log", "jl", "jr", "jl_inv", "jr_inv", "jl_inv_log", "jr_inv_log",
@@ -24,11 +25,12 @@ def build() -> Target:
         "exemplary", VERSION, convention=NOTE, dtypes=("float64", "float32"),
         description="batched numpy with measured series switch points (verify.exemplary)",
     )
-    for group, module in MODULES.items():
-        for op in COMMON_OPS + _EXTRA_OPS.get(group, ()):
+    for group, module in {**MODULES, "Sim3": sim3}.items():
+        extra = SIM3_OPS if group == "Sim3" else _EXTRA_OPS.get(group, ())
+        for op in COMMON_OPS + extra:
             target.add(group, op, getattr(module, op))
-    for op in COMMON_OPS + SIM3_OPS:
-        target.add("Sim3", op, getattr(sim3, op))
+        for op, fn in manifold.ops(module).items():  # ⊕, ⊖, interpolate: see manifold
+            target.add(group, op, fn)
     return target
 
 

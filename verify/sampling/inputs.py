@@ -13,6 +13,16 @@ All ops of a group with element inputs draw their (first) elements from one stre
 adjoint, inverse, act, compose and to_quaternion see the same hard elements and the reference
 Exp behind them is computed (and cached) once; compose's second element is a second,
 independent draw, shuffled so that pairs mix regimes.
+
+The ops of two nearby elements (``OFFSET_OPS``: ⊖, interpolate, slerp) take their second
+element as an offset of the first: the reference Exp of a tangent whose Exp is X · Exp(δ),
+δ drawn over every angle regime (so X and Y are equal, 1e-300 … 1e-2 apart, far apart, a
+half-turn apart, or for S³ nearly antipodal) and X over the principal ones (far from the
+identity too). That tangent is computed in float64 by the exemplary
+(``offset_tangents``), so X⁻¹Y is Exp(δ) only to about an ulp of X; the point's regime is that
+of the angle X⁻¹Y really has (``offset_angles``, for S³ the quaternion's own angle in
+[0, 2π], so −q₀ is ``near_2pi``). The scalar t (interpolate, slerp) is drawn over
+``T_DRAWS``: 0, 1, tiny, inside (0, 1) and outside [0, 1], shuffled.
 """
 
 from __future__ import annotations
@@ -34,6 +44,14 @@ SAMPLER_VERSION = 1
 
 ROTATION_DIM = {"SO2": 1, "SE2": 1, "SO3": 3, "SE3": 3, "Sim3": 3, "S3": 3}
 
+OFFSET_OPS = frozenset({"rminus", "lminus", "interpolate", "slerp"})
+"""Ops whose second element is drawn near the first (see the module docstring)."""
+
+T_DRAWS = (("t=0", 0.05), ("t=1", 0.05), ("t tiny", 0.1), ("t in (0,1)", 0.6),
+           ("t outside [0,1]", 0.2))
+"""The scalar t of interpolate and slerp: its bands and their shares of the sample. "tiny" is
+log-uniform on [1e-16, 1e-3]; "outside" is uniform on [−1, 0) and (1, 2] (extrapolation)."""
+
 
 @dataclass(frozen=True)
 class Role:
@@ -44,6 +62,8 @@ class Role:
     regimes: tuple[rg.Regime, ...]
     exp_group: str | None = None
     shuffle: bool = False
+    offset: bool = False
+    """The element is X · Exp(δ) for the first element X, δ drawn over ``regimes``."""
 
 
 _ALL = rg.ANGLE_REGIMES
@@ -57,6 +77,9 @@ def roles(case: Case) -> list[Role | str]:
     for kind in case.spec.inputs:
         if kind == "tangent":
             out.append(Role("tangent", _ALL))
+        elif kind == "element" and n_elements == 1 and case.op in OFFSET_OPS:
+            out.append(Role("offset", _ALL, case.group, offset=True))
+            n_elements += 1
         elif kind == "element":
             # the second element of compose is shuffled so that pairs mix regimes
             out.append(Role(f"element.{n_elements}", _PRINCIPAL, case.group, n_elements > 0))
@@ -64,8 +87,8 @@ def roles(case: Case) -> list[Role | str]:
         elif kind == "quaternion":
             # both hemispheres: q and −q are the same rotation and both are valid inputs
             out.append(Role("quaternion", _ALL, "S3"))
-        elif kind == "point":
-            out.append("point")
+        elif kind in ("point", "scalar"):
+            out.append(kind)
         else:  # pragma: no cover - the catalogue has no other input kind
             raise ValueError(f"{case}: no sampler for input kind {kind!r}")
     return out
@@ -151,17 +174,110 @@ def sources(case: Case, n: int, seed: int = 0) -> list[SampleSet]:
     """The tangent sample sets (cases ``(exp_group, "exp")``) whose reference Exp, rounded to the
     dtype, become the op's element and quaternion inputs, in input order."""
     out = []
+    first: TangentDraw | None = None
     for role in roles(case):
         if isinstance(role, Role) and role.exp_group is not None:
             exp_case = Case(role.exp_group, "exp", case.dtype, case.convention)
             d = draw_tangents(role.exp_group, n, seed, role, case.dtype, case.convention,
                               stream=case.group)
+            if role.offset:
+                assert first is not None  # roles() puts the offset second
+                values = offset_tangents(case.group, first.values, d.values, case.convention)
+                values = values.astype(case.dtype)
+                theta = offset_angles(case.group, first.values, values, case.convention)
+                labels = {**d.labels, "angle": rg.classify(theta, case.dtype)}
+                d = TangentDraw(values, theta, labels)
+            first = first or d
             # no op in the spec: every op of the group shares this draw, and its Exp
             spec = {"sampler": SAMPLER_VERSION, "what": "source", "stream": case.group,
                     "role": role.name, "n": n, "seed": seed}
             out.append(SampleSet(exp_case, (d.values,), d.labels["angle"], d.labels, d.theta,
                                  seed, spec))
     return out
+
+
+def _to_note(group: str, tau: np.ndarray, convention: Convention) -> np.ndarray:
+    rot = rotation_part(group, tau, convention)
+    if group not in ("SE2", "SE3", "Sim3"):
+        return rot
+    d, t = ROTATION_DIM[group], ops.group(group).space_dim
+    rho = tau[:, :t] if convention.tangent_order == "rho_phi" else tau[:, d:d + t]
+    lam = tau[:, d + t:] if group == "Sim3" else None
+    return _layout(group, rot, rho, lam, NOTE)
+
+
+def _from_note(group: str, tau: np.ndarray, convention: Convention) -> np.ndarray:
+    if group not in ("SE2", "SE3", "Sim3"):
+        return tau
+    d, t = ROTATION_DIM[group], ops.group(group).space_dim
+    lam = tau[:, d + t:] if group == "Sim3" else None
+    return _layout(group, tau[:, :d], tau[:, d:d + t], lam, convention)
+
+
+def _s3_full_log(q: np.ndarray) -> np.ndarray:
+    """The rotation vector of q itself (angle 2·atan2(‖v‖, w) ∈ [0, 2π], no w ≥ 0 flip): its
+    S³ Exp is q, not −q."""
+    v = q[:, 1:]
+    s = np.linalg.norm(v, axis=1)
+    theta = 2 * np.arctan2(s, q[:, 0])
+    with np.errstate(invalid="ignore", divide="ignore"):
+        phi = np.where(s[:, None] > 0, v * (theta / np.where(s > 0, s, 1))[:, None], 0.0)
+    phi[(s == 0) & (q[:, 0] < 0), 0] = 2 * np.pi  # exactly −1: a full turn about x
+    return phi
+
+
+def _exemplary(group: str):
+    from verify.exemplary import s3, se2, se3, sim3, so2, so3
+
+    return {"SO2": so2, "SE2": se2, "SO3": so3, "SE3": se3, "Sim3": sim3, "S3": s3}[group]
+
+
+def offset_tangents(group: str, tau: np.ndarray, delta: np.ndarray,
+                    convention: Convention = NOTE) -> np.ndarray:
+    """Tangents whose Exp is Exp(τ) · Exp(δ), in float64 by the exemplary (to about an ulp):
+    for S³ the quaternion's own rotation vector, so Exp(τ)·Exp(δ) keeps its sign; τ itself
+    where δ = 0."""
+    ex = _exemplary(group)
+    t0 = _to_note(group, np.asarray(tau, np.float64), convention)
+    dn = _to_note(group, np.asarray(delta, np.float64), convention)
+    with np.errstate(all="ignore"):
+        y = ex.compose(ex.exp(t0), ex.exp(dn))
+        out = _s3_full_log(y) if group == "S3" else ex.log(y)
+    out = _from_note(group, out, convention)
+    same = ~np.any(np.asarray(delta) != 0, axis=1)  # δ = 0: Y = X exactly, not a round trip
+    out[same] = np.asarray(tau, np.float64)[same]
+    return out
+
+
+def offset_angles(group: str, tau: np.ndarray, tau_y: np.ndarray,
+                  convention: Convention = NOTE) -> np.ndarray:
+    """The rotation angle of Exp(τ)⁻¹ Exp(τ_y) in float64 by the exemplary (for S³ in
+    [0, 2π]: the quaternion's own angle): what the regime of an offset point is read from."""
+    ex = _exemplary(group)
+    a = ex.exp(_to_note(group, np.asarray(tau, np.float64), convention))
+    b = ex.exp(_to_note(group, np.asarray(tau_y, np.float64), convention))
+    with np.errstate(all="ignore"):
+        d = ex.compose(ex.inverse(a), b)
+        tangent = _s3_full_log(d) if group == "S3" else ex.log(d)
+    rot = tangent[:, :ROTATION_DIM[group]]
+    return np.abs(rot[:, 0]) if rot.shape[1] == 1 else draws.norms(rot)
+
+
+def _draw_t(rng: np.random.Generator, n: int, dtype: str) -> tuple[np.ndarray, np.ndarray]:
+    """n values of t over ``T_DRAWS`` (shuffled) and their band names."""
+    counts = rg._split(n, tuple(f for _, f in T_DRAWS))
+    zero, one, tiny, inside, outside = counts
+    below, above = rg._split(outside, (0.5, 0.5))
+    values = np.concatenate([
+        np.zeros(zero), np.ones(one), rg.stratified_log(rng, tiny, 1e-16, 1e-3),
+        rg.stratified_uniform(rng, inside, 0.0, 1.0),
+        -rg.stratified_uniform(rng, below, 0.0, 1.0),
+        1 + rg.stratified_uniform(rng, above, 0.0, 1.0),
+    ])
+    names = np.concatenate([np.full(c, name, dtype="<U15") for (name, _), c in
+                            zip(T_DRAWS, counts)])
+    order = rng.permutation(n)
+    return rg.round_to(values, dtype)[order], names[order]
 
 
 def assemble(case: Case, n: int, seed: int, rounded: Sequence[np.ndarray],
@@ -176,12 +292,18 @@ def assemble(case: Case, n: int, seed: int, rounded: Sequence[np.ndarray],
     labels: dict[str, np.ndarray] = {}
     theta = None
     it = iter(zip(src, rounded))
+    offset = None
     for role in roles(case):
         if role == "point":
             rng = _rng(seed, case.group, "point")
             p = draws.scaled_vectors(rng, n, case.dtype, ops.group(case.group).space_dim)
             inputs.append(p.values.astype(dt))
             labels["point"] = p.labels
+            continue
+        if role == "scalar":
+            t, names = _draw_t(_rng(seed, case.group, case.op, "scalar"), n, case.dtype)
+            inputs.append(t.reshape(n, 1).astype(dt))
+            labels["t"] = names
             continue
         assert isinstance(role, Role)
         if role.exp_group is None:
@@ -193,13 +315,17 @@ def assemble(case: Case, n: int, seed: int, rounded: Sequence[np.ndarray],
             if value.dtype != dt:
                 raise ValueError(f"{case}: Exp results are {value.dtype}, expected {dt}")
             these, th = dict(s.labels), s.theta
+            if role.offset:
+                offset = (these["angle"], th)
         suffix = "" if not any(k.startswith("angle") for k in labels) else ".1"
         labels.update({k + suffix: v for k, v in these.items()})
         theta = th if theta is None else theta
         inputs.append(np.ascontiguousarray(value, dtype=dt))
     spec = {**_spec(case, n, seed, "op"), "sources": [s.content_hash for s in src]}
-    return SampleSet(case, tuple(inputs), labels["angle"] if "angle" in labels
-                     else labels["point"], labels, theta, seed, spec)
+    primary = labels["angle"] if "angle" in labels else labels["point"]
+    if offset is not None:  # the regime of two nearby elements is their distance's
+        primary, theta = offset
+    return SampleSet(case, tuple(inputs), primary, labels, theta, seed, spec)
 
 
 ExpFn = Callable[[SampleSet], np.ndarray]

@@ -87,6 +87,27 @@ LOG_JACOBIANS = {"jl_inv_log": lie.jl_inv, "jr_inv_log": lie.jr_inv}
 of the element (in the note's order, as ``log_angle`` gives it); on Log's branch too."""
 
 
+MANIFOLD_OPS = {"rplus", "lplus", "rminus", "lminus", "interpolate"}
+"""⊕ (exp, then compose), ⊖ and interpolation (the group's own log_angle of X⁻¹Y or Y X⁻¹,
+on Log's branch too), on the exact inputs, nothing rounded between the steps."""
+
+
+def _manifold(module, op: str, conv: Convention, values) -> tuple[list, mpmath.mpf | None]:
+    if op == "rplus":
+        return module.compose(conv, values[0], module.exp(conv, values[1])), None
+    if op == "lplus":
+        return module.compose(conv, module.exp(conv, values[1]), values[0]), None
+    if op == "lminus":
+        return module.log_angle(conv, module.compose(conv, values[0],
+                                                     module.inverse(conv, values[1])))
+    x, y = (values[1], values[0]) if op == "rminus" else values[:2]
+    tau, theta = module.log_angle(conv, module.compose(conv, module.inverse(conv, x), y))
+    if op == "rminus":
+        return tau, theta
+    (t,) = values[2]
+    return module.compose(conv, x, module.exp(conv, [t * c for c in tau])), theta
+
+
 def _compute(group: str, op: str, args: Sequence[Sequence], convention: Convention):
     spec = ops.op(group, op)
     sizes = ops.input_sizes(group, op, convention)
@@ -108,6 +129,8 @@ def _compute(group: str, op: str, args: Sequence[Sequence], convention: Conventi
     elif op in LOG_JACOBIANS:
         tau, theta = module.log_angle(convention, values[0])
         out = row_major(LOG_JACOBIANS[op](module.hat, module.vee, convention, tau))
+    elif op in MANIFOLD_OPS:
+        out, theta = _manifold(module, op, convention, values)
     else:
         out = getattr(module, op)(convention, *values)
     if spec.output == "tangent":

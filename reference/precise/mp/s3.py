@@ -16,6 +16,7 @@ import mpmath
 from reference.conventions import Convention
 from reference.precise.mp import lie, so3
 from reference.precise.mp import quaternion as quat
+from reference.precise.mp.errors import UndefinedError
 from reference.precise.mp.layout import quaternion_from_wxyz, quaternion_to_wxyz
 from reference.precise.mp.matrices import expm, row_major, transpose
 
@@ -71,3 +72,22 @@ def inverse(conv: Convention, x: Sequence) -> list:
 
 def act(conv: Convention, x: Sequence, p: Sequence) -> list:
     return quat.rotate(_q(conv, x), [mpmath.mpf(c) for c in p])
+
+
+def slerp(conv: Convention, x: Sequence, y: Sequence, t: Sequence) -> list:
+    """Shoemake's slerp of the quaternions as given (no sign flip), by the sine-ratio form:
+    q₀ sin((1−t)Ω)/sin Ω + q₁ (|q₀|/|q₁|) sin(tΩ)/sin Ω with Ω = ∠(q₀, q₁) ∈ [0, π] from
+    atan2 of q₀*q₁ (the Arb backend rotates q₀ by (cos tΩ, sin tΩ u) instead)."""
+    q0, q1 = _q(conv, x), _q(conv, y)
+    d = quat.product(quat.conjugate(q0), q1)
+    n = mpmath.sqrt(mpmath.fdot(d[1:], d[1:]))
+    if n == 0:
+        if d[0] > 0:
+            return quaternion_from_wxyz(q0, conv)
+        raise UndefinedError("slerp of antipodal quaternions: every great circle is an arc")
+    omega = mpmath.atan2(n, d[0])
+    t = mpmath.mpf(t[0])
+    a = mpmath.sin((1 - t) * omega) / mpmath.sin(omega)
+    b = mpmath.sin(t * omega) / mpmath.sin(omega) * mpmath.sqrt(
+        mpmath.fdot(q0, q0) / mpmath.fdot(q1, q1))
+    return quaternion_from_wxyz([a * c0 + b * c1 for c0, c1 in zip(q0, q1)], conv)
