@@ -6,7 +6,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: setup test test-slow lint report seed-claims derivations bench clean torch test-torch drivers accuracy-report report-torch check-report
+.PHONY: setup test lint report seed-claims derivations bench clean torch test-torch drivers accuracy-report report-torch check-report
 
 setup: $(STAMP)
 
@@ -48,18 +48,12 @@ $(DRIVER_JOBS): driver-%:
 # verify/dispatch.py), so that they hold on machines other than this one.
 test:
 	$(MAKE) -j2 lint drivers
-	$(PY) -m pytest --ignore=tests/benchmarks -q -n 2 --dist worksteal -m "not slow"
+	$(PY) -m pytest --ignore=tests/benchmarks -q -n 2 --dist worksteal
 	@for level in $$($(PY) -m verify.dispatch --lower); do \
 	  echo "make test: the dispatch tests as an $$level machine runs them"; \
 	  $(PY) -m verify.dispatch --run $$level -- $(PY) -m pytest --ignore=tests/benchmarks \
-	    -m "dispatch and not slow" -q -n 2 --dist worksteal -p no:cacheprovider || exit 1; \
+	    -m dispatch -q -n 2 --dist worksteal -p no:cacheprovider || exit 1; \
 	done
-
-# The tests `make test` leaves out to stay within its time (marked `slow`, tests/conftest.py):
-# every library's and driver's standard-budget sweep, the composite Log-Jacobian cross-checks.
-test-slow: setup
-	$(MAKE) -j2 drivers
-	$(PY) -m pytest --ignore=tests/benchmarks -q -n 2 --dist worksteal -m slow
 
 seed-claims: setup
 	$(VENV)/bin/lieverify claims --report reports/seed-claims.md

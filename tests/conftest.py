@@ -45,29 +45,6 @@ def pytest_terminal_summary(terminalreporter):
             f"committed findings at {dispatch.level_of()}: {reproduce.summary(outcomes)}")
 
 
-SLOW_FILES_INV_LOG = ("test_arb_against_expm.py", "test_crosscheck_arb.py")
-
-SLOW_FILES = ("test_ceres.py", "test_go.py", "test_js.py", "test_java.py", "test_manif.py",
-              "test_sophus_cpp.py", "test_liecasadi_lib.py", "test_mrob_lib.py",
-              "test_log_jacobians.py", "test_log_jacobian_defects.py")
-"""Whole files ``make test`` leaves out for now: the drivers and adapters added last, and the
-element-Jacobian ops' own checks (``make test-slow`` runs them)."""
-
-
-def pytest_collection_modifyitems(config, items):
-    """``slow`` (``make test-slow``; ``make test`` leaves them out to stay within its time):
-    each library's and driver's full standard-budget sweep (``test_standard_run…``, every
-    offered case in every regime, with the gate = report agreement check), and the
-    cross-backend checks of the composite ops jl_inv_log / jr_inv_log (Log and J⁻¹ are each
-    checked there on their own, in ``make test``)."""
-    for item in items:
-        name = getattr(item, "originalname", None) or item.name
-        if name.startswith("test_standard_run") or item.path.name in SLOW_FILES or (
-                item.path.name in SLOW_FILES_INV_LOG and "inv_log" in item.name) or (
-                item.path.name == "test_accuracy.py" and "inv_log" in item.name):
-            item.add_marker(pytest.mark.slow)
-
-
 OLD_NUMPY = "1.26.4"
 
 
