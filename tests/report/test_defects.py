@@ -323,3 +323,23 @@ def test_secondary_directions_move_only_their_own_component(committed):
     # V and V⁻¹ do not depend on ρ; SO(3) has neither axis
     assert [d.axis for d in defects.secondary_directions(f | {"op": "V"}, Convention())] \
         == ["|λ|"]
+
+
+def test_the_onset_of_a_pair_op_is_measured_along_the_distance_between_the_elements(tmp_path):
+    """bad-slerp-nlerp takes the normalised lerp where cos Ω > 0.9995, i.e. for rotation
+    angles between q₀ and q₁ below 2·acos(0.9995) ≈ 0.0632; nlerp is O(Ω³) off the arc, so
+    it is wrong from where Ω³ passes the rounding (≈ 1e-5) up to that cut-off: the onset is
+    measured with q₁ moved along the geodesic from q₀ (``defects._offset_direction``)."""
+    import math
+
+    written = build.make_report(
+        ["bad-slerp-nlerp"], out=tmp_path, budget="quick", seed=0, groups=["S3"],
+        ops=["slerp"], speed=False, draw=False, with_claims=False, timeout=60.0,
+        progress=False, command="lieverify report (test)", log=lambda s: None)
+    rec = written.record
+    _every_finding_once(rec)
+    (d,) = [d for d in rec["defects"] if d["target"] == "bad-slerp-nlerp"]
+    onset = d["onset"]
+    cut = 2 * math.acos(0.9995)
+    assert abs(onset["theta_high"] - cut) <= 1e-3 * cut, onset
+    assert 1e-6 <= onset["theta"] <= 1e-3, onset

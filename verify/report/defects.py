@@ -343,6 +343,8 @@ def direction(f: dict, convention) -> Direction | None:
 
         return Direction(group, op, dtype, norm, tangents, 4 * math.pi,
                          class_family(f["class"]))
+    if op in OFFSET_OPS:
+        return _offset_direction(f, x, convention)
     tau = element_log(f, convention) if len(kinds) == 1 else None
     if tau is not None:
         norm = _norm(tau[rot])
@@ -360,6 +362,56 @@ def direction(f: dict, convention) -> Direction | None:
         return Direction(group, op, dtype, norm, elements,
                          2 * math.pi if group == "S3" else math.pi, class_family(f["class"]))
     return None
+
+
+OFFSET_OPS = ("rminus", "lminus", "interpolate", "slerp")
+"""Ops of two nearby elements (``verify.sampling.inputs.OFFSET_OPS``): their θ is the angle
+between the two, the second drawn as the first times Exp(δ)."""
+
+
+def _offset_direction(f: dict, x: list[np.ndarray], convention) -> Direction | None:
+    """The second element moved along the geodesic from the first: input 1 = input 0 ·
+    Exp(θ·u), u the direction of Log(input 0⁻¹ · input 1) (the reference ⊖, rounded; for S³
+    the quaternion's own rotation vector, so −q₀ is at θ = 2π) scaled to a unit rotation part,
+    translation and λ moving with it; every other input (t) kept. θ₀ is the finding's own
+    angle between the two elements."""
+    from reference.precise import evaluate
+    from verify import metrics
+    from verify.sampling.inputs import _s3_full_log
+
+    group, dtype = f["group"], f["dtype"]
+    dt = np.dtype(dtype)
+    x0, x1 = x[0][None, :], x[1][None, :]
+    if group == "S3":
+        from verify.exemplary import s3 as ex
+
+        q = ex.compose(ex.inverse(_quat_wxyz(x0, convention)), _quat_wxyz(x1, convention))
+        delta = _s3_full_log(q)[0]
+    else:
+        try:
+            delta = evaluate(group, "rminus", [x1, x0], convention, dtype=dtype).hi[0]
+        except ValueError:
+            return None
+    rot = metrics.tangent_rotation_slice(group, convention)
+    norm = _norm(delta[rot])
+    if norm == 0 or not math.isfinite(norm):
+        return None
+    u = delta / norm
+    rest = x[2:]
+
+    def pairs(thetas):
+        tau = np.asarray(thetas, np.float64)[:, None] * u[None, :]
+        base = np.repeat(x0, len(tau), axis=0)
+        moved = evaluate(group, "rplus", [base, tau], convention, dtype=dtype).rounded
+        return [base.astype(dt), np.asarray(moved, dt),
+                *(np.repeat(r[None, :], len(tau), axis=0).astype(dt) for r in rest)]
+
+    return Direction(group, f["op"], dtype, norm, pairs,
+                     2 * math.pi if group == "S3" else math.pi, class_family(f["class"]))
+
+
+def _quat_wxyz(q: np.ndarray, convention) -> np.ndarray:
+    return q if convention.quaternion_order == "wxyz" else q[:, [3, 0, 1, 2]]
 
 
 LAMBDA_MAX = 20.0
