@@ -13,6 +13,11 @@ Kinds of value:
 ``jacobian``    a dof×dof matrix (Jacobians and the adjoint), row-major
 ``block``       a 3×3 matrix (V and V⁻¹ of SE(3) and Sim(3)), row-major
 ``scalar``      one real number (the parameter t of interpolate and slerp)
+``axis``        a rotation axis u (3 numbers; normalised exactly by the reference)
+``angle``       a rotation angle θ in radians (one number, any sign and size)
+``axis_angle``  [u, θ]: the unit axis and the angle of the principal Log, θ = ‖φ‖ ∈ [0, π]
+                (4 numbers); at θ = 0 any unit axis is right (the reference gives eₓ), at θ = π
+                both ±u
 
 The manifold operations (⊕/⊖ and interpolation) are defined by the group operations on the
 exact inputs, without rounding in between: rplus(X, τ) = X · Exp(τ) (GTSAM's retract at its
@@ -92,6 +97,14 @@ for _g in GROUPS:
 for _op in (
     Op("S3", "slerp", ("element", "element", "scalar"), "element",
        "q₀ (q₀⁻¹ q₁)^t along the arc as given, no sign flip"),
+    Op("SO3", "from_axis_angle", ("axis", "angle"), "element",
+       "Exp(θ u/‖u‖): the rotation by θ about u"),
+    Op("SO3", "to_axis_angle", ("element",), "axis_angle",
+       "(u, θ) of the principal Log φ = θu, θ ∈ [0, π]"),
+    Op("S3", "from_axis_angle", ("axis", "angle"), "element",
+       "Exp(θ u/‖u‖) = (cos θ/2, sin θ/2 · u/‖u‖)"),
+    Op("S3", "to_axis_angle", ("element",), "axis_angle",
+       "(u, θ) of the principal Log (the w ≥ 0 representative), θ ∈ [0, π]"),
     Op("SO3", "to_quaternion", ("element",), "quaternion", "matrix → quaternion with w ≥ 0"),
     Op("SO3", "from_quaternion", ("quaternion",), "element", "quaternion → rotation matrix"),
     Op("SE3", "V", ("tangent",), "block", "V(φ) = J_l(φ), the matrix that multiplies ρ"),
@@ -146,8 +159,12 @@ def size(group_name: str, kind: str, convention: Convention = NOTE) -> int:
         return g.dof * g.dof
     if kind == "block":
         return 9
-    if kind == "scalar":
+    if kind in ("scalar", "angle"):
         return 1
+    if kind == "axis":
+        return 3
+    if kind == "axis_angle":
+        return 4
     if kind == "element":
         if g.name == "S3":
             return 4

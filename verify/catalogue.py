@@ -33,6 +33,10 @@ KINDS = {
     "block": "a 3×3 matrix, row-major (V and V⁻¹ of SE3 and Sim3)",
     "scalar": "one real number: the parameter t of interpolate and slerp (0 gives the first "
               "element, 1 the second; outside [0, 1] extrapolates)",
+    "axis": "a rotation axis u (3 numbers; the reference normalises it exactly)",
+    "angle": "a rotation angle θ in radians (one number, any sign and size)",
+    "axis_angle": "[u, θ]: the unit axis and the angle of the principal Log, θ ∈ [0, π] (4 "
+                  "numbers); at θ = 0 any unit axis is right, at θ = π both ±u",
 }
 """What each kind of value is (the layouts of ``reference.ops``)."""
 

@@ -30,7 +30,8 @@ valid branch φ + 2πk·u away from the cut is flagged ``OTHER_BRANCH``: valid b
 reported apart from wrong answers and kept out of the error statistics. ⊖ (rminus, lminus) is a
 Log of X⁻¹Y and follows the same rules; interpolate's element output at the cut (X⁻¹Y a
 half-turn, either way round is right) is flagged ``BRANCH_CUT`` and kept out of the error
-statistics (``CUT_ELEMENT_OPS``).
+statistics (``CUT_ELEMENT_OPS``). An axis–angle output [u, θ] is compared on θ alone where the
+exact θ is 0 (any axis is right there) and may take −u at the cut.
 
 Conditioning. ``condition`` (optional; NaN where not computed) is the mixed condition number κ
 of the operation at the input — relative change of the output, normwise, when every input
@@ -266,6 +267,8 @@ def _measure(
         exact[flip, q] = -exact[flip, q]
     rot = rotation_part(group, kind, convention, exact)
 
+    if kind == "axis_angle":
+        d, flags = _axis_angle_choices(got, exact, d, flags, branch_cut)
     if kind == "tangent" and op_name in LOG_OPS:
         d, flags = _branches(group, convention, got, hi, lo, d, flags, branch_cut, is_a_log)
     either_way = np.zeros(n, bool)
@@ -361,6 +364,19 @@ def exp_reproduces(group: str, convention: Convention, element: np.ndarray,
 def _relative(d: np.ndarray, x: np.ndarray) -> np.ndarray:
     scale = _norm(x)
     return _norm(d) / np.where(scale > 0, scale, 1.0)
+
+
+def _axis_angle_choices(got, exact, d, flags, branch_cut):
+    """[u, θ] outputs: where the exact angle is 0 any axis is right (only θ is compared); at
+    the cut (θ within rounding of π) −u is right too (flag ``BRANCH_CUT``)."""
+    d = d.copy()
+    d[exact[:, 3] == 0, :3] = 0.0
+    if branch_cut is not None:
+        alt = got[:, :3] + exact[:, :3]
+        flip = np.asarray(branch_cut, bool) & (_norm(alt) < _norm(d[:, :3]))
+        d[flip, :3] = alt[flip]
+        flags[flip] |= Flag.BRANCH_CUT
+    return d, flags
 
 
 LOG_OPS = frozenset({"log", "rminus", "lminus"})

@@ -12,6 +12,7 @@ adjoint    R(q/‖q‖), the rotation acting on the rotation vector
 compose    q₁ ⊗ q₂ of the exact inputs; inverse the conjugate q̄; act R(q/‖q‖) p
 slerp      q₀ ⊗ (cos tΩ, sin tΩ u) from q₀⁻¹q₁ ∝ (cos Ω, sin Ω u), Ω ∈ [0, π], no sign flip
            (``interpolate``, from ``algebra.manifold_ops``, is the shortest arc)
+from_axis_angle, to_axis_angle  those of SO(3) on this group's exp and log
 """
 
 from __future__ import annotations
@@ -117,6 +118,15 @@ def slerp(args, cx: Context):
     return quat_out(cx.conv, la.qmul(q0, [a.cos()] + [s * x for x in v])), False
 
 
+def from_axis_angle(args, cx: Context):
+    return exp([so3.axis_times_angle(args)], cx)[0], False
+
+
+def to_axis_angle(args, cx: Context):
+    phi, cut = log(args, cx)
+    return so3.axis_angle_of(phi), cut
+
+
 def generic_exp(args, cx: Context):
     return quat_out(cx.conv, generic_exp_quaternion(args[0])), False
 
@@ -127,4 +137,5 @@ OPS = algebra.with_derived_ops({
     "exp": exp, "log": log, **{k: so3.OPS[k] for k in ("jl", "jr", "jl_inv", "jr_inv")},
     "adjoint": adjoint, "compose": compose, "inverse": inverse,
     "act": act, "slerp": slerp,
+    "from_axis_angle": from_axis_angle, "to_axis_angle": to_axis_angle,
 })

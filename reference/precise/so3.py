@@ -13,6 +13,8 @@ log        principal Log of the orthogonal polar factor Q of the input matrix: �
 adjoint    Ad(R) σ = (R σ^ Rᵀ)^∨ for the exact input (= R when R is orthogonal)
 compose    R₁R₂; inverse Rᵀ; act R p (exact input, no projection)
 to_quaternion    the unit quaternion of Q with w ≥ 0: S³ Exp of Log(Q)
+from_axis_angle  Exp(θ u/‖u‖), the axis normalised exactly; to_axis_angle [φ/θ, θ] of Log
+                 (θ = ‖φ‖; [eₓ, 0] at φ = 0 exactly)
 from_quaternion  R(q/‖q‖), column j = u ⊗ e_j ⊗ ū
 """
 
@@ -208,6 +210,32 @@ def to_quaternion(args, cx: Context):
     return quat_out(cx.conv, s3.exp_quaternion(phi)), cut
 
 
+def from_axis_angle(args, cx: Context):
+    """Exp(θ u/‖u‖) with the axis normalised exactly (a zero axis is no rotation axis)."""
+    return exp([axis_times_angle(args)], cx)[0], False
+
+
+def axis_times_angle(args) -> list[arb]:
+    u, (theta,) = args
+    n = la.norm(u)
+    if n.is_zero():
+        raise la.NotInGroup("the rotation axis is zero")
+    return [theta * x / n for x in u]
+
+
+def axis_angle_of(phi: Sequence[arb]) -> list[arb]:
+    """[u, θ] of a rotation vector: θ = ‖φ‖, u = φ/θ; at φ = 0 exactly [eₓ, 0]."""
+    if all(x.is_zero() for x in phi):
+        return [arb(1), arb(0), arb(0), arb(0)]
+    theta = _norm_at_least_zero(phi)
+    return [x / theta for x in phi] + [theta]
+
+
+def to_axis_angle(args, cx: Context):
+    phi, cut = log(args, cx)
+    return axis_angle_of(phi), cut
+
+
 def from_quaternion(args, cx: Context):
     return la.flat(la.rotation_of_quaternion(quat_in(cx.conv, args[0]))), False
 
@@ -221,4 +249,5 @@ OPS = algebra.with_derived_ops({
     **{k: _form_op(k) for k in ("exp", "jl", "jr", "jl_inv", "jr_inv")},
     "log": log, "adjoint": adjoint, "compose": compose, "inverse": inverse, "act": act,
     "to_quaternion": to_quaternion, "from_quaternion": from_quaternion,
+    "from_axis_angle": from_axis_angle, "to_axis_angle": to_axis_angle,
 })

@@ -149,6 +149,13 @@ def inputs_for(group: str, op: str, dtype: str, rng: np.random.Generator):
     if kinds == ("quaternion",):
         phi, labels = rotation_vectors(dtype, rng)
         return [rounded("S3", "exp", [phi], dtype)], labels
+    if kinds == ("axis", "angle"):
+        # each rotation vector's direction (rounded, so off unit by an ulp) and signed norm
+        phi, labels = rotation_vectors(dtype, rng, beyond_pi=True)
+        theta = np.linalg.norm(phi.astype(np.float64), axis=1, keepdims=True)
+        u = np.where(theta > 0, phi / np.where(theta > 0, theta, 1), [[0.0, 0.0, 1.0]])
+        sign = np.resize([1.0, -1.0], theta.shape)
+        return [u.astype(dtype), (sign * theta).astype(dtype)], labels
     tau, labels = _tangents(group, dtype, rng, False)
     x = rounded(group, "exp", [tau], dtype)
     if kinds == ("element",):

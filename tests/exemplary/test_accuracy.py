@@ -58,6 +58,9 @@ SHORTFALL: dict[tuple[str, str, str], tuple[float, str]] = {
     ("Sim3", "jr_inv", "float32"): (3.0, "as jl_inv"),
     ("Sim3", "V_inv", "float32"): (2.5, "near π with λ = 4: Wi_c = 2(wBK₂ + w̄BD)/den rounds "
                                    "to 2.2 eps"),
+    ("SO3", "from_axis_angle", "float64"): (3.0, "near π R ≈ 2uuᵀ − I: the entries cancel "
+                                              "(−1 + 2x²) after the axis's normalisation and "
+                                              "c·x² each rounded: 2.86 at the seeds"),
     # J⁻¹(Log X) composed in float64: Log's error in ρ (|ρ| ≫ 1, near π) goes through the Q
     # block of J⁻¹ and adds to J⁻¹'s own; figures over seeds 0–3 on AVX2 only, + 0.5 eps
     ("SE3", "jl_inv_log", "float64"): (3.5, "Log then J_l⁻¹ near π with |ρ| = 1e6: 3.04"),
@@ -66,13 +69,13 @@ SHORTFALL: dict[tuple[str, str, str], tuple[float, str]] = {
     ("Sim3", "jr_inv_log", "float64"): (4.0, "Log then J_r⁻¹ near π with λ = 4: 3.41"),
 }
 
-MANIFOLD_OPS = ("rplus", "lplus", "rminus", "lminus", "interpolate", "slerp")
-"""⊕, ⊖, interpolate and slerp are judged by their excess over κ, not by a normwise bound: ⊖
-of nearby elements is ill-conditioned (κ ≈ 1/‖Y ⊖ X‖), so no code reaches 2 eps normwise
-there. The quick gate holds them to 4 eps of excess in every regime
-(``tests/harness/test_runner.py::test_exemplary_passes_the_quick_gate_everywhere``)."""
+BY_EXCESS = ("rplus", "lplus", "rminus", "lminus", "interpolate", "slerp", "to_axis_angle")
+"""Judged by their excess over κ, not by a normwise bound: ⊖ of nearby elements is
+ill-conditioned (κ ≈ 1/‖Y ⊖ X‖), and so is the axis of a small rotation (κ ≈ 1/θ), so no
+code reaches 2 eps normwise there. The quick gate holds them to 4 eps of excess in every
+regime (``tests/harness/test_runner.py::test_exemplary_passes_the_quick_gate_everywhere``)."""
 
-CASES = [(g, o, d) for (g, o) in target.ops if o not in MANIFOLD_OPS
+CASES = [(g, o, d) for (g, o) in target.ops if o not in BY_EXCESS
          for d in ("float64", "float32")]
 
 

@@ -37,6 +37,9 @@ def _verdict(target, cache, *, group, op, budget="quick", **kw):
      {"zero", "tiny", "near_pi", "near_2pi"}),
     ("bad-rminus-log-difference", "SO3", "rminus", {"tiny", "small", "medium", "near_pi"},
      {"zero", "subnormal"}),
+    # acos and ÷ sin θ break at both ends, and the medium regime reaches π − 1e-2
+    ("bad-axis-angle-acos", "SO3", "to_axis_angle",
+     {"zero", "subnormal", "tiny", "small", "near_pi"}, set()),
 ])
 def test_known_bad_specimens_fail_in_the_regime_they_break(cache, target, group, op, breaks,
                                                            holds):

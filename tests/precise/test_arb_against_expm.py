@@ -235,6 +235,39 @@ def test_against_independent_mpmath(group, op, conv):
             p = points(len(x), ops.group(group).space_dim)
             t = evaluate(group, op, [x, p], conv)
             check(t, [ref.act(group, conv, a, b) for a, b in zip(x, p)])
+        elif op == "from_axis_angle":
+            # expm((θ u/‖u‖)^) by the series, the axis normalised in mpmath
+            tau = tangents(group, conv)
+            theta = np.linalg.norm(tau, axis=1, keepdims=True)
+            u = np.where(theta > 0, tau / np.where(theta > 0, theta, 1), [[0.0, 1.0, 0.0]])
+            t = evaluate(group, op, [u, -theta], conv)
+            expected = []
+            for row, (a,) in zip(u, -theta):
+                n = mp.sqrt(sum(mp.mpf(c) ** 2 for c in row))
+                expected.append(ref.exp(group, conv, [mp.mpf(a) * mp.mpf(c) / n for c in row]))
+            check(t, expected)
+        elif op == "to_axis_angle":
+            # [τ/θ, θ] of the checked principal Log (the quaternion's own for S³)
+            x = elements(group, conv)
+            t = evaluate(group, op, [x], conv)
+            logs = evaluate(group, "log", [x], conv)
+            expected = []
+            for row, hi, lo in zip(x, logs.hi, logs.lo):
+                if group == "S3":
+                    tau = ref.log(group, conv, row)
+                else:
+                    start = [mp.mpf(a) + mp.mpf(b) for a, b in zip(hi, lo)]
+                    tau, residual = ref.log_checked(group, conv, row, start)
+                    assert residual < mp.mpf(10) ** -40, residual
+                theta = mp.sqrt(sum(c * c for c in tau))
+                expected.append([1, 0, 0, 0] if theta == 0 else [c / theta for c in tau] + [theta])
+            # at θ within rounding of π either sign of the axis is right (θ the same): the
+            # expected axis takes the sign the reference chose there
+            for i in np.flatnonzero(t.branch_cut):
+                if sum(float(a) * float(b) for a, b in zip(t.hi[i, :3], expected[i][:3])) < 0:
+                    expected[i] = [-c for c in expected[i][:3]] + [expected[i][3]]
+            check(t, expected, slack=mp.mpf(10) ** -30)
+            assert t.branch_cut.any() or group != "SO3"
         elif op in ("rplus", "lplus"):
             # X · expm(τ^) (Exp(τ) · X) by the series and mpmath's products; every fourth
             # element (exp and compose are checked above on every one)

@@ -104,6 +104,12 @@ def inputs_for(group: str, op: str, conv: Convention) -> list[np.ndarray]:
     kinds = ops.op(group, op).inputs
     if kinds == ("tangent",):
         return [_tangents(group, conv)]
+    if kinds == ("axis", "angle"):
+        # each probe's rotation vector as an axis (off unit by its rounding) and its angle
+        tau = _tangents(group, conv)
+        theta = np.linalg.norm(tau, axis=1, keepdims=True)
+        axis = np.where(theta > 0, tau / np.where(theta > 0, theta, 1), [[0.0, 0.0, 1.0]])
+        return [axis, theta * np.resize([1.0, -1.0], (len(theta), 1))]
     if kinds == ("quaternion",):
         q = evaluate("S3", "exp", [_tangents("S3", conv)], conv).rounded
         return [np.vstack([q, 3.7 * q[2:4], (1 + 2**-30) * q[5:6]])]

@@ -119,7 +119,8 @@ def test_rminus_at_a_half_turn_is_on_the_cut():
 
 @pytest.mark.parametrize("group, op", [("SO3", "rminus"), ("SE3", "lminus"),
                                        ("Sim3", "rminus"), ("SE2", "interpolate"),
-                                       ("S3", "slerp"), ("S3", "interpolate")])
+                                       ("S3", "slerp"), ("S3", "interpolate"),
+                                       ("SO3", "from_axis_angle"), ("S3", "to_axis_angle")])
 def test_backends_agree_on_the_samplers_nearby_pairs(group, op):
     """The sampler's hard pairs (every angle regime of X⁻¹Y): both backends certify them and
     round them to the same floats."""
@@ -131,3 +132,30 @@ def test_backends_agree_on_the_samplers_nearby_pairs(group, op):
     assert np.array_equal(a.rounded[ok], b.rounded[ok]), f"{group}.{op}"
     assert np.array_equal(a.branch_cut[ok], b.branch_cut[ok]), f"{group}.{op}"
     assert {"zero", "tiny", "small", "medium", "near_pi"} <= set(s.regimes.tolist())
+
+
+@pytest.mark.parametrize("group", ["SO3", "S3"])
+def test_axis_angle_at_the_identity_a_half_turn_and_back(group):
+    """to_axis_angle of the identity is [eₓ, 0] exactly (any axis is right there); of a
+    half-turn about eᵧ it is θ = π on the cut; and from_axis_angle of (u, θ) for a unit u is
+    Exp(θu), which to_axis_angle takes back within an ulp for θ ∈ (0, π)."""
+    one = np.eye(3).reshape(1, 9) if group == "SO3" else np.array([[1.0, 0, 0, 0]])
+    t = evaluate(group, "to_axis_angle", [one])
+    assert t.status[0] == Status.CERTIFIED and np.array_equal(t.rounded, [[1.0, 0, 0, 0]])
+    half = (np.diag([-1.0, 1.0, -1.0]).reshape(1, 9) if group == "SO3"
+            else np.array([[0.0, 0.0, 1.0, 0.0]]))
+    t = evaluate(group, "to_axis_angle", [half])
+    assert t.branch_cut[0] and t.rounded[0, 3] == np.pi and abs(t.rounded[0, 1]) == 1.0
+    rng = np.random.default_rng(7)
+    u = rng.normal(size=(8, 3))
+    u /= np.linalg.norm(u, axis=1, keepdims=True)
+    theta = rng.uniform(1e-3, 3.0, size=(8, 1))
+    x = evaluate(group, "from_axis_angle", [u, theta]).rounded
+    # θ·u rounded is within an ulp of θ u/‖u‖: the two elements within a few ulps
+    np.testing.assert_allclose(x, evaluate(group, "exp", [theta * u]).rounded, rtol=0,
+                               atol=2e-15)
+    back = evaluate(group, "to_axis_angle", [x]).rounded
+    np.testing.assert_allclose(back[:, :3], u, atol=1e-14)
+    np.testing.assert_allclose(back[:, 3:], theta, rtol=1e-14)
+    with pytest.raises(ValueError, match="axis is zero"):
+        evaluate(group, "from_axis_angle", [np.zeros((1, 3)), np.ones((1, 1))])

@@ -167,7 +167,8 @@ def test_every_specimen_op_is_covered():
         # the manifold specimens: their regimes are the distance between two elements, which
         # this θ grid does not draw; tests/harness/test_runner.py gates them per regime
         ("bad-slerp-unguarded", "S3", "slerp"), ("bad-slerp-nlerp", "S3", "slerp"),
-        ("bad-rminus-log-difference", "SO3", "rminus")}
+        ("bad-rminus-log-difference", "SO3", "rminus"),
+        ("bad-axis-angle-acos", "SO3", "to_axis_angle")}
     offered = {(n, g, o) for n, t in BUILTIN_TARGETS.items() for g, o in t.ops}
     assert offered <= covered, sorted(offered - covered)
 

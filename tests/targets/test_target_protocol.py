@@ -154,7 +154,8 @@ def test_resolve_builtin_module_file_and_factory():
     "spec, message",
     [
         ("", "non-empty string"),
-        ("nothing-like-this", "not a built-in target.*built-in targets: bad-dropped-term"),
+        ("nothing-like-this", "not a built-in target.*built-in targets: bad-axis-angle-acos, "
+                              "bad-dropped-term"),
         ("no_such_module_xyz:target", "'no_such_module_xyz:target': module 'no_such_module_xyz' "
                                       "not found"),
         ("verify.targets.specimens.careful:nope", "has no attribute 'nope'; targets defined "

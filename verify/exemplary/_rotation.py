@@ -171,3 +171,24 @@ def matvec3(a: np.ndarray, v: np.ndarray) -> np.ndarray:
 
 def transpose3(a: np.ndarray) -> np.ndarray:
     return a.reshape(-1, 3, 3).transpose(0, 2, 1).reshape(-1, 9)
+
+
+def axis_angle_of(phi: np.ndarray) -> np.ndarray:
+    """[φ/θ, θ] (n, 4) of rotation vectors, θ = ‖φ‖; [eₓ, 0] where φ = 0 (any axis is right
+    there)."""
+    theta = norm3(phi)
+    out = np.zeros((phi.shape[0], 4), dtype=phi.dtype)
+    out[:, 0] = 1
+    some = theta > 0
+    out[some, :3] = phi[some] / theta[some, None]
+    out[:, 3] = theta
+    return out
+
+
+def unit(v: np.ndarray) -> np.ndarray:
+    """v/‖v‖ for non-zero rows, first scaled by a power of two (exact) so that the largest
+    component is in [1, 2): a subnormal v keeps every bit of its direction."""
+    top = np.max(np.abs(v), axis=1)
+    _, e = np.frexp(np.where(top > 0, top, 1))
+    w = np.ldexp(v, (1 - e)[:, None])
+    return w / norm3(w)[:, None]

@@ -99,3 +99,31 @@ def _slerp(q0: np.ndarray, q1: np.ndarray, t: np.ndarray) -> np.ndarray:
     power[:, 0] = np.where((n > 0) | (d[:, 0] > 0), np.cos(a), np.nan)
     power[:, 1:] = k[:, None] * d[:, 1:]
     return compose(q0, power)
+
+
+def from_axis_angle(u: np.ndarray, angle: np.ndarray) -> np.ndarray:
+    """Exp(θ u/‖u‖) = (cos θ/2, sin θ/2 · u/‖u‖) with the angle as given."""
+    return wide.once(_from_axis_angle, u, angle)
+
+
+def _from_axis_angle(u: np.ndarray, angle: np.ndarray) -> np.ndarray:
+    h = angle[:, 0] / 2
+    q = np.empty((u.shape[0], 4), dtype=u.dtype)
+    q[:, 0] = wide.cos(h)
+    q[:, 1:] = (wide.sin(h) / rot.norm3(u))[:, None] * u
+    return q
+
+
+def to_axis_angle(x: np.ndarray) -> np.ndarray:
+    """[u, θ] of this module's principal Log (θ = ‖φ‖ ∈ [0, π]; [eₓ, 0] at the identity)."""
+    return wide.once(_to_axis_angle, x)
+
+
+def _to_axis_angle(q: np.ndarray) -> np.ndarray:
+    out = rot.axis_angle_of(log(q))
+    # the axis is q's own vector part (w ≥ 0 representative), scaled: φ/θ from the Log has
+    # lost the bits of a subnormal φ
+    v = np.where(q[:, :1] < 0, -q[:, 1:], q[:, 1:])
+    some = np.any(v != 0, axis=1)
+    out[some, :3] = rot.unit(v[some])
+    return out

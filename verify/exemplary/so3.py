@@ -179,3 +179,46 @@ def jl_inv_log(x: np.ndarray) -> np.ndarray:
 def jr_inv_log(x: np.ndarray) -> np.ndarray:
     """J_r⁻¹(Log X): jr_inv at this module's Log, as ``jl_inv_log``."""
     return wide.once(lambda y: jr_inv(log(y)), x)
+
+
+def from_axis_angle(u: np.ndarray, angle: np.ndarray) -> np.ndarray:
+    """Exp(θ u/‖u‖) by Rodrigues with the angle as given, R = I + sin θ K + 2 sin²(θ/2) K²
+    (K = [u/‖u‖]×): forming θu first rounds each component again, which beyond π cost
+    3 eps."""
+    return wide.once(_from_axis_angle, u, angle)
+
+
+def _from_axis_angle(u: np.ndarray, angle: np.ndarray) -> np.ndarray:
+    x, y, z = (u / rot.norm3(u)[:, None]).T
+    t = angle[:, 0]
+    s, h = wide.sin(t), wide.sin(t / 2)
+    c = 2 * h * h
+    out = np.empty((u.shape[0], 9), dtype=u.dtype)
+    out[:, 0] = 1 - c * (y * y + z * z)
+    out[:, 4] = 1 - c * (x * x + z * z)
+    out[:, 8] = 1 - c * (x * x + y * y)
+    out[:, 1] = c * x * y - s * z
+    out[:, 3] = c * x * y + s * z
+    out[:, 2] = c * x * z + s * y
+    out[:, 6] = c * x * z - s * y
+    out[:, 5] = c * y * z - s * x
+    out[:, 7] = c * y * z + s * x
+    return out
+
+
+def to_axis_angle(x: np.ndarray) -> np.ndarray:
+    """[u, θ] of this module's principal Log (θ = ‖φ‖ ∈ [0, π]; [eₓ, 0] at the identity)."""
+    return wide.once(_to_axis_angle, x)
+
+
+def _to_axis_angle(r: np.ndarray) -> np.ndarray:
+    out = rot.axis_angle_of(log(r))
+    # below θ = 0.5 the axis is read off R − Rᵀ = 2 sin θ [u]× itself (its entries are exact
+    # differences near the identity), scaled: φ/θ from the Log has lost the bits of a
+    # subnormal φ
+    m = r.reshape(-1, 3, 3)
+    w = np.stack([m[:, 2, 1] - m[:, 1, 2], m[:, 0, 2] - m[:, 2, 0], m[:, 1, 0] - m[:, 0, 1]],
+                 axis=1)
+    small = (out[:, 3] < 0.5) & np.any(w != 0, axis=1)
+    out[small, :3] = rot.unit(w[small])
+    return out

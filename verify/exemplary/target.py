@@ -12,8 +12,8 @@ VERSION = "1"
 MODULES = {"SO3": so3, "S3": s3, "SE3": se3, "SO2": so2, "SE2": se2}
 """Group → module; each offers the catalogue's operations it defines (no stubs)."""
 
-_EXTRA_OPS = {"SO3": ("to_quaternion", "from_quaternion"), "SE3": ("V", "V_inv"),
-              "S3": ("slerp",)}
+_EXTRA_OPS = {"SO3": ("to_quaternion", "from_quaternion", "from_axis_angle", "to_axis_angle"),
+              "SE3": ("V", "V_inv"), "S3": ("slerp", "from_axis_angle", "to_axis_angle")}
 SIM3_OPS = ("V", "V_inv")
 """Sim(3) offers the common operations and W, W⁻¹ (``V``, ``V_inv``): every catalogue op."""
 COMMON_OPS = ("exp", "log", "jl", "jr", "jl_inv", "jr_inv", "jl_inv_log", "jr_inv_log",

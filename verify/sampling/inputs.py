@@ -22,7 +22,9 @@ identity too). That tangent is computed in float64 by the exemplary
 (``offset_tangents``), so X⁻¹Y is Exp(δ) only to about an ulp of X; the point's regime is that
 of the angle X⁻¹Y really has (``offset_angles``, for S³ the quaternion's own angle in
 [0, 2π], so −q₀ is ``near_2pi``). The scalar t (interpolate, slerp) is drawn over
-``T_DRAWS``: 0, 1, tiny, inside (0, 1) and outside [0, 1], shuffled.
+``T_DRAWS``: 0, 1, tiny, inside (0, 1) and outside [0, 1], shuffled. from_axis_angle's axis
+is a unit axis drawn as the rotations' are (uniform, on and next to the coordinate axes) and its
+angle a signed angle over every angle regime, which is the point's regime.
 """
 
 from __future__ import annotations
@@ -87,7 +89,7 @@ def roles(case: Case) -> list[Role | str]:
         elif kind == "quaternion":
             # both hemispheres: q and −q are the same rotation and both are valid inputs
             out.append(Role("quaternion", _ALL, "S3"))
-        elif kind in ("point", "scalar"):
+        elif kind in ("point", "scalar", "axis", "angle"):
             out.append(kind)
         else:  # pragma: no cover - the catalogue has no other input kind
             raise ValueError(f"{case}: no sampler for input kind {kind!r}")
@@ -304,6 +306,15 @@ def assemble(case: Case, n: int, seed: int, rounded: Sequence[np.ndarray],
             t, names = _draw_t(_rng(seed, case.group, case.op, "scalar"), n, case.dtype)
             inputs.append(t.reshape(n, 1).astype(dt))
             labels["t"] = names
+            continue
+        if role == "axis":  # unit axes as the rotations draw them, rounded to the dtype
+            u = draws.axes(_rng(seed, case.group, "axis"), n, 3)
+            inputs.append(u.astype(dt))
+            continue
+        if role == "angle":  # signed angles over every angle regime: the op's regimes
+            a = draws.rotations(_rng(seed, case.group, "angle"), n, case.dtype, 1, _ALL)
+            inputs.append(a.values.astype(dt))
+            labels["angle"], theta = a.labels, a.theta
             continue
         assert isinstance(role, Role)
         if role.exp_group is None:

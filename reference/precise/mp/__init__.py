@@ -108,6 +108,21 @@ def _manifold(module, op: str, conv: Convention, values) -> tuple[list, mpmath.m
     return module.compose(conv, x, module.exp(conv, [t * c for c in tau])), theta
 
 
+def _axis_angle(module, op: str, conv: Convention, values) -> tuple[list, mpmath.mpf | None]:
+    """from_axis_angle: the group's exp of θ u/‖u‖; to_axis_angle: [φ/θ, θ] of its log_angle
+    ([eₓ, 0] at φ = 0), on Log's branch."""
+    if op == "from_axis_angle":
+        u, (theta,) = values
+        n = mpmath.sqrt(mpmath.fdot(u, u))
+        if n == 0:
+            raise NotInGroupError("the rotation axis is zero")
+        return module.exp(conv, [theta * c / n for c in u]), None
+    tau, theta = module.log_angle(conv, values[0])
+    if theta == 0:
+        return [mpmath.mpf(1), mpmath.mpf(0), mpmath.mpf(0), mpmath.mpf(0)], theta
+    return [c / theta for c in tau] + [theta], theta
+
+
 def _compute(group: str, op: str, args: Sequence[Sequence], convention: Convention):
     spec = ops.op(group, op)
     sizes = ops.input_sizes(group, op, convention)
@@ -131,6 +146,8 @@ def _compute(group: str, op: str, args: Sequence[Sequence], convention: Conventi
         out = row_major(LOG_JACOBIANS[op](module.hat, module.vee, convention, tau))
     elif op in MANIFOLD_OPS:
         out, theta = _manifold(module, op, convention, values)
+    elif op in ("from_axis_angle", "to_axis_angle"):
+        out, theta = _axis_angle(module, op, convention, values)
     else:
         out = getattr(module, op)(convention, *values)
     if spec.output == "tangent":

@@ -1,5 +1,6 @@
-"""Known-bad specimens of the manifold operations: the exemplary's slerp and ⊖ with one
-classic mistake each, which a gate must catch where it breaks and nowhere else.
+"""Known-bad specimens of the manifold and axis–angle operations: the exemplary's slerp, ⊖
+and axis–angle with one classic mistake each, which a gate must catch where it breaks and
+nowhere else.
 
 ``bad-slerp-unguarded``  S³ slerp by the sine-ratio form (sin((1 − t)Ω) q₀ + sin(tΩ) q₁)/sin Ω
     with Ω = atan2(‖v‖, w) of q̄₀q₁ (accurate at every angle) and no guard for sin Ω = 0: NaN
@@ -15,6 +16,11 @@ classic mistake each, which a gate must catch where it breaks and nowhere else.
     and Y commute (X near the identity, Y about X's axis); otherwise the difference is
     J_r⁻¹-shaped, off by O(θ_X) relative for nearby X and Y, so it is wrong in every regime of
     the distance X⁻¹Y wherever X is not near the identity.
+``bad-axis-angle-acos``  SO(3) to_axis_angle as θ = acos((tr R − 1)/2) (clipped to [−1, 1]) and
+    u = (R − Rᵀ)^∨/(2 sin θ): NaN at the identity (0/0), acos at 1 − θ²/2 turns the trace's
+    rounding into an error ≈ ε/θ² in θ and so in sin θ and u for small θ (θ = 0 and NaN
+    once the argument rounds to 1, below θ ≈ 1e-8), and toward π the division by sin θ → 0
+    amplifies the rounding of R − Rᵀ (3e3 eps at π − 1e-2 already).
 """
 
 from __future__ import annotations
@@ -49,6 +55,14 @@ def _rminus_log_difference(y, x):
     return so3.log(y) - so3.log(x)
 
 
+def _to_axis_angle_acos(r):
+    m = r.reshape(-1, 3, 3)
+    theta = np.arccos(np.clip((np.trace(m, axis1=1, axis2=2) - 1) / 2, -1.0, 1.0))
+    w = np.stack([m[:, 2, 1] - m[:, 1, 2], m[:, 0, 2] - m[:, 2, 0], m[:, 1, 0] - m[:, 0, 1]],
+                 axis=1)
+    return np.concatenate([w / (2 * np.sin(theta))[:, None], theta[:, None]], axis=1)
+
+
 def _target(name: str, description: str, ops: dict) -> Target:
     t = Target(name, VERSION, convention=NOTE, dtypes=("float64",), description=description)
     for (group, op), fn in ops.items():
@@ -66,4 +80,8 @@ rminus_log_difference = _target(
     "bad-rminus-log-difference", "SO3 Y ⊖ X as Log(Y) − Log(X): wrong unless X, Y commute",
     {("SO3", "rminus"): _rminus_log_difference})
 
-TARGETS = (slerp_unguarded, slerp_nlerp, rminus_log_difference)
+axis_angle_acos = _target(
+    "bad-axis-angle-acos", "SO3 to_axis_angle by acos and a division by sin θ: fails near 0 "
+    "and near π", {("SO3", "to_axis_angle"): _to_axis_angle_acos})
+
+TARGETS = (slerp_unguarded, slerp_nlerp, rminus_log_difference, axis_angle_acos)
