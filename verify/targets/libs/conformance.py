@@ -258,7 +258,7 @@ def _exp_at(source, rows: np.ndarray) -> np.ndarray:
 
 def _points(case, n: int, seed: int) -> list[np.ndarray]:
     """``n`` generic points of ``case`` (``_generic_rows``), drawn as the harness draws them."""
-    from verify.sampling.inputs import assemble, sample, sources
+    from verify.sampling.inputs import OFFSET_OPS, assemble, sample, sources
 
     total = max(4 * n, 64)
     src = sources(case, total, seed)
@@ -267,7 +267,12 @@ def _points(case, n: int, seed: int) -> list[np.ndarray]:
         rows = _generic_rows(case.group, s.regimes, s.labels, s.inputs[0], n)
     else:  # the op's regimes are its first element's: Exp only where they will be used
         first = src[0]
-        rows = _generic_rows(first.case.group, first.regimes, first.labels, first.inputs[0], n)
+        regimes = np.asarray(first.regimes)
+        if case.op in OFFSET_OPS and len(src) > 1:
+            # the angle from X to Y = X·Exp(δ) generic too: not 0, not a half-turn, where
+            # X⁻¹Y has two Logs and ⊖, interpolate and slerp two answers
+            regimes = np.where(np.asarray(src[1].regimes) == "medium", regimes, "offset")
+        rows = _generic_rows(first.case.group, regimes, first.labels, first.inputs[0], n)
         s = assemble(case, total, seed, [_exp_at(x, rows) for x in src], src)
     return [a[rows] for a in s.inputs]
 
