@@ -87,6 +87,8 @@ _OPS: dict[tuple[str, str], tuple[tuple[int, ...], int, str]] = {
     ("S3", "compose"): ((4, 4), 4, "put_quat(quat(in[0]) * quat(in[1]), out);"),
     ("S3", "inverse"): ((4,), 4, "put_quat(quat(in[0]).conjugate(), out);"),
     ("S3", "act"): ((4, 3), 3, "put_vec3(quat(in[0]) * vec3(in[1]), out);"),
+    ("S3", "interpolate"): ((4, 4, 1), 4,
+                            "put_quat(quat(in[0]).slerp(in[2][0], quat(in[1])), out);"),
     ("SE3", "compose"): ((16, 16), 16, "put_isometry(isometry(in[0]) * isometry(in[1]), out);"),
     ("SE3", "inverse"): ((16,), 16, "put_isometry(isometry(in[0]).inverse(), out);"),
     ("SE3", "act"): ((16, 3), 3, "put_vec3(isometry(in[0]) * vec3(in[1]), out);"),

@@ -3,10 +3,13 @@
 ``manif`` serves SO(2), SE(2), SO(3), SE(3) in float and double (``manif::SO3f``, ``SO3d``, ...):
 ``Tangent(v).exp()``, ``X.log()``, the four Jacobians ``rjac``, ``ljac``, ``rjacinv``,
 ``ljacinv`` (J_r, J_l and their inverses, as in Solà et al.), ``adj()``, ``compose``,
-``inverse``, ``act``. Elements travel as matrices: in through ``SO2(real, imag)``,
-``SE2(x, y, real, imag)`` (the entries as they are), ``SO3(Eigen::Quaternion(R))`` and
-``SE3(t, Eigen::Quaternion(R))`` (manif stores a unit quaternion), out as ``rotation()`` /
-``transform()``.
+``inverse``, ``act``, and the manifold operations ``X.rplus(τ)`` (= ``X + τ``), ``X.lplus(τ)``,
+``Y.rminus(X)`` (= ``Y - X`` = Log(X⁻¹Y), the catalogue's rminus(Y, X)), ``Y.lminus(X)``
+(Log(YX⁻¹)) and ``manif::interpolate(X, Y, t)`` (SLERP: ``X.rplus(Y.rminus(X) * t)``, which manif
+refuses for t outside [0, 1]; there the driver evaluates that same expression). Elements travel
+as matrices: in through ``SO2(real, imag)``, ``SE2(x, y, real, imag)`` (the entries as they are),
+``SO3(Eigen::Quaternion(R))`` and ``SE3(t, Eigen::Quaternion(R))`` (manif stores a unit
+quaternion), out as ``rotation()`` / ``transform()``.
 
 Conventions (declared in the handshake, from manif's headers): tangents translation first,
 ``rho_phi`` (impl/se2/SE2Tangent_base.h: x, y, angle; impl/se3/SE3Tangent_base.h: ``lin()`` is
@@ -30,7 +33,8 @@ SOURCE = "verify/drivers/sophus/manif.cpp"
 MAKE = "make -C verify/drivers/sophus manif"
 FLAGS = "-std=c++17 -O2"
 GROUPS = ("SO2", "SE2", "SO3", "SE3")
-OPS = ("exp", "log", "jr", "jl", "jr_inv", "jl_inv", "adjoint", "compose", "inverse", "act")
+OPS = ("exp", "log", "jr", "jl", "jr_inv", "jl_inv", "adjoint", "compose", "inverse", "act",
+       "rplus", "lplus", "rminus", "lminus", "interpolate")
 DOF = {"SO2": 1, "SE2": 3, "SO3": 3, "SE3": 6}
 ELEMENT = {"SO2": 4, "SE2": 9, "SO3": 9, "SE3": 16}
 POINT = {"SO2": 2, "SE2": 2, "SO3": 3, "SE3": 3}
@@ -40,7 +44,7 @@ DRIVERS = [
     Driver(NAME, "C++", NAME,
                    description=f"manif {VERSION} (C++), float and double, -O2: SO2/SE2/SO3/SE3 "
                                "exp, log, rjac, ljac, rjacinv, ljacinv, adj, compose, inverse, "
-                               "act",
+                               "act, rplus, lplus, rminus, lminus, interpolate (slerp)",
                    build=build_record(NAME, {"language": "C++17", "flags": FLAGS,
                                              "source": SOURCE, "make": MAKE})),
 ]
@@ -113,6 +117,14 @@ BODIES = {
     "compose": "store(matrix(element<G>(in[0]).compose(element<G>(in[1]))), out);",
     "inverse": "store(matrix(element<G>(in[0]).inverse()), out);",
     "act": "store(element<G>(in[0]).act(load<typename G<T>::Vector>(in[1])), out);",
+    "rplus": "store(matrix(element<G>(in[0]).rplus(tangent<G>(in[1]))), out);",
+    "lplus": "store(matrix(element<G>(in[0]).lplus(tangent<G>(in[1]))), out);",
+    "rminus": "store(element<G>(in[0]).rminus(element<G>(in[1])).coeffs(), out);",
+    "lminus": "store(element<G>(in[0]).lminus(element<G>(in[1])).coeffs(), out);",
+    "interpolate": ("const G<T> X = element<G>(in[0]), Y = element<G>(in[1]);\n"
+                    "const T t = in[2][0];\n"
+                    "store(matrix(t >= T(0) && t <= T(1) ? manif::interpolate(X, Y, t)\n"
+                    "                                    : X.rplus(Y.rminus(X) * t)), out);"),
 }
 
 
@@ -122,7 +134,9 @@ def sizes(group: str, op: str) -> tuple[tuple[int, ...], int]:
     if op in ("jr", "jl", "jr_inv", "jl_inv"):
         return (d,), d * d
     return {"exp": ((d,), e), "log": ((e,), d), "adjoint": ((e,), d * d),
-            "compose": ((e, e), e), "inverse": ((e,), e), "act": ((e, p), p)}[op]
+            "compose": ((e, e), e), "inverse": ((e,), e), "act": ((e, p), p),
+            "rplus": ((e, d), e), "lplus": ((e, d), e), "rminus": ((e, e), d),
+            "lminus": ((e, e), d), "interpolate": ((e, e, 1), e)}[op]
 
 
 def snippet(target_name: str, group: str, op: str, dtype: str, inputs_hex) -> str:
@@ -147,6 +161,7 @@ def snippet(target_name: str, group: str, op: str, dtype: str, inputs_hex) -> st
         "repro.cpp -o repro && ./repro",
         "// (MANIF_DIR: the folder holding include/manif, e.g. shared/vendor/manif-0.0.5+de52f8b)",
         f"#include <manif/{group}.h>",
+        *(["#include <manif/algorithms/interpolation.h>"] if op == "interpolate" else []),
         "",
         "#include <cstdio>",
         "#include <limits>",
@@ -161,7 +176,7 @@ def snippet(target_name: str, group: str, op: str, dtype: str, inputs_hex) -> st
         "",
         f"template <template <class> class G, class T> void {op}_k(const T* const* in, "
         f"T* out) {{",
-        f"    {BODIES[op]}",
+        *("    " + line for line in BODIES[op].splitlines()),
         "}",
     ])
     return cpp_program(head, "", f"{group}.{op}", dtype, inputs, output,

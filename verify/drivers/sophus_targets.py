@@ -2,7 +2,10 @@
 
 ``sophus-cpp`` serves SO(2), SE(2), SO(3), SE(3) and Sim(3) in float and double (``Sophus::SO3f``,
 ``SO3d``, ...): ``G::exp(τ).matrix()``, ``G(M).log()``, ``.Adj()``, products, ``inverse()``,
-``G * p``, and the left Jacobians SO3/SE3 ``leftJacobian`` / ``leftJacobianInverse`` (Sophus has
+``G * p``, ``Sophus::interpolate(X, Y, t)`` (interpolate.hpp: ``X * G::exp(t * (X.inverse() *
+Y).log())``, refused by Sophus for t outside [0, 1], where the driver evaluates that same
+expression; Sophus has no ⊕/⊖ of its own: ``ceres_manifold.hpp``'s Plus/Minus need Ceres), and
+the left Jacobians SO3/SE3 ``leftJacobian`` / ``leftJacobianInverse`` (Sophus has
 no right Jacobian and none for SO2, SE2 or Sim3; ``Dx_exp_x`` differentiates the parameters, not
 a catalogue op). Elements travel as their ``matrix()`` and are rebuilt by the matrix
 constructors (SO(3) through Eigen's ``Quaternion(R)``, Sophus' storage).
@@ -36,7 +39,7 @@ JACOBIANS = ("SO3", "SE3")
 
 def _ops() -> set[tuple[str, str]]:
     ops = {(g, op) for g in GROUPS
-           for op in ("exp", "log", "adjoint", "compose", "inverse", "act")}
+           for op in ("exp", "log", "adjoint", "compose", "inverse", "act", "interpolate")}
     return ops | {(g, op) for g in JACOBIANS for op in ("jl", "jl_inv")}
 
 
@@ -45,8 +48,8 @@ OFFERED = frozenset(_ops())
 DRIVERS = [
     Driver(NAME, "C++", NAME,
                    description="Sophus 1.24.6 (C++), float and double, -O2: SO2/SE2/SO3/SE3/Sim3 "
-                               "exp, log, Adj, compose, inverse, act; SO3/SE3 leftJacobian and "
-                               "leftJacobianInverse",
+                               "exp, log, Adj, compose, inverse, act, interpolate; SO3/SE3 "
+                               "leftJacobian and leftJacobianInverse",
                    build=build_record(NAME, {"language": "C++17", "flags": FLAGS,
                                              "source": SOURCE, "make": MAKE})),
 ]
@@ -98,6 +101,11 @@ BODIES = {
     "compose": "store((element<G>(in[0]) * element<G>(in[1])).matrix(), out);",
     "inverse": "store(element<G>(in[0]).inverse().matrix(), out);",
     "act": "store(element<G>(in[0]) * load<typename G<T>::Point>(in[1]), out);",
+    "interpolate": ("const G<T> X = element<G>(in[0]), Y = element<G>(in[1]);\n"
+                    "const T t = in[2][0];\n"
+                    "store((t >= T(0) && t <= T(1) ? Sophus::interpolate(X, Y, t)\n"
+                    "                              : X * G<T>::exp(t * (X.inverse() * Y).log()))"
+                    ".matrix(), out);"),
 }
 
 
@@ -106,7 +114,7 @@ def sizes(group: str, op: str) -> tuple[tuple[int, ...], int]:
     d, e, p = DOF[group], ELEMENT[group], POINT[group]
     return {"exp": ((d,), e), "log": ((e,), d), "jl": ((d,), d * d), "jl_inv": ((d,), d * d),
             "adjoint": ((e,), d * d), "compose": ((e, e), e), "inverse": ((e,), e),
-            "act": ((e, p), p)}[op]
+            "act": ((e, p), p), "interpolate": ((e, e, 1), e)}[op]
 
 
 def snippet(target_name: str, group: str, op: str, dtype: str, inputs_hex) -> str:
@@ -131,6 +139,7 @@ def snippet(target_name: str, group: str, op: str, dtype: str, inputs_hex) -> st
         f"// g++ {FLAGS} -I/usr/include/eigen3 -I$SOPHUS_DIR repro.cpp -o repro && ./repro",
         "// (SOPHUS_DIR: the folder holding sophus/, e.g. shared/vendor/sophus-1.24.6)",
         "#define SOPHUS_ENABLE_ENSURE_HANDLER",
+        *(["#include <sophus/interpolate.hpp>"] if op == "interpolate" else []),
         f"#include <sophus/{header}.hpp>",
         "",
         "#include <cstdio>",
@@ -144,7 +153,7 @@ def snippet(target_name: str, group: str, op: str, dtype: str, inputs_hex) -> st
         "",
         f"template <template <class> class G, class T> void {op}_k(const T* const* in, "
         f"T* out) {{",
-        f"    {BODIES[op]}",
+        *("    " + line for line in BODIES[op].splitlines()),
         "}",
     ])
     return cpp_program(head, "", f"{group}.{op}", dtype, inputs, output,

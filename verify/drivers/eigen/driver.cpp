@@ -131,6 +131,16 @@ template <class T> void s3_act(const T* const* in, T* out) {
     put_vec3<T>(quat(in[0]) * vec3(in[1]), out);
 }
 
+// S³ interpolate: q0.slerp(t, q1) (Quaternion.h, QuaternionBase::slerp). Eigen negates q1's
+// weight when q0·q1 < 0, so the result runs along the shorter arc: X · Exp(t · Log(X⁻¹ Y)) with
+// the principal (w ≥ 0) Log, the catalogue's interpolate, not its slerp (the arc as given).
+// Where |q0·q1| ≥ 1 − NumTraits<T>::epsilon() it takes the weights 1 − t, t (linear
+// interpolation, not normalised), else sin((1 − t)Ω)/sin Ω, sin(tΩ)/sin Ω with Ω = acos|q0·q1|.
+// Its documentation says t in [0; 1] but nothing checks it; the formula extrapolates outside.
+template <class T> void s3_interpolate(const T* const* in, T* out) {
+    put_quat<T>(quat(in[0]).slerp(in[2][0], quat(in[1])), out);
+}
+
 // SE(3) as Isometry3: product, inverse() (Isometry mode: transposed rotation), X * p.
 template <class T> void se3_compose(const T* const* in, T* out) {
     put_isometry<T>(isometry(in[0]) * isometry(in[1]), out);
@@ -170,7 +180,8 @@ lvwp::Target eigen_target() {
         "AngleAxis(R) -> angle()*axis() (the norm, normalisation and product are part of what "
         "is measured), to_quaternion = Quaternion(R) negated when w < 0, from_quaternion = "
         "toRotationMatrix(), compose/inverse/act = Matrix3 product/transpose/R*p; S3 Quaternion "
-        "product, conjugate(), q*v; SE3 Isometry3 product, inverse(), X*p. Quaternions xyzw "
+        "product, conjugate(), q*v, interpolate = q0.slerp(t, q1) (the shorter arc); SE3 "
+        "Isometry3 product, inverse(), X*p. Quaternions xyzw "
         "(coeffs()), matrices row-major."
 #ifdef LIEVERIFY_BROKEN
         " DELIBERATELY BROKEN: SO3 log = theta/(2 sin theta)*(R - R^T)^vee."
@@ -187,6 +198,7 @@ lvwp::Target eigen_target() {
         LIEVERIFY_OP("S3", "compose", s3_compose, (std::vector<int>{4, 4}), 4),
         LIEVERIFY_OP("S3", "inverse", s3_inverse, {4}, 4),
         LIEVERIFY_OP("S3", "act", s3_act, (std::vector<int>{4, 3}), 3),
+        LIEVERIFY_OP("S3", "interpolate", s3_interpolate, (std::vector<int>{4, 4, 1}), 4),
         LIEVERIFY_OP("SE3", "compose", se3_compose, (std::vector<int>{16, 16}), 16),
         LIEVERIFY_OP("SE3", "inverse", se3_inverse, {16}, 16),
         LIEVERIFY_OP("SE3", "act", se3_act, (std::vector<int>{16, 3}), 3),

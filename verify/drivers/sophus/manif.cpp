@@ -28,6 +28,7 @@
 #include <manif/SE3.h>
 #include <manif/SO2.h>
 #include <manif/SO3.h>
+#include <manif/algorithms/interpolation.h>
 
 #include <cstdio>
 #include <cstring>
@@ -122,6 +123,32 @@ template <template <class> class G, class T> void act_k(const T* const* in, T* o
     store(element<G>(in[0]).act(load<typename G<T>::Vector>(in[1])), out);
 }
 
+// The manifold operations (lie_group_base.h): X.rplus(τ) = X.compose(τ.exp()) (what X + τ
+// calls), X.lplus(τ) = τ.exp().compose(X); Y.rminus(X) = (X.inverse().compose(Y)).log() (what
+// Y - X calls), which is the catalogue's rminus(Y, X) = Log(X⁻¹ Y), and Y.lminus(X) =
+// Y.compose(X.inverse()).log() = Log(Y X⁻¹), the catalogue's lminus(Y, X).
+template <template <class> class G, class T> void rplus_k(const T* const* in, T* out) {
+    store(matrix(element<G>(in[0]).rplus(tangent<G>(in[1]))), out);
+}
+template <template <class> class G, class T> void lplus_k(const T* const* in, T* out) {
+    store(matrix(element<G>(in[0]).lplus(tangent<G>(in[1]))), out);
+}
+template <template <class> class G, class T> void rminus_k(const T* const* in, T* out) {
+    store(element<G>(in[0]).rminus(element<G>(in[1])).coeffs(), out);
+}
+template <template <class> class G, class T> void lminus_k(const T* const* in, T* out) {
+    store(element<G>(in[0]).lminus(element<G>(in[1])).coeffs(), out);
+}
+// manif::interpolate(X, Y, t) (algorithms/interpolation.h; INTERP_METHOD::SLERP, the default)
+// is interpolate_slerp: X.rplus(Y.rminus(X) * t) = X · Exp(t · Log(X⁻¹ Y)). It refuses t outside
+// [0, 1] (MANIF_CHECK throws), so there the kernel evaluates that same expression itself.
+template <template <class> class G, class T> void interpolate_k(const T* const* in, T* out) {
+    const G<T> X = element<G>(in[0]), Y = element<G>(in[1]);
+    const T t = in[2][0];
+    store(matrix(t >= T(0) && t <= T(1) ? manif::interpolate(X, Y, t)
+                                        : X.rplus(Y.rminus(X) * t)), out);
+}
+
 template <template <class> class G> constexpr int kDoF = G<double>::DoF;
 template <template <class> class G> constexpr int kDim = G<double>::Dim;
 template <template <class> class G> constexpr int kElem =  // entries of matrix(X)
@@ -140,7 +167,17 @@ template <template <class> class G> constexpr int kElem =  // entries of matrix(
     LIEVERIFY_OP(G, compose, (std::vector<int>{kElem<manif::G>, kElem<manif::G>}),        \
                  kElem<manif::G>),                                                        \
     LIEVERIFY_OP(G, inverse, {kElem<manif::G>}, kElem<manif::G>),                         \
-    LIEVERIFY_OP(G, act, (std::vector<int>{kElem<manif::G>, kDim<manif::G>}), kDim<manif::G>)
+    LIEVERIFY_OP(G, act, (std::vector<int>{kElem<manif::G>, kDim<manif::G>}), kDim<manif::G>), \
+    LIEVERIFY_OP(G, rplus, (std::vector<int>{kElem<manif::G>, kDoF<manif::G>}),          \
+                 kElem<manif::G>),                                                        \
+    LIEVERIFY_OP(G, lplus, (std::vector<int>{kElem<manif::G>, kDoF<manif::G>}),          \
+                 kElem<manif::G>),                                                        \
+    LIEVERIFY_OP(G, rminus, (std::vector<int>{kElem<manif::G>, kElem<manif::G>}),        \
+                 kDoF<manif::G>),                                                         \
+    LIEVERIFY_OP(G, lminus, (std::vector<int>{kElem<manif::G>, kElem<manif::G>}),        \
+                 kDoF<manif::G>),                                                         \
+    LIEVERIFY_OP(G, interpolate,                                                          \
+                 (std::vector<int>{kElem<manif::G>, kElem<manif::G>, 1}), kElem<manif::G>)
 
 using lvwp::compiler;
 
@@ -158,7 +195,9 @@ lvwp::Target manif_target() {
         std::string("manif ") + LIEVERIFY_MANIF_VERSION + " (C++, Eigen " + eigen_version() +
         ", " + compiler() + ", " + LIEVERIFY_FLAGS +
         "), float and double: SO2/SE2/SO3/SE3 Tangent(v).exp(), X.log(), rjac/ljac/rjacinv/"
-        "ljacinv, adj(), compose, inverse, act; elements in as SO2(real, imag), SE2(x, y, "
+        "ljacinv, adj(), compose, inverse, act, X.rplus(t), X.lplus(t), Y.rminus(X), "
+        "Y.lminus(X), interpolate(X, Y, t) (SLERP; t outside [0, 1], which manif refuses, as "
+        "its own X.rplus(Y.rminus(X) * t)); elements in as SO2(real, imag), SE2(x, y, "
         "real, imag), SO3(Quaternion(R)), SE3(t, Quaternion(R)), out as rotation()/"
         "transform(); tangents [rho, theta].";
     t.ops = {LIEVERIFY_GROUP(SO2), LIEVERIFY_GROUP(SE2), LIEVERIFY_GROUP(SO3),

@@ -26,6 +26,7 @@
 // `driver --build-info` prints the compiler, flags and versions as JSON (the Makefile stores it
 // beside the binary for the report).
 #define SOPHUS_ENABLE_ENSURE_HANDLER
+#include <sophus/interpolate.hpp>
 #include <sophus/se2.hpp>
 #include <sophus/se3.hpp>
 #include <sophus/sim3.hpp>
@@ -109,6 +110,17 @@ template <template <class> class G, class T> void act_k(const T* const* in, T* o
     store(element<G>(in[0]) * load<typename G<T>::Point>(in[1]), out);
 }
 
+// Sophus::interpolate(foo_T_bar, foo_T_baz, p) (interpolate.hpp) is
+// foo_T_bar * G::exp(p * (foo_T_bar.inverse() * foo_T_baz).log()) = X · Exp(t · Log(X⁻¹ Y)).
+// It refuses p outside [0, 1] (SOPHUS_ENSURE), so there the kernel evaluates that same
+// expression itself.
+template <template <class> class G, class T> void interpolate_k(const T* const* in, T* out) {
+    const G<T> X = element<G>(in[0]), Y = element<G>(in[1]);
+    const T t = in[2][0];
+    store((t >= T(0) && t <= T(1) ? Sophus::interpolate(X, Y, t)
+                                  : X * G<T>::exp(t * (X.inverse() * Y).log())).matrix(), out);
+}
+
 template <template <class> class G> constexpr int kDoF = G<double>::DoF;
 template <template <class> class G> constexpr int kElem = G<double>::N * G<double>::N;
 template <template <class> class G> constexpr int kPoint = G<double>::Point::RowsAtCompileTime;
@@ -125,7 +137,9 @@ template <template <class> class G> constexpr int kPoint = G<double>::Point::Row
                  kElem<Sophus::G>),                                                     \
     LIEVERIFY_OP(G, inverse, {kElem<Sophus::G>}, kElem<Sophus::G>),                     \
     LIEVERIFY_OP(G, act, (std::vector<int>{kElem<Sophus::G>, kPoint<Sophus::G>}),       \
-                 kPoint<Sophus::G>)
+                 kPoint<Sophus::G>),                                                    \
+    LIEVERIFY_OP(G, interpolate,                                                        \
+                 (std::vector<int>{kElem<Sophus::G>, kElem<Sophus::G>, 1}), kElem<Sophus::G>)
 #define LIEVERIFY_JACOBIANS(G)                                                          \
     LIEVERIFY_OP(G, jl, {kDoF<Sophus::G>}, kDoF<Sophus::G> * kDoF<Sophus::G>),          \
     LIEVERIFY_OP(G, jl_inv, {kDoF<Sophus::G>}, kDoF<Sophus::G> * kDoF<Sophus::G>)
@@ -147,7 +161,9 @@ lvwp::Target sophus_target() {
         std::string("Sophus ") + LIEVERIFY_SOPHUS_VERSION + " (C++, Eigen " + eigen_version() +
         ", " + compiler() + ", " + LIEVERIFY_FLAGS +
         "), float and double: SO2/SE2/SO3/SE3/Sim3 G::exp(tangent).matrix(), "
-        "G(matrix).log(), .Adj(), products, inverse(), G * point; SO3/SE3 leftJacobian and "
+        "G(matrix).log(), .Adj(), products, inverse(), G * point, Sophus::interpolate(X, Y, t) "
+        "(t outside [0, 1], which Sophus refuses, as its own X * G::exp(t * (X.inverse() * "
+        "Y).log())); SO3/SE3 leftJacobian and "
         "leftJacobianInverse. Elements built by the matrix constructors (SO3 through Eigen's "
         "Quaternion(R)); tangents [rho, phi] (Sim3 [nu, omega, sigma]), Sim3 [sR t; 0 1].";
     t.ops = {
