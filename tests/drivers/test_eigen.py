@@ -35,7 +35,7 @@ CONVENTION = Convention(quaternion_order="xyzw")
 OFFERED = {
     ("SO3", "exp"), ("SO3", "log"), ("SO3", "to_quaternion"), ("SO3", "from_quaternion"),
     ("SO3", "compose"), ("SO3", "inverse"), ("SO3", "act"),
-    ("S3", "compose"), ("S3", "inverse"), ("S3", "act"),
+    ("S3", "compose"), ("S3", "inverse"), ("S3", "act"), ("S3", "interpolate"),
     ("SE3", "compose"), ("SE3", "inverse"), ("SE3", "act"),
 }
 
@@ -102,9 +102,16 @@ def test_inputs_reach_the_kernel_and_outputs_leave_bit_for_bit(built):
 
 @pytest.mark.parametrize("name", NAMES)
 def test_malformed_calls_get_errors_and_the_driver_keeps_serving(built, name):
-    checks.check_malformed_calls(built[name].path, ("SO3", "jl", 3, "does not offer SO3.jl"),
-                                 id_says="'id' must be an integer",
-                                 ping_says="unknown message type 'ping'")
+    """Besides the common ones, calls of the three-input S3.interpolate without its t, and
+    with sizes that promise a t the payload lacks."""
+    q = np.array([[0.0, 0.0, 0.0, 1.0]])
+    checks.check_malformed_calls(
+        built[name].path, ("SO3", "jl", 3, "does not offer SO3.jl"),
+        id_says="'id' must be an integer", ping_says="unknown message type 'ping'",
+        extra=[(checks.call(9, "S3", "interpolate", "float64", [q, q]),
+                "'sizes' = [4,4]; S3.interpolate takes [4,4,1]"),
+               (checks.call(10, "S3", "interpolate", "float64", [q, q], sizes=[4, 4, 1]),
+                "payload has 64 bytes; n = 1 points of sizes [4,4,1] in float64 need 72")])
 
 
 @pytest.mark.parametrize("data, says", [
@@ -216,6 +223,52 @@ def test_snippet_reproduces_the_drivers_wrong_output(built, tmp_path, name, dtyp
     assert np.array([float.fromhex(s) for s in printed], dtype=dtype).tobytes() == got.tobytes()
     want = evaluate("SO3", "log", [R], CONVENTION, dtype=dtype).rounded[0]
     assert np.linalg.norm(got - want) / np.linalg.norm(want) > 1e-7
+
+
+def _nearby_quaternions(angles, t, dtype="float64"):
+    """q0 and q1 = q0 ⊕ δ (the reference's, rounded) with |δ| = ``angles``, and t."""
+    q0 = evaluate("S3", "exp", [np.array([[0.3, -0.5, 0.4]] * len(angles))], CONVENTION,
+                  dtype=dtype).rounded
+    delta = np.outer(angles, [2.0, 1.0, -2.0]) / 3.0
+    q1 = evaluate("S3", "rplus", [q0, delta], CONVENTION, dtype=dtype).rounded
+    return q0, q1, np.asarray(t, dtype=dtype).reshape(-1, 1)
+
+
+def test_s3_interpolate_is_slerp_along_the_shorter_arc_and_accurate_for_nearby_quaternions(
+        built):
+    """Eigen 3.4's Quaternion::slerp negates q1's weight when q0·q1 < 0, so q1 and −q1 give
+    the same result, the shorter arc (the catalogue's interpolate, not its slerp). It takes
+    the weights 1 − t, t (an unnormalised chord) only where |q0·q1| >= 1 − epsilon() (the
+    angle between the quaternions below about 2e-8 in double), where the chord is off the arc
+    by t(1 − t)Ω²/2, under an eps; elsewhere Ω = acos|q0·q1| loses accuracy for small Ω, but
+    the weights sin((1 − t)Ω)/sin Ω and sin(tΩ)/sin Ω do not depend on it to first order. At
+    |δ| = 2e-6, where a switch at 1 − dummy_precision (1e-12) would give about 500 eps, and at
+    2e-9 (the chord), for t inside and outside [0, 1], it is within a few eps."""
+    t = [0.5, 0.25, -1.0, 2.0] * 2
+    q0, q1, t = _nearby_quaternions([2e-6] * 4 + [2e-9] * 4, t)
+    for other in (q1, -q1):
+        want = evaluate("S3", "interpolate", [q0, other, t], CONVENTION,
+                        dtype="float64").rounded
+        with WorkerClient.for_target("eigen-O2") as client:
+            got = client.call("S3", "interpolate", [q0, other, t], "float64").output
+        errs = np.linalg.norm(got - want, axis=1) / 2.0**-52
+        assert errs.max() < 4
+
+
+@pytest.mark.parametrize("dtype, angle, t", [("float64", 2e-9, 0.3), ("float32", 1e-2, 2.0)])
+def test_snippet_reproduces_s3_interpolate_bit_for_bit(built, tmp_path, dtype, angle, t):
+    """The three-input reproducer (q0, q1, t), in the chord branch and in the sine one."""
+    q0, q1, tt = _nearby_quaternions([angle], [t], dtype)
+    with WorkerClient.for_target("eigen-O2") as client:
+        got = client.call("S3", "interpolate", [q0, q1, tt], dtype).output[0]
+    source = snippet("eigen-O2", "S3", "interpolate", dtype,
+                     [[float(v).hex() for v in a[0]] for a in (q0, q1, tt)])
+    (tmp_path / "repro.cpp").write_text(source)
+    subprocess.run(["g++", *built["eigen-O2"].build["flags"].split(), "-I/usr/include/eigen3",
+                    "repro.cpp", "-o", "repro"], cwd=tmp_path, check=True, timeout=300)
+    printed = subprocess.run([str(tmp_path / "repro")], capture_output=True, text=True,
+                             check=True, timeout=30).stdout.split()
+    assert np.array([float.fromhex(s) for s in printed], dtype=dtype).tobytes() == got.tobytes()
 
 
 @pytest.mark.parametrize("group, op", sorted(OFFERED))

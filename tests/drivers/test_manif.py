@@ -192,9 +192,63 @@ def test_finding_se2_jacobians_divide_a_cancellation_by_theta_squared(built):
         assert errs[1] < 64, op
 
 
+def _rotation_near_pi_and_a_tangent_below_the_switch():
+    axis = np.array([1.0, 2.0, 2.0]) / 3.0
+    X = _element("SO3", np.outer([np.pi - 1e-3, np.pi - 1e-3, 0.5], axis))
+    tau = np.outer([1.4e-7, 1e-6, 1.4e-7], [2.0, -1.0, 2.0]) / 3.0
+    return X, tau
+
+
+def test_finding_so3_plus_near_a_half_turn_uses_an_unnormalised_exp(built):
+    """SO3Tangent::exp for θ² <= Constants::eps (100 · machine epsilon) returns the quaternion
+    (φ/2, 1) without normalising it (squared norm 1 + θ²/4, up to 1 + 25 eps), and compose
+    renormalises only when |‖q‖² − 1| > 100 eps: X.rplus(τ) and X.lplus(τ) keep that norm, and
+    rotation() (Eigen's formula for a unit quaternion) turns it into an error of about θ²/2 on
+    the diagonal when X is near a half-turn: 30 eps and more. With τ above the switch
+    (θ = 1e-6, AngleAxis, normalised) it is accurate; interpolate, X.rplus(Y.rminus(X) * t),
+    inherits it for nearby X, Y."""
+    X, tau = _rotation_near_pi_and_a_tangent_below_the_switch()
+    for op in ("rplus", "lplus"):
+        errs = _errors_eps("SO3", op, [X, tau], "float64")
+        assert errs[0] > 16, op
+        assert errs[1] < 4, op
+
+
+def test_finding_se2_and_se3_plus_and_minus_inherit_exp_and_log(built):
+    """rplus, lplus, rminus, lminus and interpolate are manif's exp, log and compose: SE2's
+    Exp and Log lose accuracy for θ just above the 100 · epsilon switch (the (1 − cos θ)/θ
+    coefficient of V), SE3's Log near π (V⁻¹ is ljacinv, test above). At generic angles they
+    are accurate."""
+    X = _element("SE2", [[1.0, 2.0, 0.3]] * 2)
+    tau = np.array([[1000.0, -2000.0, 2e-7], [1000.0, -2000.0, 0.5]])
+    for op in ("rplus", "lplus"):
+        errs = _errors_eps("SE2", op, [X, tau], "float64")
+        assert errs[0] > 1e4 and errs[1] < 16, op
+    axis = np.array([1.0, 2.0, 3.0]) / np.sqrt(14.0)
+    X = _element("SE3", [[1.0, -2.0, 0.5, 0.3, 0.2, -0.1]] * 2)
+    delta = np.hstack([[[100.0, -200.0, 50.0]] * 2, np.outer([np.pi - 1e-6, 1.0], axis)])
+    Y = evaluate("SE3", "rplus", [X, delta], CONVENTION, dtype="float64").rounded
+    for op in ("rminus", "lminus"):
+        errs = _errors_eps("SE3", op, [Y, X], "float64")
+        assert errs[0] > 1e3 and errs[1] < 16, op
+
+
+def test_interpolate_extrapolates_outside_0_1_as_manifs_own_expression(built):
+    """manif::interpolate refuses t outside [0, 1] (MANIF_CHECK); the driver evaluates its
+    expression X.rplus(Y.rminus(X) * t) there, which is accurate at generic points, as inside."""
+    X = _element("SO3", [[0.3, -0.2, 0.1]] * 4)
+    Y = _element("SO3", [[0.5, 0.4, -0.9]] * 4)
+    t = np.array([[-0.75], [1.5], [0.25], [1.0]])
+    assert _errors_eps("SO3", "interpolate", [X, Y, t], "float64").max() < 8
+
+
 SNIPPET_CASES = [
     ("SE2", "jl_inv", "float64", [[[1000.0, -2000.0, 2e-7]]]),
     ("SO3", "jl_inv", "float32", [[[1.5, 1.6, -1.9]]]),
+    # a rotation near a half-turn and one 1e-7 from it (inputs drawn when the test runs)
+    ("SO3", "interpolate", "float64",
+     lambda: [_element("SO3", [[np.pi - 1e-3, 0.0, 0.0]]),
+              _element("SO3", [[np.pi - 1e-3, 1e-7, 0.0]]), [[0.9]]]),
 ]
 
 
@@ -206,7 +260,7 @@ def test_snippet_reproduces_the_drivers_output_bit_for_bit(built, tmp_path, grou
                                                            inputs):
     """The reproducer of a finding, compiled with the driver's flags against the same headers
     and run, prints what the driver returned, bit for bit."""
-    inputs = [np.asarray(a, dtype=dtype) for a in inputs]
+    inputs = [np.asarray(a, dtype=dtype) for a in (inputs() if callable(inputs) else inputs)]
     got = _call(group, op, inputs, dtype)[0]
     source = snippet(NAME, group, op, dtype, [[float(v).hex() for v in a[0]] for a in inputs])
     (tmp_path / "repro.cpp").write_text(source)
@@ -238,7 +292,8 @@ def test_snippet_has_one_exact_literal_per_input_value(group, op):
 def test_snippet_code_is_the_drivers_word_for_word():
     text = (MAKE_DIR / "manif.cpp").read_text()
     for op, body in BODIES.items():
-        assert f"void {op}_k(const T* const* in, T* out) {{\n    {body}\n}}" in text
+        indented = "\n".join("    " + line for line in body.splitlines())
+        assert f"void {op}_k(const T* const* in, T* out) {{\n{indented}\n}}" in text
     for part in (manif_targets._HELPERS, manif_targets._GENERIC.split("template", 2)[1],
                  *manif_targets._ELEMENTS.values()):
         assert part in text

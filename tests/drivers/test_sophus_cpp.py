@@ -111,9 +111,11 @@ def test_the_report_measures_it_by_default(built):
 
 def test_standard_run_has_outputs_for_every_offered_case(built, cache):
     """Four points a regime (the reference's cost); Sim(3) in float may be refused where a
-    sample's scale is beyond 1e5 (test below)."""
+    sample's scale is beyond 1e5, in double (interpolate, whose Y = X·Exp(δ) compounds two
+    scales) beyond 1e10 (tests below)."""
     run_ = checks.check_standard_run(NAME, cache, OFFERED, ("float64", "float32"), n=4,
-                                     refused=[("Sim3", "float32", "scale factor must be")])
+                                     refused=[("Sim3", "float32", "scale factor must be"),
+                                              ("Sim3", "float64", "scale factor must be")])
     assert not {(c.case.group, c.case.op) for c in run_.cases if c.result.skipped} & OFFERED
 
 
@@ -220,18 +222,52 @@ def test_so3_log_is_accurate_near_pi(built):
         assert _errors_eps("SO3", "log", [R], dtype).max() < bound
 
 
+def test_finding_sim3_interpolate_in_double_refuses_scales_beyond_1e10(built):
+    """The same precondition in double (epsilon() = 1e-10): Sim3(Y) of scale e^25 (7e10)
+    is refused, so Sim3.interpolate of two such elements fails with Sophus' message; the
+    quick gate's sample has such Y (X of large scale times Exp(δ) with its own σ). At scale
+    e^5 it is accurate."""
+    X = _element("Sim3", [[0.5, -1.0, 2.0, 0.1, 0.2, -0.3, 20.0]] * 2)
+    delta = np.array([[0.1, 0.2, 0.3, 0.2, -0.1, 0.3, 5.0]] * 2)
+    Y = evaluate("Sim3", "rplus", [X, delta], CONVENTION, dtype="float64").rounded
+    t = np.array([[0.5], [0.5]])
+    with WorkerClient.for_target(NAME) as client:
+        res = client.call("Sim3", "interpolate", [X, Y, t], "float64")
+    assert not res.ok and "Inverse scale factor must be greater-equal epsilon" in res.failure
+    X = _element("Sim3", [[0.5, -1.0, 2.0, 0.1, 0.2, -0.3, 0.5]] * 2)
+    Y = evaluate("Sim3", "rplus", [X, delta], CONVENTION, dtype="float64").rounded
+    assert _errors_eps("Sim3", "interpolate", [X, Y, t], "float64").max() < 64
+
+
+def test_finding_se2_interpolate_inherits_log_and_exp_for_nearby_elements(built):
+    """Sophus::interpolate is X * exp(t * (X.inverse() * Y).log()): for Y = X·Exp(δ) with δ's
+    angle 3e-5, SE2::log's cancellation in 1 − cos θ (test above) is in Log(X⁻¹Y), and the
+    interpolated translation is off by 1e3 eps and more; at a generic δ it is accurate, and
+    outside [0, 1] (which Sophus refuses; the driver evaluates the same expression) too."""
+    X = _element("SE2", [[10.0, -20.0, 0.3]] * 4)
+    delta = np.array([[10.0, -20.0, 3e-5], [1.0, 2.0, 0.7], [1.0, 2.0, 0.7], [1.0, 2.0, 0.7]])
+    Y = evaluate("SE2", "rplus", [X, delta], CONVENTION, dtype="float64").rounded
+    t = np.array([[0.5], [0.5], [-0.75], [1.5]])
+    errs = _errors_eps("SE2", "interpolate", [X, Y, t], "float64")
+    assert errs[0] > 1e3
+    assert errs[1:].max() < 16
+
+
 # ----------------------------------------------------------------------------------------------
 # Snippets
 
 @pytest.mark.parametrize("group, op, dtype, inputs", [
     ("SE3", "jl", "float64", [[[1.0, 2.0, -3.0, 1e-8, -2e-8, 0.5e-8]]]),
     ("SO3", "jl", "float32", [[[1e-4, -2e-4, 2e-4]]]),
+    ("SE2", "interpolate", "float64",  # inputs drawn when the test runs
+     lambda: [_element("SE2", [[10.0, -20.0, 0.3]]),
+              _element("SE2", [[20.0, -40.0, 0.3 + 3e-5]]), [[0.5]]]),
 ])
 def test_snippet_reproduces_the_drivers_output_bit_for_bit(built, tmp_path, group, op, dtype,
                                                            inputs):
     """The reproducer of a finding, compiled with the driver's flags against the same headers
     and run, prints what the driver returned, bit for bit."""
-    inputs = [np.asarray(a, dtype=dtype) for a in inputs]
+    inputs = [np.asarray(a, dtype=dtype) for a in (inputs() if callable(inputs) else inputs)]
     got = _call(group, op, inputs, dtype)[0]
     source = snippet(NAME, group, op, dtype, [[float(v).hex() for v in a[0]] for a in inputs])
     (tmp_path / "repro.cpp").write_text(source)
@@ -263,7 +299,8 @@ def test_snippet_has_one_exact_literal_per_input_value(group, op):
 def test_snippet_kernels_are_the_drivers_word_for_word():
     text = (SOPHUS_DIR / "sophus.cpp").read_text()
     for op, body in BODIES.items():
-        assert f"void {op}_k(const T* const* in, T* out) {{\n    {body}\n}}" in text
+        indented = "\n".join("    " + line for line in body.splitlines())
+        assert f"void {op}_k(const T* const* in, T* out) {{\n{indented}\n}}" in text
     helpers = sophus_targets._HELPERS.split("// Flat row-major", 1)[1]
     assert helpers in text
 

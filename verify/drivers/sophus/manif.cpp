@@ -15,6 +15,9 @@
 //     manif's storage, a unit quaternion: that conversion, and rotation() back, are measured.
 //   - Jacobians as manif defines them (Solà et al., "A micro Lie theory"): rjac = J_r,
 //     ljac = J_l, rjacinv, ljacinv; adj() = Ad(X). Both in the tangent order above.
+//   - the manifold operations with manif's argument order mapped onto the catalogue's: our
+//     rminus(Y, X) = Log(X⁻¹ Y) is manif's Y.rminus(X) (Y - X), lminus(Y, X) = Log(Y X⁻¹) its
+//     Y.lminus(X) (impl/lie_group_base.h); interpolate is manif::interpolate, SLERP.
 // manif's constructors check that a quaternion or complex number is normalised (MANIF_ASSERT,
 // on unless NDEBUG / MANIF_NO_DEBUG): a manif::invalid_argument, so the call gets an error
 // with manif's message and the driver keeps serving.
