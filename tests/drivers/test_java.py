@@ -1,12 +1,13 @@
-"""The Java driver (verify/drivers/java: Apache Commons Math) end to end through the worker
-protocol.
+"""The Java driver (verify/drivers/java: Apache Commons Math, target commons-math, and Apache
+Commons Geometry, target commons-geometry) end to end through the worker protocol.
 
 The launcher is written by `make drivers`; the fixture runs the driver's own Makefile
 (incremental: a no-op when it is built; Maven fetches the pinned library and plugins the first
 time) and skips, saying why, only when java or mvn is missing. Every expected number comes from
 the reference or is exact by construction (a transpose, sign flips, a bit pattern), never from
-the driver. The snippets are compiled with javac against commons-math3's jar from the local
-Maven repository (where the driver's build put it) and run.
+the driver. The snippets are compiled with javac against the library's jars (commons-math3's
+from the local Maven repository, where the driver's build put it; Commons Geometry's and its
+dependencies' from the build's target/lib) and run.
 """
 
 from __future__ import annotations
@@ -29,7 +30,7 @@ from reference.precise import evaluate
 from verify import bounds, gate, runner
 from verify.drivers import java_targets
 from verify.drivers.java_targets import CONVENTION, SOURCE, THRESHOLD, ops_of, snippet
-from verify.report import issues
+from verify.report import collect, issues
 from verify.targets.libs.conformance import check_conventions
 from verify.worker.client import WorkerClient
 
@@ -495,3 +496,319 @@ def test_the_reports_java_regression_test_fails_on_the_defect_and_passes_where_r
     assert ran["defect"].returncode == 1
     assert ran["defect"].stdout.startswith("FAIL: relative error ")
     assert "above 8.88" in ran["defect"].stdout
+
+
+# ==============================================================================================
+# The second target: Apache Commons Geometry's QuaternionRotation (Geometry.java)
+
+GEOMETRY = java_targets.GEOMETRY
+GEOMETRY_OFFERED = ({("SO3", o) for o in ("from_quaternion", "compose", "inverse", "act")}
+                    | {("S3", o) for o in ("compose", "inverse", "act", "adjoint",
+                                           "interpolate")})
+GEOMETRY_JARS = ("commons-geometry-euclidean-1.0.jar", "commons-geometry-core-1.0.jar",
+                 "commons-numbers-core-1.0.jar", "commons-numbers-arrays-1.0.jar",
+                 "commons-numbers-angle-1.0.jar", "commons-numbers-quaternion-1.0.jar")
+
+
+@pytest.fixture(scope="module")
+def geometry(built):
+    """The commons-geometry launcher (the same Makefile run and jar as commons-math's)."""
+    return checks.built_drivers([GEOMETRY])[GEOMETRY]
+
+
+def _gcall(group, op, *inputs):
+    with WorkerClient.for_target(GEOMETRY) as client:
+        res = client.call(group, op, [np.atleast_2d(np.asarray(x, dtype=float))
+                                      for x in inputs])
+    assert res.ok, res.failure
+    return res.output
+
+
+def _near(q0, angle, t):
+    """(q0, q1, t) with q1 = q0 ⊕ angle·u (u a fixed unit axis), as the sampler draws them."""
+    q1 = _reference("S3", "rplus", [q0, np.array([[0.6, 0.0, 0.8]]) * angle])
+    return [q0, q1, np.array([[t]])]
+
+
+Q0 = [0.3, -0.2, 0.5]  # the rotation vector of the first end of the interpolations below
+
+
+def test_geometry_handshake_declares_the_target_its_build_and_its_ops(geometry):
+    with WorkerClient.for_target(GEOMETRY) as client:
+        info = client.info
+        assert info.name == GEOMETRY
+        assert info.version == java_targets.pinned_version(GEOMETRY) == "1.0"
+        assert info.convention == CONVENTION
+        assert info.dtypes == ("float64",)
+        assert set(info.ops) == GEOMETRY_OFFERED
+        assert client.worker["language"] == "java"
+        for key in ("java", "jvm", "commons-geometry-euclidean", "library"):
+            assert client.worker[key] == geometry.build[key]
+    assert geometry.build["library"] == "Apache Commons Geometry 1.0"
+    assert "commons-math3" not in geometry.build
+    assert "--target commons-geometry" in geometry.path.read_text()
+
+
+def test_geometry_hello_names_the_call_of_every_op(geometry):
+    status, replies, _ = session(geometry.path, b"")
+    assert status == 0
+    (hello, _), = replies
+    calls = {(o["group"], o["op"]): o["call"] for o in hello["target"]["ops"]}
+    assert calls[("S3", "interpolate")] == "QuaternionRotation.slerp(end).apply(t)"
+    assert calls[("S3", "compose")] == "QuaternionRotation.multiply"
+    assert calls[("SO3", "from_quaternion")] == calls[("S3", "adjoint")]
+    assert calls[("SO3", "inverse")] == "AffineTransformMatrix3D.linearTranspose"
+
+
+def test_geometry_snippets_cover_exactly_the_offered_ops():
+    assert set(ops_of(GEOMETRY)) == GEOMETRY_OFFERED
+
+
+def test_both_targets_are_in_the_default_report():
+    assert {NAME, GEOMETRY} <= set(collect.default_targets())
+
+
+def test_geometry_declared_conventions_match_what_the_driver_computes(geometry):
+    assert [str(m) for m in check_conventions(GEOMETRY)] == []
+
+
+def test_geometry_quaternions_are_hamiltons_and_pass_as_they_are(geometry):
+    """QuaternionRotation's quaternion is Hamilton's, (w, x, y, z): a quarter turn about z
+    takes x to y, its matrix's (1, 0) entry is +1, two of them compose to the half turn
+    (0, 0, 0, 1); of() takes the w ≥ 0 representative, so −q's inverse is q̄ (not −q̄)."""
+    h = np.sqrt(0.5)
+    q = np.array([[h, 0.0, 0.0, h]])
+    assert np.abs(_gcall("S3", "act", q, [1.0, 0.0, 0.0]) - [0.0, 1.0, 0.0]).max() < 2 * EPS
+    R = _gcall("SO3", "from_quaternion", q).reshape(3, 3)
+    assert abs(R[1, 0] - 1) < 2 * EPS and abs(R[0, 1] + 1) < 2 * EPS
+    assert np.abs(_gcall("S3", "compose", q, q) - [0.0, 0.0, 0.0, 1.0]).max() < 2 * EPS
+    p = np.array([[0.5, 0.5, -0.5, 0.5]])  # exactly unit: normalising changes nothing
+    assert _gcall("S3", "inverse", -p).tolist() == [[0.5, -0.5, 0.5, -0.5]]
+
+
+def test_geometry_standard_run_has_outputs_for_every_offered_case(geometry):
+    run_ = checks.check_standard_run(GEOMETRY, None, GEOMETRY_OFFERED, ("float64",))
+    for c in run_.cases:
+        if c.result.skipped:
+            if (c.case.group, c.case.op) in GEOMETRY_OFFERED:
+                assert c.case.dtype == "float32" and c.result.skipped == "float32 not supported"
+            else:
+                assert c.result.skipped == "not offered by the target"
+
+
+def test_geometry_so3_inverse_moves_every_bit_pattern_unchanged(geometry):
+    """AffineTransformMatrix3D.of and linearTranspose copy entries: every bit pattern, NaN
+    payloads and subnormals included, comes back transposed."""
+    rng = np.random.default_rng(12)
+    bits = rng.integers(0, np.iinfo(np.uint64).max, size=(6, 9), dtype=np.uint64,
+                        endpoint=True)
+    bits[0, :4] = np.array([1, 0x7FF0000000000001, 0, 0x8000000000000000], dtype=np.uint64)
+    with WorkerClient.for_target(GEOMETRY) as client:
+        res = client.call("SO3", "inverse", [bits.view(np.float64)])
+    assert res.ok, res.failure
+    want = bits.reshape(6, 3, 3).transpose(0, 2, 1).reshape(6, 9)
+    assert np.array_equal(res.output.view(np.uint64), want)
+
+
+def test_geometry_a_quaternion_that_cannot_be_normalised_is_refused_naming_why(geometry):
+    """of(w, x, y, z) throws IllegalStateException for a zero or NaN norm; the call's error
+    names it, and the worker keeps serving."""
+    messages = [call(1, "S3", "compose", "float64", [np.zeros((1, 4)), np.ones((1, 4))]),
+                call(2, "S3", "act", "float64", [np.full((1, 4), np.nan), np.ones((1, 3))]),
+                call(3, "S3", "inverse", "float64", [np.array([[1.0, 0.0, 0.0, 0.0]])])]
+    status, replies, _ = session(geometry.path, b"".join(messages))
+    assert status == 0
+    (zero, _), (nan, _), (result, payload) = replies[1:]
+    for header, id_, what in ((zero, 1, "S3.compose"), (nan, 2, "S3.act")):
+        assert (header["type"], header["id"], header["kind"]) == ("error", id_, "exception")
+        assert header["message"].startswith(f"{what} raised java.lang.IllegalStateException: ")
+        assert "norm" in header["message"]
+        assert "Geometry.k_" in header["traceback"]
+    assert result["type"] == "result"
+    assert np.frombuffer(payload, "<f8").tolist() == [1.0, 0.0, 0.0, 0.0]
+
+
+def test_geometry_malformed_calls_get_errors_and_the_driver_keeps_serving(geometry):
+    R = np.eye(3).reshape(1, 9)
+    header = checks.check_malformed_calls(
+        geometry.path, ("SO3", "exp", 3, "target 'commons-geometry' does not offer SO3.exp"),
+        id_says="'id' must be an integer, got \"three\"",
+        ping_says="unknown message type \"ping\"",
+        extra=[(call(9, "SO3", "inverse", "float64", [R], sizes=[9.0]), "'sizes' = [9.0]"),
+               (call(10, "S3", "interpolate", "float64", [np.zeros((1, 4))] * 2, sizes=[4, 4]),
+                "'sizes' = [4, 4]; S3.interpolate takes [4, 4, 1]")])
+    assert isinstance(header["seconds"], float)
+    status, replies, _ = session(geometry.path,
+                                 call(1, "S3", "act", "float32", [np.zeros((1, 4)),
+                                                                  np.zeros((1, 3))]))
+    assert status == 0
+    assert replies[1][0]["message"] == ("target 'commons-geometry' does not support float32 "
+                                        "for S3.act (supports float64)")
+
+
+@pytest.mark.parametrize("data, says", [
+    *checks.NOT_FRAMES,
+    (b"LVWP" + struct.pack("<I", (1 << 20) + 1), "header length 1048577 outside"),
+    (frame(b'{"type": "call", "nbytes": 99999999999}'), "more than the 1073741824 accepted"),
+])
+def test_geometry_a_stream_that_is_not_frames_gets_a_fatal_message(geometry, data, says):
+    checks.check_not_frames_are_fatal({GEOMETRY: geometry.path}, data, says)
+
+
+def test_geometry_unknown_fields_are_ignored_and_end_of_input_is_a_clean_exit(geometry):
+    checks.check_unknown_fields_and_end_of_input(geometry.path, **checks.ODD_FIELDS)
+
+
+def test_geometry_command_line_build_info_usage_and_an_unknown_target(geometry):
+    checks.check_build_info_and_usage(geometry.path, GEOMETRY)
+    jar = JAVA_DIR / "target" / "commons-math-driver.jar"
+    proc = subprocess.run(["java", "-jar", str(jar), "--target", "gonum"], capture_output=True,
+                          text=True, timeout=60)
+    assert proc.returncode == 2 and proc.stdout == ""
+    assert "--target gonum: expected commons-math or commons-geometry" in proc.stderr
+
+
+def test_pom_pins_commons_geometry():
+    pom = (JAVA_DIR / "pom.xml").read_text()
+    assert "<commons-geometry.version>1.0</commons-geometry.version>" in pom
+    assert "<artifactId>commons-geometry-euclidean</artifactId>" in pom
+
+
+# ----------------------------------------------------------------------------------------------
+# Findings of commons-geometry, against the reference
+
+
+def test_finding_geometry_slerp_is_a_normalised_lerp_below_an_angle_of_0_063(geometry):
+    """commons-numbers' Slerp takes its Linear branch (normalised lerp) when the ends' dot
+    product is above 0.9995, i.e. when they are less than 2 acos(0.9995) ≈ 0.063 rad of
+    rotation apart: there the error is O(Ω³), up to ~1e9 eps (2e-7 relative), where the
+    Spherical branch is accurate; the reference's interpolate says so."""
+    errs = {}
+    for angle in (0.2, 0.05, 0.03, 0.01):  # rotation vector of q0⁻¹ q1 (half angle on S³)
+        inputs = _near(_reference("S3", "exp", [np.array([Q0])]), angle, 0.3)
+        want = _reference("S3", "interpolate", inputs)
+        errs[angle] = _relerr(_gcall("S3", "interpolate", *inputs), want)[0] / EPS
+    assert errs[0.2] < 4, errs  # dot = cos(0.1) < 0.9995: spherical
+    assert 1e8 < errs[0.05] < 1e10, errs  # dot = cos(0.025) > 0.9995: lerp
+    assert 1e8 < errs[0.03] < errs[0.05], errs
+    assert 1e6 < errs[0.01] < errs[0.03], errs
+
+
+def test_geometry_slerp_takes_the_shorter_arc_so_it_is_interpolate_not_slerp(geometry):
+    """Two quaternions with w ≥ 0 and a negative dot product: Slerp negates the end, so the
+    output is the reference's interpolate (the shorter arc), far from its slerp."""
+    c = np.sqrt(1 - 0.01)
+    inputs = [np.array([[0.1, c, 0.0, 0.0]]), np.array([[0.1, -c, 0.0, 0.0]]),
+              np.array([[0.25]])]
+    got = _gcall("S3", "interpolate", *inputs)
+    assert _relerr(got, _reference("S3", "interpolate", inputs))[0] < 4 * EPS
+    assert _relerr(got, _reference("S3", "slerp", inputs))[0] > 0.1
+
+
+# ----------------------------------------------------------------------------------------------
+# Reproducers of commons-geometry
+
+
+def _geometry_classpath() -> str:
+    lib = JAVA_DIR / "target" / "lib"
+    jars = [lib / j for j in GEOMETRY_JARS]
+    for jar in jars:
+        assert jar.is_file(), f"{jar} missing after the driver's build"
+    return ":".join(map(str, jars))
+
+
+def test_geometry_snippet_kernels_are_the_drivers_methods():
+    source = java_targets.GEOMETRY_SOURCE.read_text()
+    for group, op in sorted(GEOMETRY_OFFERED):
+        sizes = catalogue.input_sizes(group, op, CONVENTION)
+        text = snippet(GEOMETRY, group, op, "float64", [["0x1.0p-1"] * s for s in sizes])
+        method = java_targets.kernel_source(java_targets._table(GEOMETRY)[(group, op)],
+                                            GEOMETRY)
+        assert method in text and method in source
+        assert "Double.longBitsToDouble(0x3fe0000000000000L) /* 0x1.0p-1 */" in text
+        assert ":".join(GEOMETRY_JARS) in text
+    with pytest.raises(KeyError, match="does not offer S3.slerp"):
+        snippet(GEOMETRY, "S3", "slerp", "float64", [["0x0.0p+0"] * 4] * 2 + [["0x0.0p+0"]])
+    with pytest.raises(ValueError, match="Commons Geometry offers float64 only"):
+        snippet(GEOMETRY, "S3", "act", "float32", [["0x0.0p+0"] * 4, ["0x0.0p+0"] * 3])
+
+
+def _run_geometry_snippets(tmp_path: Path, sources: dict[str, str], check=True):
+    src, classes = tmp_path / "src", tmp_path / "classes"
+    src.mkdir()
+    classes.mkdir()
+    files = []
+    for stem, source in sources.items():
+        path = src / f"Repro_{stem}.java"
+        path.write_text(source.replace("public final class Repro {",
+                                       f"public final class Repro_{stem} {{"))
+        files.append(str(path))
+    cp = _geometry_classpath()
+    proc = subprocess.run(["javac", "-Xlint:all", "-Werror", "-cp", cp, "-d", str(classes),
+                           *files], capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    return {stem: subprocess.run(["java", "-cp", f"{cp}:{classes}", f"Repro_{stem}"],
+                                 capture_output=True, text=True, check=check, timeout=60)
+            for stem in sources}
+
+
+def test_geometry_snippets_reproduce_the_drivers_outputs_bit_for_bit(geometry, tmp_path):
+    """The reproducer of the slerp finding and of every other op, compiled against the pinned
+    Commons Geometry and run, print what the driver returned, bit for bit."""
+    q = _reference("S3", "exp", [np.array([[0.3, -1.2, 0.7]])])
+    R = _reference("SO3", "exp", [np.array([[0.3, -0.2, 0.9]])])
+    cases = {
+        "s3_interpolate_finding": ("S3", "interpolate",
+                                   _near(_reference("S3", "exp", [np.array([Q0])]), 0.05, 0.3)),
+        "s3_interpolate": ("S3", "interpolate", [q, q[:, [0, 2, 3, 1]], np.array([[0.7]])]),
+        "s3_compose": ("S3", "compose", [q, -q[:, [0, 2, 3, 1]]]),
+        "s3_inverse": ("S3", "inverse", [q]),
+        "s3_act": ("S3", "act", [q, np.array([[1.0, 2.0, -3.0]])]),
+        "s3_adjoint": ("S3", "adjoint", [q]),
+        "so3_from_quaternion": ("SO3", "from_quaternion", [q]),
+        "so3_compose": ("SO3", "compose", [R, R.reshape(3, 3).T.reshape(1, 9).copy()]),
+        "so3_inverse": ("SO3", "inverse", [R]),
+        "so3_act": ("SO3", "act", [R, np.array([[1.0, 2.0, -3.0]])]),
+    }
+    sources, expected = {}, {}
+    with WorkerClient.for_target(GEOMETRY) as client:
+        for stem, (group, op, inputs) in cases.items():
+            res = client.call(group, op, inputs)
+            assert res.ok, res.failure
+            expected[stem] = res.output[0]
+            sources[stem] = snippet(GEOMETRY, group, op, "float64",
+                                    [[float(v).hex() for v in a[0]] for a in inputs])
+    ran = _run_geometry_snippets(tmp_path, sources)
+    assert set(ran) == set(expected)
+    for stem, got in expected.items():
+        words = ran[stem].stdout.split()
+        bits = [int(w, 16) for w in words[1::2]]
+        assert bits == got.view(np.uint64).tolist(), stem
+        assert [float(w) for w in words[0::2]] == got.tolist(), stem
+
+
+def test_geometry_regression_test_fails_on_the_slerp_defect_and_passes_where_right(
+        geometry, tmp_path):
+    """The bug report's regression test for commons-geometry, compiled and run: the slerp
+    finding fails it, the Spherical branch (ends 0.2 apart) passes it; both expected values
+    from the reference."""
+    q0 = _reference("S3", "exp", [np.array([Q0])])
+    cases = {"defect": _near(q0, 0.05, 0.3), "accurate": _near(q0, 0.2, 0.3)}
+    sources = {}
+    for stem, inputs in cases.items():
+        want = _reference("S3", "interpolate", inputs)[0]
+        rep = {"expected_hi": [float(v).hex() for v in want], "condition": 1.0}
+        case = "S3.interpolate.float64"
+        record = {"targets": [{"name": GEOMETRY, "driver": {"language": "Java"}}],
+                  "findings": [{"reproducer": rep, "case": case, "regime": "small",
+                                "dtype": "float64"}]}
+        source = snippet(GEOMETRY, "S3", "interpolate", "float64",
+                         [[float(v).hex() for v in a[0]] for a in inputs])
+        defect = {"snippet": source, "reproducer": rep, "findings": [0], "cases": [case],
+                  "regimes": ["small"], "target": GEOMETRY}
+        lang, sources[stem] = issues.regression_test(record, defect)
+        assert lang == "java"
+    ran = _run_geometry_snippets(tmp_path, sources, check=False)
+    assert (ran["accurate"].returncode, ran["accurate"].stdout) == (0, "ok\n")
+    assert ran["defect"].returncode == 1
+    assert ran["defect"].stdout.startswith("FAIL: relative error ")

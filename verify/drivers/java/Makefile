@@ -1,14 +1,16 @@
-# The Java driver (src/main/java/org/lieverify/driver/Driver.java) for Apache Commons Math,
-# into ../build/:
-#   commons-math   org.apache.commons:commons-math3 at the version pom.xml pins (float64)
+# The Java driver (src/main/java/org/lieverify/driver/Driver.java, Geometry.java) for Apache
+# Commons Math and Apache Commons Geometry, into ../build/:
+#   commons-math      org.apache.commons:commons-math3 at the version pom.xml pins (float64)
+#   commons-geometry  org.apache.commons:commons-geometry-euclidean at the version pom.xml pins
+#                     (float64); the same jar, run with --target commons-geometry
 # Built by Maven (`mvn -q -B package`; every plugin version is pinned in pom.xml too): the
 # first build downloads the library and the plugins from Maven Central into the local Maven
 # repository (~/.m2); later builds run offline (`mvn -o`) and go online again only when that
-# fails (a pin changed). target/commons-math-driver.jar names target/lib/commons-math3-*.jar
-# in its manifest Class-Path. The launcher ../build/commons-math is a shell script that execs
-# the java found here on that jar (found relative to the launcher, so the checkout may move);
-# ../build/commons-math.json holds the JVM's and the library's versions (from `--build-info`)
-# for the report. The JVM runs with its default compilers (-XX:+UseSerialGC only: one GC
+# fails (a pin changed). target/commons-math-driver.jar names the libraries' jars in
+# target/lib/ in its manifest Class-Path. The launchers ../build/commons-math and
+# ../build/commons-geometry are shell scripts that exec the java found here on that jar (found
+# relative to the launcher, so the checkout may move); ../build/<target>.json holds the JVM's
+# and the library's versions (from `--build-info`) for the report. The JVM runs with its default compilers (-XX:+UseSerialGC only: one GC
 # thread for a single-threaded driver; Java's double arithmetic is IEEE-strict whichever
 # compiler runs it). Incremental: nothing is rebuilt, and mvn is not even run, when nothing
 # changed. Without java and mvn this installs Debian's openjdk-17-jdk-headless and maven when
@@ -20,7 +22,8 @@ JAVA    ?= $(shell command -v java 2>/dev/null)
 MVN     ?= $(shell command -v mvn 2>/dev/null)
 SOURCES := pom.xml Makefile $(shell find src -name '*.java' 2>/dev/null)
 JAR     := target/commons-math-driver.jar
-OUTPUTS := $(BUILD)/commons-math $(BUILD)/commons-math.json
+OUTPUTS := $(BUILD)/commons-math $(BUILD)/commons-math.json \
+           $(BUILD)/commons-geometry $(BUILD)/commons-geometry.json
 APTGET  ?= apt-get
 APT     := DEBIAN_FRONTEND=noninteractive $(APTGET) -qq -y --no-install-recommends
 # apt and dpkg take one lock: driver builds that run side by side take their turns here
@@ -59,7 +62,15 @@ $(BUILD)/commons-math: $(JAR) | $(BUILD)
 	@chmod +x $@.tmp
 	mv -f $@.tmp $@
 
-$(BUILD)/commons-math.json: $(BUILD)/commons-math
+$(BUILD)/commons-geometry: $(JAR) | $(BUILD)
+	@printf '%s\n' '#!/bin/sh' \
+	  '# lieverify commons-geometry driver (written by verify/drivers/java/Makefile)' \
+	  'here=$$(cd "$$(dirname "$$0")" && pwd)' \
+	  'exec $(JAVA) $(JVMOPTS) -jar "$$here/../java/$(JAR)" --target commons-geometry "$$@"' > $@.tmp
+	@chmod +x $@.tmp
+	mv -f $@.tmp $@
+
+$(BUILD)/%.json: $(BUILD)/%
 	$< --build-info > $@.tmp
 	mv -f $@.tmp $@
 endif

@@ -1,7 +1,10 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<!-- The Java driver for Apache Commons Math (verify/drivers/java): `mvn package` builds
-     target/commons-math-driver.jar, and target/lib/ holds the library's jar (copied from the
-     local Maven repository), named in the driver jar's manifest Class-Path. Every version is
+<!-- The Java driver for Apache Commons Math and Apache Commons Geometry (verify/drivers/java):
+     `mvn package` builds target/commons-math-driver.jar, and target/lib/ holds the libraries'
+     jars (copied from the local Maven repository: commons-math3, commons-geometry-euclidean and
+     what it depends on, commons-geometry-core and commons-numbers-core/arrays/angle/quaternion
+     at the versions commons-geometry-euclidean's own pom fixes), named in the driver jar's
+     manifest Class-Path. Every version is
      pinned here: the library and each build plugin, so the build does not depend on Maven's
      defaults. -->
 <project xmlns="http://maven.apache.org/POM/4.0.0"
@@ -15,6 +18,7 @@
 
   <properties>
     <commons-math3.version>3.6.1</commons-math3.version>
+    <commons-geometry.version>1.0</commons-geometry.version>
     <maven.compiler.release>17</maven.compiler.release>
     <project.build.sourceEncoding>UTF-8</project.build.sourceEncoding>
     <project.build.outputTimestamp>2000-01-01T00:00:00Z</project.build.outputTimestamp>
@@ -25,6 +29,11 @@
       <groupId>org.apache.commons</groupId>
       <artifactId>commons-math3</artifactId>
       <version>${commons-math3.version}</version>
+    </dependency>
+    <dependency>
+      <groupId>org.apache.commons</groupId>
+      <artifactId>commons-geometry-euclidean</artifactId>
+      <version>${commons-geometry.version}</version>
     </dependency>
   </dependencies>
 

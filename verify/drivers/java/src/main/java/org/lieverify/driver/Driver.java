@@ -29,9 +29,11 @@ import org.apache.commons.math3.geometry.euclidean.threed.Vector3D;
 import org.apache.commons.math3.linear.Array2DRowRealMatrix;
 
 /**
- * The Java driver: Apache Commons Math served over the lieverify worker protocol
- * (verify/worker/PROTOCOL.md), one target, {@code commons-math}: `java -jar
- * commons-math-driver.jar` (the Makefile writes the launcher ../build/commons-math).
+ * The Java driver: Apache Commons Math and Apache Commons Geometry served over the lieverify
+ * worker protocol (verify/worker/PROTOCOL.md), two targets: {@code commons-math} (the kernels
+ * and op table below) by `java -jar commons-math-driver.jar`, and {@code commons-geometry}
+ * (Geometry.java) by `java -jar commons-math-driver.jar --target commons-geometry` (the
+ * Makefile writes the launchers ../build/commons-math and ../build/commons-geometry).
  *
  * <p>Layout: the harness sends matrices row-major and quaternions (w, x, y, z), Hamilton's, the
  * rotation R(q) acting on column vectors. Commons Math's Rotation stores (q0, q1, q2, q3), q0 the
@@ -43,7 +45,7 @@ import org.apache.commons.math3.linear.Array2DRowRealMatrix;
  * flips, exact. Everything between is Commons Math, in the kernels {@code k_...} below (the
  * reproducers, verify/drivers/java_targets.py, copy these methods verbatim).
  *
- * <p>{@code --build-info} prints the JVM's and the library's versions as JSON.
+ * <p>{@code --build-info} prints the JVM's and the target library's versions as JSON.
  */
 public final class Driver {
   static final int PROTOCOL = 1;
@@ -51,6 +53,14 @@ public final class Driver {
   static final long MAX_PAYLOAD = 1L << 30;
   static final int EXIT_FATAL = 3;
   static final String NAME = "commons-math";
+
+  /** One target this driver serves: its name, op table, description (a format of the library's
+   * and Java's versions), the library's name and its version key in the build information. */
+  record Target(String name, List<Op> ops, String description, String library, String key,
+                String version) {}
+
+  /** The target being served (chosen by --target in main). */
+  static Target target;
 
   private Driver() {}
 
@@ -654,16 +664,16 @@ public final class Driver {
     }
     String what = group + "." + name;
     Op o = null;
-    for (Op candidate : OPS) {
+    for (Op candidate : target.ops()) {
       if (candidate.group().equals(group) && candidate.op().equals(name)) {
         o = candidate;
       }
     }
     if (o == null) {
-      return error(id, "unsupported", "target '" + NAME + "' does not offer " + what, null);
+      return error(id, "unsupported", "target '" + target.name() + "' does not offer " + what, null);
     }
     if (!"float64".equals(dtype)) {
-      return error(id, "unsupported", "target '" + NAME + "' does not support " + dtype
+      return error(id, "unsupported", "target '" + target.name() + "' does not support " + dtype
                    + " for " + what + " (supports float64)", null);
     }
     boolean sizesOk = call.get("sizes") instanceof List<?> given
@@ -744,14 +754,25 @@ public final class Driver {
     return v == null ? "unknown" : v;
   }
 
+  static Target commonsMath() {
+    return new Target(NAME, OPS, DESCRIPTION, "Apache Commons Math", "commons-math3",
+                      libraryVersion());
+  }
+
+  static Target commonsGeometry() {
+    return new Target(Geometry.NAME, Geometry.OPS, Geometry.DESCRIPTION,
+                      "Apache Commons Geometry", "commons-geometry-euclidean",
+                      Geometry.libraryVersion());
+  }
+
   static Map<String, String> buildInfo() {
     Map<String, String> b = new LinkedHashMap<>();
     b.put("java", quote(System.getProperty("java.runtime.version")));
     b.put("jvm", quote(System.getProperty("java.vm.name") + " "
                        + System.getProperty("java.vm.version")));
     b.put("java.vendor", quote(System.getProperty("java.vendor")));
-    b.put("commons-math3", quote(libraryVersion()));
-    b.put("library", quote("Apache Commons Math " + libraryVersion()));
+    b.put(target.key(), quote(target.version()));
+    b.put("library", quote(target.library() + " " + target.version()));
     return b;
   }
 
@@ -767,23 +788,24 @@ public final class Driver {
 
   static Map<String, String> hello() {
     StringBuilder ops = new StringBuilder("[");
-    for (int i = 0; i < OPS.size(); i++) {
-      Op o = OPS.get(i);
+    List<Op> table = target.ops();
+    for (int i = 0; i < table.size(); i++) {
+      Op o = table.get(i);
       ops.append(i > 0 ? ", " : "").append("{\"group\": ").append(quote(o.group()))
           .append(", \"op\": ").append(quote(o.op())).append(", \"inputs\": ")
           .append(sizesText(o.sizes())).append(", \"output\": ").append(o.output())
           .append(", \"call\": ").append(quote(o.call())).append('}');
     }
     ops.append(']');
-    Map<String, String> target = new LinkedHashMap<>();
-    target.put("name", quote(NAME));
-    target.put("version", quote(libraryVersion()));
-    target.put("description", quote(String.format(DESCRIPTION, libraryVersion(),
+    Map<String, String> t = new LinkedHashMap<>();
+    t.put("name", quote(target.name()));
+    t.put("version", quote(target.version()));
+    t.put("description", quote(String.format(target.description(), target.version(),
                                                   System.getProperty("java.version"))));
-    target.put("convention", "{\"tangent_order\": \"phi_rho\", \"quaternion_order\": \"wxyz\", "
+    t.put("convention", "{\"tangent_order\": \"phi_rho\", \"quaternion_order\": \"wxyz\", "
                + "\"sim3_matrix\": \"R_t_sinv\", \"rotation_form\": \"matrix\"}");
-    target.put("dtypes", "[\"float64\"]");
-    target.put("ops", ops.toString());
+    t.put("dtypes", "[\"float64\"]");
+    t.put("ops", ops.toString());
     Map<String, String> worker = new LinkedHashMap<>();
     worker.put("language", quote("java"));
     worker.put("pid", Long.toString(ProcessHandle.current().pid()));
@@ -791,7 +813,7 @@ public final class Driver {
     Map<String, String> h = new LinkedHashMap<>();
     h.put("type", quote("hello"));
     h.put("protocol", Integer.toString(PROTOCOL));
-    h.put("target", object(target));
+    h.put("target", object(t));
     h.put("worker", object(worker));
     return h;
   }
@@ -833,14 +855,25 @@ public final class Driver {
     System.setOut(new PrintStream(new FileOutputStream(FileDescriptor.err), true,
                                   StandardCharsets.UTF_8));
     System.setIn(InputStream.nullInputStream());
+    target = commonsMath();
+    if (args.length >= 2 && args[0].equals("--target")) {
+      if (args[1].equals(Geometry.NAME)) {
+        target = commonsGeometry();
+      } else if (!args[1].equals(NAME)) {
+        System.err.println("--target " + args[1] + ": expected " + NAME + " or "
+                           + Geometry.NAME);
+        System.exit(2);
+      }
+      args = java.util.Arrays.copyOfRange(args, 2, args.length);
+    }
     if (args.length == 1 && args[0].equals("--build-info")) {
       out.write((object(buildInfo()) + "\n").getBytes(StandardCharsets.UTF_8));
       out.flush();
       System.exit(0);
     }
     if (args.length != 0) {
-      System.err.println("usage: commons-math [--build-info]\nServe the target over "
-                         + "stdin/stdout; see verify/worker/PROTOCOL.md.");
+      System.err.println("usage: " + target.name() + " [--build-info]\nServe the target "
+                         + "over stdin/stdout; see verify/worker/PROTOCOL.md.");
       System.exit(2);
     }
     System.exit(serve(in, out));
