@@ -725,7 +725,7 @@ def test_geometry_snippet_kernels_are_the_drivers_methods():
         method = java_targets.kernel_source(java_targets._table(GEOMETRY)[(group, op)],
                                             GEOMETRY)
         assert method in text and method in source
-        assert "Double.longBitsToDouble(0x3fe0000000000000L) /* 0x1.0p-1 */" in text
+        assert f"Double.longBitsToDouble(0x3fe0000000000000L) /* {0.5.hex()} */" in text
         assert ":".join(GEOMETRY_JARS) in text
     with pytest.raises(KeyError, match="does not offer S3.slerp"):
         snippet(GEOMETRY, "S3", "slerp", "float64", [["0x0.0p+0"] * 4] * 2 + [["0x0.0p+0"]])
@@ -812,3 +812,14 @@ def test_geometry_regression_test_fails_on_the_slerp_defect_and_passes_where_rig
     assert (ran["accurate"].returncode, ran["accurate"].stdout) == (0, "ok\n")
     assert ran["defect"].returncode == 1
     assert ran["defect"].stdout.startswith("FAIL: relative error ")
+
+
+def test_gate_fails_commons_geometry_only_on_s3_interpolate_under_0_063_apart(geometry):
+    """The quick gate on every S³ op commons-geometry offers: only interpolate fails, in the
+    regimes whose ends are within the Linear branch's reach (small, medium under 0.063 rad)
+    and near 2π (nearly antipodal ends: the end negated, then again less than 0.063 apart)."""
+    run_ = runner.run(GEOMETRY, budget="quick", groups=["S3"], dtypes=["float64"],
+                      progress=False)
+    verdict = gate.judge(run_.results, bounds.Bounds(default=4))
+    failed = {(c.case, c.regime) for c in verdict.failures}
+    assert failed == {("S3.interpolate.float64", r) for r in ("small", "medium", "near_2pi")}
