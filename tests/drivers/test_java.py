@@ -538,7 +538,7 @@ def test_geometry_handshake_declares_the_target_its_build_and_its_ops(geometry):
         info = client.info
         assert info.name == GEOMETRY
         assert info.version == java_targets.pinned_version(GEOMETRY) == "1.0"
-        assert info.convention == CONVENTION
+        assert info.convention == java_targets.GEOMETRY_CONVENTION == CONVENTION
         assert info.dtypes == ("float64",)
         assert set(info.ops) == GEOMETRY_OFFERED
         assert client.worker["language"] == "java"
@@ -688,6 +688,7 @@ def test_finding_geometry_slerp_is_a_normalised_lerp_below_an_angle_of_0_063(geo
         inputs = _near(_reference("S3", "exp", [np.array([Q0])]), angle, 0.3)
         want = _reference("S3", "interpolate", inputs)
         errs[angle] = _relerr(_gcall("S3", "interpolate", *inputs), want)[0] / EPS
+    assert 2 * np.arccos(java_targets.SLERP_LINEAR_DOT) == pytest.approx(0.0632, abs=1e-4)
     assert errs[0.2] < 4, errs  # dot = cos(0.1) < 0.9995: spherical
     assert 1e8 < errs[0.05] < 1e10, errs  # dot = cos(0.025) > 0.9995: lerp
     assert 1e8 < errs[0.03] < errs[0.05], errs

@@ -94,8 +94,22 @@ QUATERNION_SENSE = "conjugate"
 """Commons Math's quaternion of a rotation is the conjugate of Hamilton's (the catalogue's):
 the driver negates (q1, q2, q3) on the way in and out."""
 
+GEOMETRY_CONVENTION = Convention(quaternion_order="wxyz")
+"""QuaternionRotation.of(w, x, y, z): "@param w quaternion scalar component" (its Javadoc, in
+commons-geometry-euclidean's ``threed/rotation/QuaternionRotation.java``); matrices are the
+row-major linear part of ``AffineTransformMatrix3D.of(double...)`` / ``toArray()`` ("arr[0],
+arr[1], arr[2], arr[3]" the first row, its Javadoc)."""
+
 GEOMETRY_SENSE = "hamilton"
-"""Commons Geometry's QuaternionRotation quaternion is Hamilton's: passed as it is."""
+"""Commons Geometry's QuaternionRotation quaternion is Hamilton's, passed as it is:
+commons-numbers' ``Quaternion.multiply`` (``Quaternion.java``: w = q1a q2a − q1b q2b − …,
+x = q1a q2b + q1b q2a + q1c q2d − q1d q2c) and ``QuaternionRotation.toMatrix()``
+(m10 = 2 (xy + zw), as Hamilton's R(q)); the conformance check confirms it."""
+
+SLERP_LINEAR_DOT = 0.9995
+"""commons-numbers' ``Slerp.MAX_DOT_THRESHOLD`` (``quaternion/Slerp.java``): above this dot
+product of the ends (after the sign flip) it interpolates linearly and normalises, i.e. for
+ends less than 2 acos(0.9995) ≈ 0.0632 rad of rotation apart."""
 
 THRESHOLD = 1.0e-10
 """The matrix constructor's convergence threshold (Rotation's Javadoc example)."""
