@@ -23,11 +23,16 @@ BATCHED = {
                     "np.cos(x0[:, 0])], axis=1)",
     ("SO2", "log"): "np.arctan2(x0[:, 2], x0[:, 0])",
     ("SO2", "act"): each_row("m.reshape(2, 2) @ p", "m", "p"),
+    # three inputs (element, element, scalar t), not a real interpolation: numpy's own
+    ("SO2", "interpolate"): "x0 + x2 * (x1 - x0)",
+    ("SO2", "compose"): each_row("(a.reshape(2, 2) @ b.reshape(2, 2)).ravel() * s[0]",
+                                 "a", "b", "s"),
 }
 PER_POINT = {
     ("SO2", "exp"): "[math.cos(p[0]), -math.sin(p[0]), math.sin(p[0]), math.cos(p[0])]",
     ("SO2", "log"): "math.atan2(p[2], p[0])",
     ("SO2", "act"): "p.reshape(2, 2) @ v",
+    ("SO2", "interpolate"): "p + t[0] * (v - p)",
 }
 
 
@@ -44,6 +49,11 @@ def _inputs():
     return theta, rotations, points
 
 
+def _three(rotations):
+    """A second element and a parameter t per point, for the three-input ops."""
+    return rotations[::-1].copy(), np.array([[0.0], [1.0], [0.25], [-0.5], [1e-300]])
+
+
 @pytest.mark.parametrize("per_point", [False, True], ids=["batched", "per-point"])
 def test_the_target_computes_each_expression_exactly(per_point):
     theta, rotations, points = _inputs()
@@ -56,6 +66,13 @@ def test_the_target_computes_each_expression_exactly(per_point):
                           np.arctan2(rotations[:, 2:3], rotations[:, :1]))
     act = t._ops[("SO2", "act")](rotations, points)
     assert np.array_equal(act, np.einsum("nij,nj->ni", rotations.reshape(-1, 2, 2), points))
+    other, t_ = _three(rotations)
+    assert np.array_equal(t._ops[("SO2", "interpolate")](rotations, other, t_),
+                          rotations + t_ * (other - rotations))
+    if not per_point:  # each_row over three inputs
+        want = np.einsum("nij,njk->nik", rotations.reshape(-1, 2, 2),
+                         other.reshape(-1, 2, 2)).reshape(-1, 4) * t_
+        assert np.array_equal(t._ops[("SO2", "compose")](rotations, other, t_), want)
     # float32 or non-contiguous input reaches the expression as C-contiguous float64
     theta32 = np.asfortranarray(theta.astype(np.float32))
     assert np.array_equal(t._ops[("SO2", "exp")](theta32),
@@ -67,8 +84,10 @@ def test_the_snippet_prints_what_the_target_computed(per_point):
     lib = _library(per_point)
     t = lib.target()
     theta, rotations, points = _inputs()
+    other, t_ = _three(rotations)
     for (group, op), inputs in {("SO2", "exp"): [theta], ("SO2", "log"): [rotations],
-                                ("SO2", "act"): [rotations, points]}.items():
+                                ("SO2", "act"): [rotations, points],
+                                ("SO2", "interpolate"): [rotations, other, t_]}.items():
         want = t._ops[(group, op)](*inputs)
         for i in range(len(theta)):
             source = lib.snippet(group, op, "float64",
@@ -78,6 +97,22 @@ def test_the_snippet_prints_what_the_target_computed(per_point):
                 exec(compile(source, "<snippet>", "exec"), {})
             got = [float.fromhex(h) for h in json.loads(out.getvalue())]
             assert np.array_equal(got, want[i]), (op, i, source)
+
+
+def test_the_inputs_take_the_adapters_own_names():
+    lib = Library(ADAPTER, "numpy", "", "", {("SO2", "interpolate"): "a + s[0] * (b - a)"},
+                  per_point=True, arguments=("a", "b", "s"))
+    _, rotations, _ = _inputs()
+    other, t_ = _three(rotations)
+    got = lib.target()._ops[("SO2", "interpolate")](rotations, other, t_)
+    assert np.array_equal(got, rotations + t_ * (other - rotations))
+    source = lib.snippet("SO2", "interpolate", "float64",
+                         [[float(v).hex() for v in x[2]] for x in (rotations, other, t_)])
+    assert "a = np.array(" in source and "s = np.array(" in source
+    with pytest.raises(ValueError, match=r"4 inputs, but the expressions name only 3"):
+        lib.snippet("SO2", "interpolate", "float64", [["0x0p+0"]] * 4)
+    with pytest.raises(ValueError, match=r"4 inputs, but the expressions name only 3"):
+        lib.target()._ops[("SO2", "interpolate")](rotations, other, t_, t_)
 
 
 def test_the_snippet_refuses_what_the_adapter_does_not_offer():

@@ -6,9 +6,11 @@ expressions, the conventions, the dtypes) in one ``Library`` record; this module
 library is one file of declarations plus the code that truly differs.
 
 An expression is the source of the one public call a user makes, either on the input batches
-(``per_point=False``: the (n, size) arrays named by ``arguments``, ``x0, x1`` by default) or on
-one point at a time (``per_point=True``: the 1-D rows, ``p, v`` by default, the loop over the
-batch part of what is measured). The adapter does no arithmetic: each output is only converted
+(``per_point=False``: the (n, size) arrays named by ``arguments``, ``x0, x1, x2`` by default) or
+on one point at a time (``per_point=True``: the 1-D rows, ``p, v, t`` by default, the loop over
+the batch part of what is measured). An op takes as many of these names as it has inputs (the
+catalogue's: interpolate and slerp have three, element, element and the scalar t).
+The adapter does no arithmetic: each output is only converted
 to a float64 array (no rounding: every library here returns float64) and reshaped to
 (n, output size). The snippet runs the same import lines and the same expression on one point
 and prints a JSON list of the output entries as hex strings.
@@ -37,8 +39,8 @@ __all__ = ["Library", "each_row"]
 
 def each_row(call: str, *rows: str) -> str:
     """A batch expression calling the library once per row: ``rows`` name the rows of x0 (and
-    x1) inside ``call``. For tables that mix batched calls and calls on one point."""
-    source = "x0" if len(rows) == 1 else "zip(x0, x1)"
+    x1, x2) inside ``call``. For tables that mix batched calls and calls on one point."""
+    source = "x0" if len(rows) == 1 else f"zip({', '.join(f'x{i}' for i in range(len(rows)))})"
     return f"np.array([np.asarray({call}).ravel() for {', '.join(rows)} in {source}])"
 
 
@@ -63,16 +65,16 @@ class Library:
     expressions: Mapping[tuple[str, str], str]
     convention_fields: Mapping[str, str] = field(default_factory=dict)
     per_point: bool = False
-    arguments: tuple[str, str] = ("", "")
+    arguments: tuple[str, ...] = ()
     label: str = ""
     check: Callable[[], None] | None = None
 
     @property
-    def names(self) -> tuple[str, str]:
-        """The names the expressions give the op's first and second input."""
-        if any(self.arguments):
+    def names(self) -> tuple[str, ...]:
+        """The names the expressions give the op's inputs, first to last."""
+        if self.arguments:
             return self.arguments
-        return ("p", "v") if self.per_point else ("x0", "x1")
+        return ("p", "v", "t") if self.per_point else ("x0", "x1", "x2")
 
     def convention(self):
         from reference.conventions import Convention
@@ -102,24 +104,31 @@ class Library:
 
     def function(self, group: str, op: str, namespace: dict, size: int):
         """``group.op`` as a function of the input batches, giving the (n, size) output."""
-        first, second = self.names
-        code = compile(f"lambda {first}, {second}=None: {self.expressions[(group, op)]}",
+        first, *rest = self.names
+        parameters = ", ".join([first] + [f"{name}=None" for name in rest])
+        code = compile(f"lambda {parameters}: {self.expressions[(group, op)]}",
                        f"<{self.adapter.name} {group}.{op}>", "eval")
         f = eval(code, namespace)  # our fixed expressions, never input
         np = namespace["np"]
 
         def batched(*inputs):
-            xs = [np.ascontiguousarray(x, dtype=np.float64) for x in inputs]
+            xs = self._inputs(np, inputs)
             return np.asarray(f(*xs), dtype=np.float64).reshape(len(xs[0]), size)
 
         def per_point(*inputs):
-            xs = [np.ascontiguousarray(x, dtype=np.float64) for x in inputs]
+            xs = self._inputs(np, inputs)
             out = np.empty((len(xs[0]), size), np.float64)
             for i, points in enumerate(zip(*xs)):
                 out[i] = np.asarray(f(*points), dtype=np.float64).ravel()
             return out
 
         return per_point if self.per_point else batched
+
+    def _inputs(self, np, inputs) -> list:
+        if len(inputs) > len(self.names):
+            raise ValueError(f"{self.adapter.name}: {len(inputs)} inputs, but the expressions "
+                             f"name only {len(self.names)} ({', '.join(self.names)})")
+        return [np.ascontiguousarray(x, dtype=np.float64) for x in inputs]
 
     def target(self):
         """The Target: outside the library's own environment, one naming that interpreter
@@ -167,6 +176,9 @@ class Library:
             raise ValueError(f"{name} adapter does not offer {group}.{op}")
         if dtype != "float64":
             raise ValueError(f"{name} adapter computes in float64 only, not {dtype!r}")
+        if len(inputs_hex) > len(self.names):
+            raise ValueError(f"{name}: {len(inputs_hex)} inputs, but the expressions name only "
+                             f"{len(self.names)} ({', '.join(self.names)})")
         lines = ["import json", "", "import numpy as np", self.imports, ""]
         for var, values in zip(self.names, inputs_hex):
             row = f"[float.fromhex(h) for h in {json.dumps(values)}]"
