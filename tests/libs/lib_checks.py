@@ -265,3 +265,27 @@ def check_so3_log_of_a_tiny_rotation_is_a_full_turn(run, snippet_output):
     got = run("SO3", "log", R)
     assert got.tolist() == [[2 * np.pi, 0.0, 0.0]]
     assert np.array_equal(snippet_output("SO3", "log", [R[0]]), got[0])
+
+
+# --- the manifold operations (rplus, rminus, interpolate, slerp) -----------------------------
+
+
+def check_defects_past_kappa(snippet, convention, run, run_programs, defects):
+    """Each defect (group, op, inputs as hex lists, factor): the adapter's normwise error at
+    that point, ``run(group, op, inputs)``, is at least ``factor`` times max(κ, 1), with κ the
+    reference's condition number there (an error that κ does not explain), and the program
+    ``snippet(group, op, "float64", inputs_hex)`` prints exactly that output."""
+    sources, outputs = [], []
+    for group, op, inputs_hex, factor in defects:
+        inputs = [hex_row(values) for values in inputs_hex]
+        truth = evaluate(group, op, inputs, convention)
+        assert truth.status[0] == Status.CERTIFIED, (group, op)
+        got = np.asarray(run(group, op, inputs))
+        kappa = float(condition_numbers(group, op, inputs, convention)[0])
+        error = normwise_eps(got, truth)
+        assert error >= factor * max(kappa, 1.0), \
+            f"{group}.{op}: {error:.3g} eps, κ {kappa:.3g}, expected ≥ {factor:g}·max(κ, 1)"
+        sources.append(snippet(group, op, "float64", inputs_hex))
+        outputs.append(got[0])
+    for (group, op, _, _), got, want in zip(defects, run_programs(sources), outputs):
+        assert np.array_equal(got, want), f"{group}.{op}: the snippet printed {got}, not {want}"

@@ -97,3 +97,47 @@ def test_missing_library_is_named_with_its_pin(monkeypatch):
     monkeypatch.setitem(sys.modules, "pytransform3d.rotations", None)
     with pytest.raises(LibraryNotInstalled, match=r"pytransform3d==3\.18\.0.*make setup"):
         pytransform3d_lib.target()
+
+
+def _split(text):
+    return [row.split(",") for row in text.split()]
+
+
+# Defects of the interpolation ops found by `lieverify gate pytransform3d --budget quick --op
+# interpolate --op slerp`: the worst inputs (X, Y, t) of the run, with the factor by which the
+# error must keep exceeding max(κ, 1) (the run's excess in the comment; the bounds sit below).
+INTERPOLATION_DEFECTS = [
+    # matrix_slerp near a half-turn: matrix_power takes compact_axis_angle_from_matrix of
+    # XᵀY, which near π reads the axis off the diagonal (test above): 4.4e7 eps, κ 2.2.
+    ("SO3", "interpolate", _split(
+        "0x1.ffffff2718cd4p-1,-0x1.b967e0763022bp-13,0x1.4a4561b39ff2fp-14,"
+        "-0x1.bb1f577afe269p-13,-0x1.fff8b5f5e3685p-1,0x1.5981dbf0e3544p-7,"
+        "0x1.40f1ba65f2af9p-14,-0x1.5981ff196c7c7p-7,-0x1.fff8b69b05b21p-1 "
+        "0x1.ffffff2718cd4p-1,0x1.b967e0762ffc3p-13,-0x1.4a4561b3a0c0fp-14,"
+        "-0x1.bb1f577afe269p-13,0x1.fff8b5f5e3671p-1,-0x1.5981dbf1012f8p-7,"
+        "0x1.40f1ba65f2afap-14,0x1.5981ff198a57bp-7,0x1.fff8b69b05b0dp-1 "
+        "0x1.2da9e6e3e3a45p-1"), 1e6),
+    # transform_sclerp near a half-turn, the same rotation Log inside
+    # exponential_coordinates_from_transform: 3.4e7 eps, κ 7.2.
+    ("SE3", "interpolate", _split(
+        "0x1.4af90ac891572p-1,0x1.4568b27fe8226p-1,0x1.b03ff8c1d86acp-2,-0x1.e08331aa0277ep-12,"
+        "-0x1.855711db1f606p-1,0x1.29e3f62b3e00ep-1,0x1.276dc38d967cdp-2,-0x1.0724ff1d5f508p-12,"
+        "-0x1.fdcfd083563e3p-5,-0x1.03d5c74af2b19p-1,0x1.b804358efd29dp-1,-0x1.5a8fa2a05090ap-13,"
+        "0x0.0p+0,0x0.0p+0,0x0.0p+0,0x1.0000000000000p+0 "
+        "-0x1.4af90ac89157ap-1,0x1.4568b27fe8227p-1,-0x1.b03ff8c1d8694p-2,0x1.ad4673b45721cp+13,"
+        "0x1.855711db1f601p-1,0x1.29e3f62b3e00ep-1,-0x1.276dc38d967e8p-2,0x1.584a3deadf7bep+14,"
+        "0x1.fdcfd083562f0p-5,-0x1.03d5c74af2b19p-1,-0x1.b804358efd29ep-1,-0x1.236315aa48bf4p+15,"
+        "0x0.0p+0,0x0.0p+0,0x0.0p+0,0x1.0000000000000p+0 0x1.b677b6268155dp-2"), 1e5),
+    # quaternion_slerp(shortest_path=False) of nearly antipodal quaternions (angle 2π − 1.3e-3
+    # on S³), t = 5.8e-4: the weights sin((1 − t)Ω)/sin Ω with Ω = 2·atan2(…) near π, where
+    # sin Ω has lost the digits Ω's rounding carries: 1.8e4 eps at κ 1.
+    ("S3", "slerp", _split(
+        "0x1.651101ce5635fp-11,0x1.fffff837de303p-1,-0x1.0a6bf236ee22dp-34,-0x1.a5d7432ebbb2ap-35 "
+        "-0x1.5bed86426427cp-11,-0x1.fffff889c1126p-1,-0x1.efcf61cf7b8a0p-15,0x1.f1792d64faa1bp-16 "
+        "0x1.3053931956211p-11"), 1e3),
+]
+
+
+def test_interpolation_defects_past_the_condition_number():
+    checks.check_defects_past_kappa(pytransform3d_lib.snippet, CONVENTION, _run,
+                                    _programs_output, INTERPOLATION_DEFECTS)

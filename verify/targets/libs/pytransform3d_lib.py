@@ -74,7 +74,7 @@ ADAPTERS = [Adapter(
 
 IMPORTS = "import pytransform3d.rotations as pr\nimport pytransform3d.transformations as pt"
 
-# (group, op) -> the library calls on the input batches x0, x1, one point (row) at a time.
+# (group, op) -> the library calls on the input batches x0, x1 (x2), one point (row) at a time.
 EXPRESSIONS: dict[tuple[str, str], str] = {
     ("SO3", "exp"): "[pr.matrix_from_compact_axis_angle(v) for v in x0]",
     ("SO3", "log"): "[pr.compact_axis_angle_from_matrix(m.reshape(3, 3)) for m in x0]",
@@ -103,6 +103,28 @@ EXPRESSIONS: dict[tuple[str, str], str] = {
     ("SE3", "inverse"): "[pt.invert_transform(m.reshape(4, 4)) for m in x0]",
     ("SE3", "act"):
         "[pt.transform(m.reshape(4, 4), np.append(p, 1.0))[:3] for m, p in zip(x0, x1)]",
+    # Interpolation, x2 holding t. rotations/_slerp.py: matrix_slerp(start, end, t) is
+    # "R_WA Exp(t ω_AB)" with ω_AB = Log(R_WA⁻¹ R_WB) (np.dot(start, matrix_power(start.T @ end,
+    # t)), matrix_power through compact_axis_angle_from_matrix): our interpolate.
+    ("SO3", "interpolate"):
+        "[pr.matrix_slerp(a.reshape(3, 3), b.reshape(3, 3), t[0]) for a, b, t in zip(x0, x1, x2)]",
+    # quaternion_slerp(start, end, t, shortest_path): the sine-ratio weights of the angle
+    # between the two 4-vectors; shortest_path=True first replaces end by -end where that is
+    # closer ("Resolve sign ambiguity ... to find the shortest path"): the shorter arc, our
+    # interpolate; shortest_path=False (the default) keeps the arc as given: our slerp.
+    ("S3", "interpolate"):
+        "[pr.quaternion_slerp(p, q, t[0], shortest_path=True) for p, q, t in zip(x0, x1, x2)]",
+    ("S3", "slerp"):
+        "[pr.quaternion_slerp(p, q, t[0], shortest_path=False) for p, q, t in zip(x0, x1, x2)]",
+    # transformations/_transform_operations.py: transform_sclerp(start, end, t) is
+    # start · transform_power(invert_transform(start) · end, t), transform_power the
+    # exponential coordinates scaled by t and mapped back: X·Exp(t·Log(X⁻¹Y)), our
+    # interpolate (screw linear interpolation). Not offered: pq_slerp (rotation and position
+    # apart), dual_quaternion_sclerp (dual quaternions, not our layout); pytransform3d has no
+    # ⊕/⊖.
+    ("SE3", "interpolate"):
+        "[pt.transform_sclerp(a.reshape(4, 4), b.reshape(4, 4), t[0]) "
+        "for a, b, t in zip(x0, x1, x2)]",
 }
 
 LIBRARY = Library(
