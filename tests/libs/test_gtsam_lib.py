@@ -194,3 +194,82 @@ def test_rot3_logmap_returns_zero_below_about_1e_minus_162():
         assert np.array_equal(exact.rounded[0], R.ravel())
         got = gtsam.Rot3.Logmap(gtsam.Rot3(R))
         assert np.array_equal(got, np.zeros(3)) == zero
+
+
+def _split(text):
+    return [row.split(",") for row in text.split()]
+
+
+# Two poses a near-half-turn apart (X, Y), the worst SE3.rminus and SE3.interpolate input.
+_SE3_NEAR_PI = (
+    "-0x1.bd8575c1213fdp-1,-0x1.be464bcd29499p-5,-0x1.f5813c84ed324p-2,-0x1.afea9cac50df2p-19,"
+    "-0x1.80fe79da835dep-2,-0x1.235d831d1d490p-1,0x1.766d2c01291dcp-1,-0x1.04d71e4e228f6p-18,"
+    "-0x1.46301c82422cdp-2,0x1.a416082f12659p-1,0x1.e6184a054d7a7p-2,-0x1.941def8dccb32p-19,"
+    "0x0.0p+0,0x0.0p+0,0x0.0p+0,0x1.0000000000000p+0 "
+    "-0x1.9a81e0ec92458p-2,0x1.bb475f031b398p-2,0x1.9d63b8ae50951p-1,0x1.d8d0d8ad6587fp-11,"
+    "-0x1.33f6c732f7848p-2,0x1.8a63c22c2a125p-1,-0x1.1fe8242248541p-1,-0x1.6229b4fcf7bebp-11,"
+    "-0x1.bb10075dca55ep-1,-0x1.df7c7862cf8dep-2,-0x1.6dcae889f1d57p-3,0x1.41e0a5d61f77ep-12,"
+    "0x0.0p+0,0x0.0p+0,0x0.0p+0,0x1.0000000000000p+0")
+
+
+# Defects of the manifold ops found by `lieverify gate gtsam --budget quick --op rplus --op
+# rminus --op interpolate` (and gtsam-se2): the worst inputs of the run, with the factor by
+# which the normwise error must keep exceeding max(κ, 1) (the run's numbers in the comments).
+# retract, localCoordinates and slerp are Expmap/Logmap composed with the group operations,
+# so each inherits a defect of Expmap/Logmap (DEFECTS above) at the element X⁻¹Y or Exp(τ).
+MANIFOLD_DEFECTS = {
+    "gtsam": [
+        # Similarity3 retract by τ with λ = −1.1e-5 at a half-turn: Similarity3::Expmap's
+        # GetV with alpha = 0 for small λ (the Sim3.exp defect): 1.7e4 eps, κ 2.4.
+        ("Sim3", "rplus", _split(
+            "0x1.0000000000000p+0,0x0.0p+0,0x0.0p+0,0x1.627e2f1eb386dp-12,0x0.0p+0,"
+            "-0x1.0000000000000p+0,0x1.1a62633145c07p-53,0x1.a7d8dae36bcf6p-11,0x0.0p+0,"
+            "-0x1.1a62633145c07p-53,-0x1.0000000000000p+0,-0x1.6417b9f2c380dp-13,0x0.0p+0,"
+            "0x0.0p+0,0x0.0p+0,0x1.fffebf1e04fb2p-1 "
+            "0x1.a5736e900638ap-1,0x1.3a363c41834fap+0,-0x1.62da24088f7a0p+1,"
+            "-0x1.219329e9f7fcfp-1,-0x1.9166d746ef811p-1,0x1.0e77120d0c462p-1,"
+            "-0x1.735b98ebbf9c8p-17"), 1e3),
+        # Similarity3 localCoordinates (Similarity3::Logmap of X⁻¹Y, scales 1 − 1e-5 apart):
+        # 1.9e4 eps, κ 7.
+        ("Sim3", "rminus", _split(
+            "0x1.26b6b9d81547dp-1,0x1.8058844cd9bfep-5,0x1.a1fbf19a036d6p-1,0x1.6c2c2e2bca4a7p+16,"
+            "0x1.8058844cda012p-5,-0x1.ff48e278d3ec1p-1,0x1.8e489b681b5c9p-6,0x1.61a607b7b2d68p+17,"
+            "0x1.a1fbf19a036d2p-1,0x1.8e489b681c587p-6,-0x1.276dd75f415bbp-1,0x1.daea086921e23p+16,"
+            "0x0.0p+0,0x0.0p+0,0x0.0p+0,0x1.ffff86fc6592ep-1 "
+            "0x1.42f644d3028e2p-2,-0x1.a62c5d173711bp-1,-0x1.e0fd2d1dda684p-2,0x1.1f60f07b4463ap+18,"
+            "-0x1.961c42890d787p-2,0x1.57317d13722b0p-2,-0x1.b591d2cee6c82p-1,-0x1.e8ae35636e277p+15,"
+            "0x1.b9672134933c2p-1,0x1.d2c4d5065fd87p-2,-0x1.c53dc3a41d77cp-3,0x1.e17875e2f4a90p+17,"
+            "0x0.0p+0,0x0.0p+0,0x0.0p+0,0x1.fffe906e6b4b0p-1"), 5e2),
+        # Pose3 localCoordinates and slerp of poses a near-half-turn apart: Pose3::Logmap's
+        # near-π kernel (the SE3.log defect): 4.4e3 eps (κ 1.3) and 4.3e3 eps (κ 4.3).
+        ("SE3", "rminus", _split(_SE3_NEAR_PI), 5e2),
+        ("SE3", "interpolate", _split(_SE3_NEAR_PI + " 0x1.bbcaf0b4c0dccp-1"), 1e2),
+    ],
+    "gtsam-se2": [
+        # Pose2 retract at θ = 1.3e-9: Pose2::Expmap's (v⊥ − R v⊥)/θ cancellation (the SE2.exp
+        # defect): 7.4e8 eps, κ 2.
+        ("SE2", "rplus", _split(
+            "0x1.0000000000000p+0,0x1.4bde8451ab152p-33,0x1.b7c9b4f6800cfp-4,"
+            "-0x1.4bde8451ab152p-33,0x1.0000000000000p+0,-0x1.e4ca76fd04d60p+0,0x0.0p+0,"
+            "0x0.0p+0,0x1.0000000000000p+0 "
+            "-0x1.33e203b253d60p+19,-0x1.4bb7836fe0cb0p+19,0x1.68e6d0d96b7efp-32"), 1e7),
+        # Pose2 localCoordinates of poses 4e-10 apart in angle: Pose2::Logmap's cancellation
+        # (the SE2.log defect): 5.3e8 eps, κ 2.
+        ("SE2", "rminus", _split(
+            "0x1.0000000000000p+0,-0x1.b3980a88c03f7p-33,0x1.3f808229512c1p-19,"
+            "0x1.b3980a88c03f7p-33,0x1.0000000000000p+0,-0x1.6bc686b801df9p-16,0x0.0p+0,"
+            "0x0.0p+0,0x1.0000000000000p+0 "
+            "0x1.0000000000000p+0,0x1.0206d262014d6p-32,0x1.7e3ae1a53a8f9p-8,"
+            "-0x1.0206d262014d6p-32,0x1.0000000000000p+0,-0x1.a59d196a6f249p-8,0x0.0p+0,"
+            "0x0.0p+0,0x1.0000000000000p+0"), 1e7),
+    ],
+}
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_manifold_defects_past_the_condition_number(name):
+    t = getattr(gtsam_lib, adapters()[name].factory)()
+    checks.check_defects_past_kappa(
+        gtsam_lib.snippet, t.convention,
+        lambda group, op, inputs: t.run(group, op, inputs, "float64"), programs_output,
+        MANIFOLD_DEFECTS[name])

@@ -50,6 +50,10 @@ SE2   (gtsam-se2) exp, log ``Pose2.Expmap(a).matrix()``, ``Pose2.Logmap(P)`` wit
                     ``Pose2.ExpmapDerivative(a)``, ``Pose2.LogmapDerivative(a)``; jl, jl_inv the
                     same at ``-a``; adjoint, compose, inverse, act (``transformFrom``)
 
+Manifold ops (every group above): rplus ``X.retract(v)``, rminus(Y, X) ``X.localCoordinates(Y)``
+(the receiver is the base point); SO3 and SE3 interpolate ``X.slerp(t, Y)``. Their sources and
+what is left out (lplus, lminus, Pose3::interpolateRt) are in the comment above their entries.
+
 Conventions (declared in ``target()``): quaternions [w, x, y, z] (``Rot3.Quaternion(w, x, y, z)``
 and ``Quaternion.w()``…; we read the four accessors, not ``coeffs()``, which is Eigen's xyzw);
 Sim(3) matrices [R t; 0 1/s] (``Similarity3::matrix()``: "T.bottomRows<1>() << 0, 0, 0, 1.0 /
@@ -168,6 +172,31 @@ EXPRESSIONS: dict[tuple[str, str], str] = {
     ("SE2", "act"): f"{_POSE2_A}.transformFrom(b)",
 }
 
+# The manifold operations. ``X.retract(v)`` and ``X.localCoordinates(Y)`` are the chart of
+# ``LieGroup`` (``Lie.h``: ``retract`` = ``compose(ChartAtOrigin::Retract(v))``, ``local`` =
+# ``ChartAtOrigin::Local(between(g))``); the chart at the origin is Expmap/Logmap for Rot2,
+# Pose2, Similarity3 always, and for Rot3 and Pose3 where GTSAM was built with
+# GTSAM_ROT3_EXPMAP / GTSAM_POSE3_EXPMAP (the defaults; otherwise Cayley): this wheel's are
+# (checked: ``retract`` equals ``expmap`` = ``compose(Expmap(v))`` bit for bit, and the
+# conformance check confirms X·Exp(v) and Log(X⁻¹Y)). So ``X.retract(v)`` is rplus(X, v) and
+# ``X.localCoordinates(Y)`` is rminus(Y, X) (note the order: the receiver is the base point).
+# ``Rot3::slerp(t, other)`` and ``Pose3::slerp(t, other)`` are ``interpolate(*this, other, t)``
+# (``Rot3.cpp``, ``Pose3.cpp``), ``Lie.h``: ``Compose(X, Expmap(t * Logmap(Between(X, Y))))``:
+# our interpolate(X, Y, t), with t the third input's one entry. Not offered: lplus, lminus
+# (GTSAM has no left chart), interpolate of Rot2/Pose2/Similarity3 (no slerp wrapped), and
+# ``Pose3::interpolateRt`` (rotation and translation interpolated apart: not X·Exp(t·Log)).
+_ROT3 = "gtsam.Rot3({}.reshape(3, 3))"
+_POSE3 = "gtsam.Pose3({}.reshape(4, 4))"
+_SIM3 = "gtsam.Similarity3({}.reshape(4, 4))"
+for _group, _a, _b in (("SO2", _ROT2_A, _ROT2_B), ("SO3", _ROT3.format("a"), _ROT3.format("b")),
+                       ("SE3", _POSE3.format("a"), _POSE3.format("b")),
+                       ("Sim3", _SIM3.format("a"), _SIM3.format("b")),
+                       ("SE2", _POSE2_A, _POSE2_B)):
+    EXPRESSIONS[(_group, "rplus")] = f"{_a}.retract(b).matrix()"
+    EXPRESSIONS[(_group, "rminus")] = f"{_b}.localCoordinates({_a})"
+    if _group in ("SO3", "SE3"):
+        EXPRESSIONS[(_group, "interpolate")] = f"{_a}.slerp(t[0], {_b}).matrix()"
+
 
 IMPORTS = "import gtsam"
 
@@ -178,11 +207,11 @@ _CONVENTION = {"quaternion_order": "wxyz", "sim3_matrix": "R_t_sinv", "rotation_
 
 def _library(adapter: Adapter, groups: set[str], tangent_order: str) -> Library:
     """``adapter``'s ops (those of ``groups``), one point at a time (GTSAM has no batched
-    API): the inputs are a (and b)."""
+    API): the inputs are a (and b, t)."""
     return Library(adapter, REQUIREMENT, FILES, IMPORTS,
                    {key: e for key, e in EXPRESSIONS.items() if key[0] in groups},
                    convention_fields={**_CONVENTION, "tangent_order": tangent_order},
-                   per_point=True, arguments=("a", "b"))
+                   per_point=True, arguments=("a", "b", "t"))
 
 
 LIBRARIES = {"gtsam": _library(ADAPTERS[0], {"SO2", "SO3", "SE3", "Sim3"}, "phi_rho"),
