@@ -181,3 +181,52 @@ def test_subnormal_angles_are_flushed_to_zero_by_xla(target):
     with jax.enable_x64(True):
         product = jax.jit(lambda a, b: a * b)(np.array([1e-310]), np.array([2.0]))
     assert np.all(np.asarray(product) == 0) and 1e-310 * 2.0 != 0
+
+
+def _split(text):
+    return [row.split(",") for row in text.split()]
+
+
+# Defects of rplus and rminus found by `lieverify gate jaxlie --budget quick --op rplus --op
+# rminus`: the worst float64 inputs of the run, with the factor by which the normwise error must
+# keep exceeding max(κ, 1) (the run's numbers in the comments). manifold.rplus is X @ exp(δ)
+# and rminus (X⁻¹ @ Y).log(), so each inherits an exp/log defect tested above.
+MANIFOLD_DEFECTS = [
+    # SE3 rplus by |ω| = 2e-6: SE3.exp's V = R below its switch: 5.0e9 eps, κ 1.
+    ("SE3", "rplus", _split(
+        "0x1.fffffffffff81p-1,-0x1.89563e811ff52p-24,-0x1.1f02d6b5e302cp-23,"
+        "0x1.721ea58700d1bp-25,-0x1.644c872bde272p-17,-0x1.cbd4d33b12319p-20,"
+        "-0x1.892870b6d7dfap-20 "
+        "0x1.1f4cafac6fb2cp+4,0x1.4040534c73c46p+5,0x1.b38e1459e0547p+4,0x1.242a62ea925eap-20,"
+        "0x1.a8ae111f5fd24p-21,-0x1.e052d227d412bp-20"), 1e8),
+    # SE2 rplus by θ = 4.4e-9: SE2.exp's 1 − cos θ: 1.0e7 eps, κ 2.
+    ("SE2", "rplus", _split(
+        "0x1.0000000000000p+0,-0x1.a51f21224a0fap-30,-0x1.4d1fbff9c482bp-10,"
+        "0x1.a51f21224a0fap-30,0x1.0000000000000p+0,-0x1.023069174a3dbp-12,0x0.0p+0,"
+        "0x0.0p+0,0x1.0000000000000p+0 "
+        "0x1.159df52ae1cdbp+13,-0x1.a71ce4f2b04b7p+7,0x1.30f0070e368c3p-28"), 1e6),
+    # SE2 rminus of poses 2.4e-5 apart in angle: SE2.log's cos θ − 1: 6.2e8 eps, κ 2.
+    ("SE2", "rminus", _split(
+        "0x1.fffffffff6eb3p-1,-0x1.81babd3468977p-19,0x1.28809aec55458p-16,"
+        "0x1.81babd3468977p-19,0x1.fffffffff6eb3p-1,-0x1.2dbc5fe1006bap-15,0x0.0p+0,"
+        "0x0.0p+0,0x1.0000000000000p+0 "
+        "0x1.fffffffd6e21dp-1,0x1.9a6208b14d90cp-16,-0x1.009046eee038dp+9,"
+        "-0x1.9a6208b14d90cp-16,0x1.fffffffd6e21dp-1,0x1.73991801f79a0p+9,0x0.0p+0,"
+        "0x0.0p+0,0x1.0000000000000p+0"), 1e7),
+    # SO3 rminus of rotations a near-half-turn apart: SO3.log's near-π branch (as above):
+    # 2.7e5 eps, κ 1.3.
+    ("SO3", "rminus", _split(
+        "0x1.3887f49d66268p-2,-0x1.cf4bfdf5009ffp-1,0x1.2fd972fa34942p-2,-0x1.c9efecdd2c114p-1,"
+        "-0x1.8476a20ea4153p-2,-0x1.e52a339e4f47cp-3,0x1.4ec66e36aab17p-2,-0x1.8b74ad75ccc67p-3,"
+        "-0x1.d9a84ae38b263p-1 "
+        "-0x1.286ed09168775p-1,0x1.90f44299f1aefp-6,-0x1.a145369f537b9p-1,0x1.1a1c322cd274cp-1,"
+        "-0x1.7336d612292c1p-1,-0x1.a71f05aee575cp-2,-0x1.33b5c038fee0bp-1,-0x1.6066db6b1492ap-1,"
+        "0x1.a0094daf0cb48p-2"), 1e4),
+]
+
+
+def test_manifold_defects_past_the_condition_number(target):
+    checks.check_defects_past_kappa(
+        jaxlie_lib.snippet, CONVENTION,
+        lambda group, op, inputs: np.asarray(target.run(group, op, inputs, "float64")),
+        lambda sources: programs_output(sources, timeout=300), MANIFOLD_DEFECTS)

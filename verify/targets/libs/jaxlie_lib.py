@@ -27,7 +27,10 @@ computed in float32: jaxlie builds constants with ``jnp.eye``/``jnp.zeros`` in t
 dtype, which is float64 then, and e.g. ``SE3.exp(float32).as_matrix()`` comes back float64.
 Without 64-bit mode (JAX's default) float32 is float32 end to end, as JAX users get it.
 
-Ops: exp, log, adjoint, compose, inverse, act of SO2, SE2, SO3, SE3 and S3; SO3 to_quaternion
+Ops: exp, log, adjoint, compose, inverse, act, and the manifold ops rplus
+(``jaxlie.manifold.rplus``) and rminus (``jaxlie.manifold.rminus``, its arguments swapped:
+jaxlie's rminus(a, b) is Log(a⁻¹ b)) of SO2, SE2, SO3, SE3 and S3 (jaxlie has no lplus,
+lminus, interpolate or slerp); SO3 to_quaternion
 (``from_matrix(M).wxyz``, negated as a whole where w < 0, because ours returns the w ≥ 0
 representative and Day's method returns either sign) and from_quaternion
 (``SO3(wxyz=q).as_matrix()``). jaxlie exposes no Jacobian of a tangent (``jlog()`` is
@@ -63,7 +66,7 @@ CONVENTION = Convention(tangent_order="rho_phi", quaternion_order="wxyz",
                         rotation_form="quaternion")
 
 GROUPS = ("SO2", "SE2", "SO3", "SE3", "S3")
-GROUP_OPS = ("exp", "log", "adjoint", "compose", "inverse", "act")
+GROUP_OPS = ("exp", "log", "adjoint", "compose", "inverse", "act", "rplus", "rminus")
 MATRIX_DIM = {"SO2": 2, "SE2": 3, "SO3": 3}  # groups whose elements cross as matrices
 
 
@@ -106,6 +109,11 @@ def point_functions(jnp, jaxlie, group: str) -> dict[str, object]:
         "compose": lambda x, y: from_obj(to_obj(x) @ to_obj(y)),
         "inverse": lambda x: from_obj(to_obj(x).inverse()),
         "act": lambda x, p: to_obj(x) @ p,
+        # jaxlie/manifold/_deltas.py: rplus(T, δ) "Computes `T' = T @ exp(delta)`" (our
+        # rplus); rminus(a, b) "Computes delta = (T_wa.inverse() @ T_wb).log()", i.e.
+        # Log(a⁻¹ b): our rminus(Y, X) is jaxlie's rminus(X, Y), the order swapped.
+        "rplus": lambda x, d: from_obj(jaxlie.manifold.rplus(to_obj(x), d)),
+        "rminus": lambda y, x: jaxlie.manifold.rminus(to_obj(x), to_obj(y)),
     }
     if group == "SO3":
         fns["to_quaternion"] = lambda x: to_obj(x).wxyz
@@ -167,6 +175,8 @@ _SNIPPET_EXPR = {
     "compose": "{to}({obj}(a[0]) @ {obj}(a[1]))",
     "inverse": "{to}({obj}(a[0]).inverse())",
     "act": "{obj}(a[0]) @ jnp.asarray(a[1])",
+    "rplus": "{to}(jaxlie.manifold.rplus({obj}(a[0]), jnp.asarray(a[1])))",
+    "rminus": "jaxlie.manifold.rminus({obj}(a[1]), {obj}(a[0]))",
     "to_quaternion": "{obj}(a[0]).wxyz",
     "from_quaternion": "jaxlie.SO3(jnp.asarray(a[0])).as_matrix().reshape(9)",
 }
