@@ -55,7 +55,7 @@ dtypes: float64 only: every ``check_*`` function converts its input with
 
 Not offered: SO(3) compose, inverse, act, adjoint (pytransform3d has no functions for them
 beyond numpy's ``@`` and ``.T``), S³ Jacobians and adjoint (those of SO(3)), SO(2), SE(2),
-Sim(3).
+Sim(3); ⊕/⊖ (no functions); ``pq_slerp`` and ``dual_quaternion_sclerp`` (see EXPRESSIONS).
 """
 
 from __future__ import annotations
