@@ -75,3 +75,17 @@ def test_so3_log_of_a_tiny_rotation_is_a_full_turn():
 
 def test_snippet_rejects_what_the_adapter_does_not_offer():
     checks.check_snippet_rejects(lib.snippet, ("SO3", "jl"), [["0x0p+0"] * 3], ("S3", "exp"))
+
+
+def test_slerp_evaluate_at_t_one_is_not_the_end_quaternion():
+    """`lieverify gate numpy-quaternion --budget quick --op interpolate`'s worst input: at
+    t = 1 slerp_evaluate((q2 / q1)^1 · q1, with q2 flipped to −q2, q1·q2 < 0) does not return
+    −q2 but a quaternion 8.5 eps off it (κ 1.35): the power and the products round."""
+    checks.check_defects_past_kappa(
+        lib.snippet, NOTE, lambda group, op, inputs: _run(group, op, *inputs), programs_output,
+        [("S3", "interpolate", [
+            ["0x1.7904de00c9143p-46", "-0x1.af2ab2048f6eep-1", "0x1.46a41746b8b23p-2",
+             "0x1.bd444bb1f9f07p-2"],
+            ["-0x1.86a9fa71d280cp-46", "0x1.af2ab2048f6e7p-1", "-0x1.46a41746b8b23p-2",
+             "-0x1.bd444bb1f9f23p-2"],
+            ["0x1.0000000000000p+0"]], 5)])

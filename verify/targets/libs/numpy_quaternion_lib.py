@@ -59,7 +59,10 @@ Found (tests/libs/test_numpy_quaternion_lib.py; figures from ``lieverify check n
 dtypes: float64 only (the ``quaternion`` dtype holds four float64; float32 is not computed).
 
 Not offered: Jacobians, SE(3), Sim(3), SO(2), SE(2) (the library has none); SO(3) compose,
-inverse and act of matrices (the library works on quaternions, not matrices).
+inverse and act of matrices (the library works on quaternions, not matrices). Of the manifold
+ops only S³ interpolate (``slerp_evaluate``, which flips to the shorter arc); no ⊕/⊖, and
+``quaternion.slerp`` is a time-series resampler (``slerp(R1, R2, t1, t2, t_out)``), the same
+function on other arguments.
 
 The adapter does no arithmetic: each op is the expression in ``EXPRESSIONS``, evaluated on the
 input batches, its output only reshaped. ``snippet`` prints the same expression as a program.
@@ -98,6 +101,13 @@ EXPRESSIONS: dict[tuple[str, str], str] = {
     ("S3", "act"): f"np.array([quaternion.rotate_vectors(q, v) for q, v in zip({_Q0}, x1)])"
                    ".reshape(-1, 3)",
     ("S3", "adjoint"): f"quaternion.as_rotation_matrix({_Q0}).reshape(-1, 9)",
+    # slerp_evaluate(q1, q2, tau), the ufunc of src/quaternion.c quaternion_slerp_evaluate:
+    # (q2 / q1)^tau · q1 where the rotor chordal distance |q2 − q1| ≤ √2 (q1·q2 ≥ 0), else
+    # the same with −q2: the shorter arc, our interpolate; x2 holds t. A scalar tau only:
+    # one call per point.
+    ("S3", "interpolate"): "[quaternion.as_float_array(quaternion.slerp_evaluate("
+                           "quaternion.from_float_array(p), quaternion.from_float_array(q), "
+                           "t[0])) for p, q, t in zip(x0, x1, x2)]",
 }
 
 LIBRARY = Library(
