@@ -96,3 +96,18 @@ def test_so3_log_of_a_tiny_rotation_is_a_full_turn():
 
 def test_snippet_rejects_what_the_adapter_does_not_offer():
     checks.check_snippet_rejects(lib.snippet, ("SO3", "jl"), [["0x0p+0"] * 3], ("S3", "exp"))
+
+
+def test_slerp_of_nearly_antipodal_quaternions_errs_past_the_condition_number():
+    """`lieverify gate quaternionic --budget quick --op slerp`'s worst input: q₁ = −q₀ to
+    1e-11, t = 0.65 (the arc as given is then ill-conditioned, κ 3e11): slerp's
+    (R2 / R1) ** tau takes the axis of R2 / R1 ≈ −1 from its tiny vector part, an error
+    1.8e4 times what κ explains (5.2e15 eps)."""
+    checks.check_defects_past_kappa(
+        lib.snippet, NOTE, lambda group, op, inputs: _run(group, op, *inputs), programs_output,
+        [("S3", "slerp", [
+            ["-0x1.2d1a2a9466741p-16", "-0x1.fffffffe9dd97p-1", "-0x1.0337fef0e544cp-30",
+             "-0x1.1ac6a0af0cf32p-29"],
+            ["0x1.2d1a2a945eb2cp-16", "0x1.fffffffe9dd97p-1", "0x1.0337fef0e2ac9p-30",
+             "0x1.1ac69f94aa8ffp-29"],
+            ["0x1.4c3eab215bdd9p-1"]], 1e3)])

@@ -61,7 +61,8 @@ dtypes: float64 only: the ufuncs are compiled for float64 and ``quaternionic.arr
 float32 array holds float64 (checked), so float32 is not computed.
 
 Not offered: Jacobians, SE(3), Sim(3), SO(2), SE(2) (none in the library); SO(3) compose,
-inverse and act of matrices (the library works on quaternions).
+inverse and act of matrices (the library works on quaternions). Of the manifold ops only S³
+slerp (``quaternionic.slerp``, the arc as given); no ⊕/⊖.
 
 The adapter does no arithmetic: each op is the expression in ``EXPRESSIONS``, evaluated on the
 input batches, its output only reshaped. ``snippet`` prints the same expression as a program.
@@ -100,6 +101,11 @@ EXPRESSIONS: dict[tuple[str, str], str] = {
     ("S3", "act"): "np.array([quaternionic.array(q).rotate(v) for q, v in zip(x0, x1)])"
                    ".reshape(-1, 3)",
     ("S3", "adjoint"): f"{_A0}.to_rotation_matrix.reshape(-1, 9)",
+    # quaternionic/interpolation.py: slerp(R1, R2, tau) is "(R2 / R1) ** tau * R1"
+    # (np.float_power(R2 / R1, tau) * R1; "values outside of the range [0, 1] ... correspond to
+    # extrapolation"), with no sign flip: the principal power of R2 R1⁻¹ follows the arc as
+    # given, our slerp (q₀ (q₀⁻¹ q₁)^t in exact arithmetic); x2 holds t.
+    ("S3", "slerp"): f"quaternionic.slerp({_A0}, {_A1}, x2[:, 0]).ndarray",
 }
 
 LIBRARY = Library(
