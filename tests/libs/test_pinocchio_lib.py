@@ -197,3 +197,23 @@ def test_missing_library_is_named_with_its_pin(monkeypatch):
     monkeypatch.setitem(sys.modules, "pinocchio", None)
     with pytest.raises(LibraryNotInstalled, match=r"pin==4\.1\.0.*make setup"):
         pinocchio_lib.target()
+
+
+def test_se3_interpolate_inherits_log6():
+    """`lieverify gate pinocchio --budget quick --op interpolate`'s worst input: SE3::Interpolate
+    is A · exp6(α · log6(A⁻¹B)), and log6 loses digits at a generic point (above): 219 eps at
+    κ 1.3, a rotation of 0.25 rad between the poses."""
+    checks.check_defects_past_kappa(
+        pinocchio_lib.snippet, CONVENTION, _run, programs_output,
+        [("SE3", "interpolate", [row.split(",") for row in (
+            "0x1.fc1a3e4a3414ep-1,-0x1.f86f11c7b4e01p-4,0x1.3458b4b4cb7e8p-30,"
+            "0x1.14f65f454c8a4p-14,0x1.f86f11c7b4e00p-4,0x1.fc1a3e4a3414ep-1,"
+            "0x1.6486ae811a201p-30,-0x1.bb1b4e1a48083p-12,-0x1.5de80ebb6ba10p-30,"
+            "-0x1.3bd6a0a0a3b9dp-30,0x1.0000000000000p+0,-0x1.f5416845c2e22p-11,0x0.0p+0,"
+            "0x0.0p+0,0x0.0p+0,0x1.0000000000000p+0",
+            "-0x1.fbe445fc8eb7bp-1,-0x1.f86f11c7b4dffp-4,-0x1.d4545d28d28a9p-6,"
+            "-0x1.27076b4097f61p-13,-0x1.f8397d39bf478p-4,0x1.fc1a3e4a3414ep-1,"
+            "-0x1.d0f2beb87db55p-9,-0x1.284fe4a4fc791p-11,0x1.d7ec04f360900p-6,"
+            "-0x1.3bd6a0a95b462p-30,-0x1.ffc99db75bdcep-1,-0x1.bb35f0e9fc23dp-11,0x0.0p+0,"
+            "0x0.0p+0,0x0.0p+0,0x1.0000000000000p+0",
+            "0x1.a104af8a9fae6p-3")], 50)])

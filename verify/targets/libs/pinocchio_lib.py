@@ -87,7 +87,10 @@ rounding of the input); S³ ``jr_inv_log`` (the Python ``Jlog3`` takes a matrix 
 compose, inverse and act (numpy matrix arithmetic in
 Python), SO(3)/SE(3) left Jacobians and their inverses (Pinocchio has none), SE(3) V,
 Sim(3), SO(2), SE(2) (Pinocchio's SE(2) lives in its Lie-group module on configuration
-vectors, not as a spatial-algebra type).
+vectors, not as a spatial-algebra type). Of the manifold ops only SE(3) and S³ interpolate
+(``SE3.Interpolate``, ``Quaternion.slerp``); the Lie-group module's ``integrate``/``difference``
+work on configuration vectors ([t, q xyzw] for SE(3)) and its SO(3) ``difference`` treats q
+and −q alike (an SO(3) ⊖, not S³'s), so they are left out.
 
 The adapter does no arithmetic: each op is the expression in ``EXPRESSIONS``, evaluated on each
 row, its output only reshaped. ``snippet`` prints the same expression as a program.
@@ -112,7 +115,7 @@ IMPORTS = "import pinocchio as pin"
 
 _M = "pin.SE3(p.reshape(4, 4))"
 
-# (group, op) -> the library calls on one row p (and v) of the input batches.
+# (group, op) -> the library calls on one row p (and v, t) of the input batches.
 EXPRESSIONS: dict[tuple[str, str], str] = {
     ("SO3", "exp"): "pin.exp3(p)",
     ("SO3", "log"): "pin.log3(p.reshape(3, 3))",
@@ -134,6 +137,15 @@ EXPRESSIONS: dict[tuple[str, str], str] = {
     ("S3", "inverse"): "pin.Quaternion(p).inverse().coeffs()",
     ("S3", "act"): "pin.Quaternion(p)._transformVector(v)",
     ("S3", "adjoint"): "pin.Quaternion(p).toRotationMatrix()",
+    # Interpolation, t the third input's one entry. SE3::Interpolate(A, B, alpha)
+    # (spatial/se3-tpl.hpp, defined in spatial/explog.hpp): A * exp6(alpha * log6(A.actInv(B))),
+    # X·Exp(t·Log(X⁻¹Y)): our interpolate. Quaternion.slerp(t, other) is Eigen's
+    # QuaternionBase::slerp (Geometry/Quaternion.h): the sine-ratio weights of acos(|d|),
+    # d = q0·q1, the second weight negated where d < 0 (the shorter arc: our interpolate),
+    # and (1 − t, t) where |d| ≥ 1 − epsilon (Eigen 3.3 on; not dummy_precision).
+    ("SE3", "interpolate"):
+        f"pin.SE3.Interpolate({_M}, pin.SE3(v.reshape(4, 4)), t[0]).homogeneous",
+    ("S3", "interpolate"): "pin.Quaternion(p).slerp(t[0], pin.Quaternion(v)).coeffs()",
 }
 
 LIBRARY = Library(
