@@ -282,8 +282,9 @@ GTSAM_LAMBDA_SWITCH = math.sqrt(1e-9)
 def gtsam_sim3(committed):
     pytest.importorskip("gtsam")
     rec = copy.deepcopy(committed)
-    rec["findings"] = [f for f in rec["findings"]
-                       if f["target"] == "gtsam" and f["group"] == "Sim3"]
+    # Exp and Log, whose λ switch (Similarity3::GetV) this is about; ⊕/⊖ inherit it
+    rec["findings"] = [f for f in rec["findings"] if f["target"] == "gtsam"
+                       and f["group"] == "Sim3" and f["op"] in ("exp", "log")]
     if not rec["findings"]:
         pytest.skip("the committed report has no gtsam Sim(3) findings")
     rec.pop("defects", None)
