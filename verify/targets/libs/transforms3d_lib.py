@@ -32,6 +32,10 @@ S3   exp              ``quaternions.qexp([0, φ/2])``: the exponential of the pu
      inverse          ``quaternions.qinverse(q)`` (conj(q)/‖q‖ in 0.4.2: right for unit q only)
      act              ``quaternions.rotate_vector(v, q)`` (``is_normalized=True``, the default)
 
+SO3  from_axis_angle  ``axangles.axangle2mat(u, θ)`` (``is_normalized=False``, the default: the
+                      library normalises the axis, by ``math.sqrt(x*x + y*y + z*z)``)
+S3   from_axis_angle  ``quaternions.axangle2quat(u, θ)`` (the default normalises the axis)
+
 Conventions: quaternions are [w, x, y, z] (every docstring of ``quaternions``: "w, i, j, k");
 ``axangle2mat`` and ``quat2mat`` return matrices acting on column vectors ("applied to the left
 of coordinate vectors"), ours. Only SO(3) and S³ are offered.
@@ -44,6 +48,10 @@ measure a mixture, so none is offered.
 
 Not offered: SO(3) compose, inverse, act (transforms3d has no functions for them: a user writes
 ``A @ B``, ``A.T``, ``A @ p`` in numpy), Jacobians, adjoints; ``euler`` maps onto none of our ops.
+``axangles.mat2axangle`` is not SO3.to_axis_angle: its axis is an eigenvector of arbitrary sign
+(``np.linalg.eig``) and its angle ``atan2(sin, cos)`` is in (−π, π], negative for half the axes.
+``quaternions.quat2axangle`` is not S3.to_axis_angle: θ = 2·acos(w) ∈ [0, 2π], the quaternion's
+own angle with no w ≥ 0 flip.
 """
 
 from __future__ import annotations
@@ -79,6 +87,10 @@ EXPRESSIONS: dict[tuple[str, str], str] = {
     ("S3", "compose"): "np.array([quaternions.qmult(p, q) for p, q in zip(x0, x1)])",
     ("S3", "inverse"): "np.array([quaternions.qinverse(q) for q in x0])",
     ("S3", "act"): "np.array([quaternions.rotate_vector(v, q) for q, v in zip(x0, x1)])",
+    ("SO3", "from_axis_angle"):
+        "np.array([axangles.axangle2mat(u, a[0]).ravel() for u, a in zip(x0, x1)])",
+    ("S3", "from_axis_angle"):
+        "np.array([quaternions.axangle2quat(u, a[0]) for u, a in zip(x0, x1)])",
 }
 
 LIBRARY = Library(
