@@ -141,3 +141,32 @@ INTERPOLATION_DEFECTS = [
 def test_interpolation_defects_past_the_condition_number():
     checks.check_defects_past_kappa(pytransform3d_lib.snippet, CONVENTION, _run,
                                     _programs_output, INTERPOLATION_DEFECTS)
+
+
+# Axis–angle defects, at the quick gate's worst inputs.
+AXIS_ANGLE_DEFECTS = [
+    # axis_angle_from_matrix within 1e-6 of a half-turn reads the axis off the diagonal,
+    # sqrt(½(R_ii + 1)), which loses the digits of the components that are not dominant:
+    # 8.4e7 eps, κ 1.3e-6.
+    ("SO3", "to_axis_angle", _split(
+        "0x1.ffffffffebfe7p-1,0x1.92c04f08509d4p-20,-0x1.0bf7ea6060a19p-18,"
+        "0x1.92c0251d5df03p-20,-0x1.fffffffffd222p-1,-0x1.405dba8390f52p-21,"
+        "-0x1.0bf7ee5066d1ap-18,0x1.405ce7b94d062p-21,-0x1.ffffffffee13dp-1"), 1e6),
+    # A rotation of angle ~1e-306: sin θ is ½‖R − Rᵀ‖ by np.linalg.norm, whose squares
+    # underflow to 0, so θ = atan2(0, 1) = 0 and the library returns its identity answer
+    # [1, 0, 0, 0]; the axis, which R determines, is lost.
+    ("SO3", "to_axis_angle", _split(
+        "0x1.0000000000000p+0,0x1.b6e7469df5810p-1017,-0x0.00000012a2fa4p-1022,"
+        "-0x1.b6e7469df5810p-1017,0x1.0000000000000p+0,0x0.0000000d5828fp-1022,"
+        "0x0.00000012a2fa4p-1022,-0x0.0000000d5828fp-1022,0x1.0000000000000p+0"), 1e14),
+    # axis_angle_from_quaternion of a tiny rotation: [1, 0, 0, 0] wherever ‖(x, y, z)‖ < eps
+    # (every rotation below 4.4e-16 rad), the axis lost at κ 1.
+    ("S3", "to_axis_angle", _split(
+        "0x1.0000000000000p+0,0x1.d2bc05f5c709bp-989,-0x1.1b941ce96d4ecp-986,"
+        "-0x1.00c28896f6bfbp-986"), 1e14),
+]
+
+
+def test_axis_angle_defects_past_the_condition_number():
+    checks.check_defects_past_kappa(pytransform3d_lib.snippet, CONVENTION, _run,
+                                    _programs_output, AXIS_ANGLE_DEFECTS)

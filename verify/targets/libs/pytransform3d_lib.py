@@ -21,6 +21,9 @@ S3   exp              ``pr.quaternion_from_compact_axis_angle(φ)``
      compose          ``pr.concatenate_quaternions(p, q)`` (p ⊗ q)
      inverse          ``pr.q_conj(q)``
      act              ``pr.q_prod_vector(q, v)``
+SO3, S3 from_axis_angle  ``pr.matrix_from_axis_angle([u, θ])``, ``pr.quaternion_from_axis_angle``
+     to_axis_angle    ``pr.axis_angle_from_matrix(R)``, ``pr.axis_angle_from_quaternion(q)``
+                      ((u, θ), θ ∈ [0, π] through ``norm_axis_angle``: our layout)
 SE3  exp              ``pt.transform_from_exponential_coordinates(τ)``
      log              ``pt.exponential_coordinates_from_transform(X)``
      jl, jl_inv       ``pt.left_jacobian_SE3(τ)``, ``pt.left_jacobian_SE3_inv(τ)``
@@ -125,6 +128,14 @@ EXPRESSIONS: dict[tuple[str, str], str] = {
     ("SE3", "interpolate"):
         "[pt.transform_sclerp(a.reshape(4, 4), b.reshape(4, 4), t[0]) "
         "for a, b, t in zip(x0, x1, x2)]",
+    # Axis–angle, x0 the axis, x1 the angle: the library's (x, y, z, angle) layout is the two
+    # inputs concatenated (no arithmetic). check_axis_angle (norm_axis_angle) normalises the
+    # axis and reduces the angle to [0, π]; the outputs are (u, θ) with θ ∈ [0, π], ours.
+    ("SO3", "from_axis_angle"): "[pr.matrix_from_axis_angle(np.r_[u, a]) for u, a in zip(x0, x1)]",
+    ("SO3", "to_axis_angle"): "[pr.axis_angle_from_matrix(m.reshape(3, 3)) for m in x0]",
+    ("S3", "from_axis_angle"):
+        "[pr.quaternion_from_axis_angle(np.r_[u, a]) for u, a in zip(x0, x1)]",
+    ("S3", "to_axis_angle"): "[pr.axis_angle_from_quaternion(q) for q in x0]",
 }
 
 LIBRARY = Library(
