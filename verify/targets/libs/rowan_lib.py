@@ -55,7 +55,9 @@ dtypes: float64 only: ``exp``, ``log``, ``to_matrix`` and ``inverse`` allocate f
 (``np.empty(shape)``, ``dtype=float``) whatever the input; a float32 case would measure float64.
 
 Not offered: SO(3) Exp, Log, compose, inverse, act of matrices (rowan works on quaternions; a
-user converts with ``from_matrix``/``to_matrix``), Jacobians, SE(3).
+user converts with ``from_matrix``/``to_matrix``), Jacobians, SE(3). ``to_axis_angle`` is not
+S3.to_axis_angle: its angle is 2·arccos(w) ∈ [0, 2π] with no w ≥ 0 flip (the quaternion's own
+angle), and at angle 0 it returns the axis 0, not a unit axis.
 
 The adapter does no arithmetic: each op is the expression in ``EXPRESSIONS``, evaluated on the
 input batches, its output only reshaped. ``snippet`` prints the same expression as a program.
@@ -86,6 +88,9 @@ EXPRESSIONS: dict[tuple[str, str], str] = {
     ("S3", "inverse"): "rowan.inverse(x0)",
     ("S3", "act"): "rowan.rotate(x0, x1)",
     ("S3", "adjoint"): "rowan.to_matrix(x0).reshape(-1, 9)",
+    # from_axis_angle(axes, angles): [cos(θ/2), sin(θ/2) u/‖u‖] (``_normalize_vec``), the
+    # angles as a 1-D batch.
+    ("S3", "from_axis_angle"): "rowan.from_axis_angle(x0, x1[:, 0])",
 }
 
 LIBRARY = Library(
