@@ -11,8 +11,10 @@ import json
 import subprocess
 import sys
 
+import lib_checks as checks
 import numpy as np
 import pytest
+from lib_checks import programs_output, run_quietly
 from verdict_agreement import assert_gate_and_report_agree
 
 from reference import ops as catalogue
@@ -162,3 +164,53 @@ def test_se3_exp_loses_the_first_order_term_for_small_angles(target):
     tau = np.array([1.0, 2.0, 3.0, 6e-9, 8e-9, 0.0])
     got = _snippet_output("SE3", "exp", [tau])
     assert _error_eps("SE3", "exp", [tau], got) > 1e6
+
+
+def _split(text):
+    return [row.split(",") for row in text.split()]
+
+
+# Axis–angle defects, at the quick gate's worst inputs (`lieverify gate spatialmath --budget
+# quick --op from_axis_angle --op to_axis_angle`). tr2angvec is ‖vex(trlog(R))‖ and its unit
+# vector, so it carries trlog's defects, and its own: where trlog returns 0 it returns the
+# axis [0, 0, 0], not a unit axis.
+AXIS_ANGLE_DEFECTS = [
+    # θ ≈ 1.1e-12: trlog returns 0 (test above), the axis comes back [0, 0, 0] at κ 1.4e-8.
+    ("SO3", "to_axis_angle", _split(
+        "0x1.0000000000000p+0,0x1.1bb7966d85b84p-68,-0x1.e162bf5ad1feep-69,"
+        "-0x1.1bb7966d86d7ap-68,0x1.0000000000000p+0,-0x1.31a766f47f668p-40,"
+        "0x1.e162bf5acf596p-69,0x1.31a766f47f668p-40,0x1.0000000000000p+0"), 1e14),
+    # θ just below π: trlog's branch near trace = −1 loses the sign of the axis, 2.7e15 eps
+    # at κ 0.28.
+    ("SO3", "to_axis_angle", _split(
+        "-0x1.7cf5e09f92664p-2,-0x1.aafe16fd52f2fp-1,-0x1.a151806021e0dp-2,"
+        "-0x1.aafe171dab509p-1,0x1.b8853f14d9547p-4,0x1.151bd1281cda1p-1,"
+        "-0x1.a1517fdbc099fp-2,0x1.151bd159f3f12p-1,-0x1.7895b792d1f77p-1"), 1e14),
+    # The acos of the trace at θ ≈ 0.03: 432 eps, κ 6.4e-3.
+    ("SO3", "to_axis_angle", _split(
+        "0x1.ffffff2718cd4p-1,-0x1.b967e0763022bp-13,0x1.4a4561b39ff2fp-14,"
+        "-0x1.bb1f577afe269p-13,-0x1.fff8b5f5e3685p-1,0x1.5981dbf0e3544p-7,"
+        "0x1.40f1ba65f2af9p-14,-0x1.5981ff196c7c7p-7,-0x1.fff8b69b05b21p-1"), 100),
+    # UnitQuaternion.angvec goes through the matrix: the zero axis for θ ≈ 9e-13 …
+    ("S3", "to_axis_angle", _split("0x1.0000000000000p+0,-0x1.26a7b782dd47ep-41,0x0.0p+0,0x0.0p+0"),
+     1e14),
+    # … and the axis +x for q = (−1.4e-9, 1, 0, 0), whose w ≥ 0 representative has the
+    # axis −x at θ = π − 2.8e-9.
+    ("S3", "to_axis_angle", _split("-0x1.7f80cae59d9cdp-30,0x1.0000000000000p+0,0x0.0p+0,0x0.0p+0"),
+     1e14),
+]
+
+
+def test_axis_angle_defects_past_the_condition_number(target):
+    checks.check_defects_past_kappa(
+        lib.snippet, lib._convention(), lambda *a: run_quietly(NAME, *a),
+        lambda sources: programs_output(sources, flags=("-W", "ignore")), AXIS_ANGLE_DEFECTS)
+
+
+@pytest.mark.parametrize("group", ["SO3", "S3"])
+def test_from_axis_angle_snippet_computes_what_the_adapter_computes(target, group):
+    # A generic point, and θ beyond π with an axis that is not unit: accurate, the control.
+    inputs = [np.array([0.3, -1.2, 0.5]), np.array([4.1])]
+    got = run_quietly(NAME, group, "from_axis_angle", [x[None, :] for x in inputs])[0]
+    assert np.array_equal(_snippet_output(group, "from_axis_angle", inputs), got)
+    assert _error_eps(group, "from_axis_angle", inputs, got) < 16

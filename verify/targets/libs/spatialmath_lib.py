@@ -43,6 +43,12 @@ S3   exp              ``UnitQuaternion.EulerVec(φ).vec``: [cos(θ/2), sin(θ/2)
      compose          ``(UnitQuaternion(p) * UnitQuaternion(q)).vec``
      inverse          ``UnitQuaternion(q).inv().vec``
      act              ``UnitQuaternion(q) * v`` (``base.qvmul``)
+SO3  from_axis_angle  ``base.angvec2r(θ, u)`` (Rodrigues with ``unitvec(u)``; the identity where
+                      ``iszero(θ)``)
+     to_axis_angle    ``base.tr2angvec(R)`` → (θ, u), θ = ‖vex(trlog(R))‖ ∈ [0, π], reordered
+S3   from_axis_angle  ``UnitQuaternion.AngVec(θ, u).vec`` ([cos(θ/2), sin(θ/2) unitvec(u)])
+     to_axis_angle    ``UnitQuaternion(q).angvec()``: ``tr2angvec`` of the quaternion's matrix
+                      (θ ∈ [0, π]: the w ≥ 0 representative's axis–angle), reordered
 
 Conventions (declared in ``target()``): SE(2)/SE(3) twists are [v, ω], translation first
 (``BasePoseMatrix.log`` docstring: "the twist coordinates vector ... containing the unique
@@ -133,6 +139,13 @@ EXPRESSIONS: dict[tuple[str, str], str] = {
     ("S3", "compose"): each_row("(UnitQuaternion(p) * UnitQuaternion(q)).vec", "p", "q"),
     ("S3", "inverse"): each_row("UnitQuaternion(q).inv().vec", "q"),
     ("S3", "act"): each_row("UnitQuaternion(q) * v", "q", "v"),
+    # Axis–angle, x0 the axis, x1 the angle. tr2angvec returns (θ, u): reordered to [u, θ]
+    # by np.r_ (no arithmetic).
+    ("SO3", "from_axis_angle"): each_row("smb.angvec2r(a[0], u)", "u", "a"),
+    ("SO3", "to_axis_angle"):
+        each_row("np.r_[smb.tr2angvec(m.reshape(3, 3))[::-1]]", "m"),
+    ("S3", "from_axis_angle"): each_row("UnitQuaternion.AngVec(a[0], u).vec", "u", "a"),
+    ("S3", "to_axis_angle"): each_row("np.r_[UnitQuaternion(q).angvec()[::-1]]", "q"),
 }
 
 LIBRARY = Library(
