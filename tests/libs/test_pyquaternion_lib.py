@@ -27,7 +27,7 @@ from lib_checks import (
 from verdict_agreement import assert_gate_and_report_agree
 
 from reference.conventions import Convention
-from reference.precise import evaluate
+from reference.precise import condition_numbers, evaluate
 from verify import runner
 from verify.targets.libs import pyquaternion_lib
 
@@ -146,3 +146,18 @@ def test_missing_library_is_named_with_its_pin(monkeypatch):
     monkeypatch.setitem(sys.modules, "pyquaternion", None)
     with pytest.raises(LibraryNotInstalled, match=r"pyquaternion==0\.9\.9.*make setup"):
         pyquaternion_lib.target()
+
+
+@pytest.mark.parametrize("group", ["SO3", "S3"])
+def test_from_axis_angle_leaves_a_nearly_unit_axis_unnormalised(group):
+    # The same _from_axis_angle as SO(3) Exp above, through the axis–angle op: an axis of
+    # length 1 + 4.5e-13 is used as it is, at θ = 2 (κ ≈ 2 for SO(3), 1 for S³).
+    axis = np.array([[(1 + 2.0**-41) / np.sqrt(3)] * 3])
+    angle = np.array([[2.0]])
+    truth = evaluate(group, "from_axis_angle", [axis, angle], CONVENTION)
+    got = _run(group, "from_axis_angle", [axis, angle])
+    kappa = float(condition_numbers(group, "from_axis_angle", [axis, angle], CONVENTION)[0])
+    error = normwise_eps(got, truth)
+    assert error > 200 * max(kappa, 1.0), f"error {error:.3g} eps, κ {kappa:.3g}"
+    (again,) = programs_output([_snippet(group, "from_axis_angle", [axis[0], angle[0]])])
+    assert np.array_equal(again, got[0])

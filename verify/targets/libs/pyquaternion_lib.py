@@ -35,6 +35,9 @@ S3   exp              ``Quaternion.exp(Quaternion(vector=p / 2)).elements``: ``Q
                       w < 0: ``Quaternion.log`` is (log‖q‖, arccos(w/‖q‖) v/‖v‖), the other
                       branch (angle 2·arccos(w) > π) for w < 0, while our S³ Log takes the
                       w ≥ 0 representative; sign flip and factor 2 exact
+     from_axis_angle  ``Quaternion(axis=u, angle=θ).elements`` (``_from_axis_angle``: the axis
+                      normalised only when ``abs(1 − ‖u‖²) > 1e-12``, as for SO3 exp); SO3
+                      from_axis_angle is its ``.rotation_matrix``
      compose          ``(Quaternion(p) * Quaternion(v)).elements`` (``__mul__``: the 4×4
                       matrix Q(p) times v)
      inverse          ``Quaternion(p).inverse.elements``: conj(q)/‖q‖²
@@ -68,7 +71,9 @@ reproduce it).
 dtypes: float64 only: ``Quaternion`` converts every entry with ``float()``.
 
 Not offered: SO(3) compose, inverse, act of matrices (pyquaternion works on quaternions),
-Jacobians, SE(3).
+Jacobians, SE(3). ``q.axis``/``q.angle`` are not to_axis_angle: ``angle`` is
+``_wrap_angle(2·atan2(‖v‖, w))`` in (−π, π], negative for w < 0 (the docstring: "rotation
+indicated by the sign"), and ``axis`` is [0, 0, 0] where ‖v‖ < 1e-17.
 
 The adapter does no arithmetic: each op is the expression in ``EXPRESSIONS``, evaluated on each
 row, its output only reshaped. ``snippet`` prints the same expression as a program.
@@ -104,6 +109,9 @@ EXPRESSIONS: dict[tuple[str, str], str] = {
     ("S3", "inverse"): "Quaternion(p).inverse.elements",
     ("S3", "act"): "Quaternion(p).rotate(v)",
     ("S3", "adjoint"): "Quaternion(p).rotation_matrix",
+    # The axis–angle constructor, p the axis, v the angle (see the docstring).
+    ("SO3", "from_axis_angle"): "Quaternion(axis=p, angle=v[0]).rotation_matrix",
+    ("S3", "from_axis_angle"): "Quaternion(axis=p, angle=v[0]).elements",
 }
 
 LIBRARY = Library(
