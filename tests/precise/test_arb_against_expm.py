@@ -93,6 +93,18 @@ def at_a_tie(x, dtype: str) -> bool:
     return False
 
 
+def checked_log(group: str, conv: Convention, flat, hi, lo, scale=1):
+    """mpmath's principal Log of the element ``flat``: the quaternion's own for S³, else one
+    Newton step from the Arb value hi + lo (``ref.log_checked``), its residual max |expm(τ^) −
+    X| below 1e-40 · ``scale``."""
+    if group == "S3":
+        return ref.log(group, conv, flat)
+    start = [mp.mpf(a) + mp.mpf(b) for a, b in zip(hi, lo)]
+    tau, residual = ref.log_checked(group, conv, flat, start)
+    assert residual < mp.mpf(10) ** -40 * scale, (flat, residual)
+    return tau
+
+
 def check(truth, expected_rows, *, slack=None, signs=None, dtype="float64"):
     """|hi + lo − expected| ≤ radius (+ the reference's own error) for every component; every
     point certified, except one whose exact value lies on a rounding boundary that the balls
@@ -203,12 +215,7 @@ def test_against_independent_mpmath(group, op, conv):
             assert (t.branch_cut == logs.branch_cut).all()
             expected = []
             for row, hi, lo in zip(x, logs.hi, logs.lo):
-                if group == "S3":
-                    tau = ref.log(group, conv, row)
-                else:
-                    start = [mp.mpf(a) + mp.mpf(b) for a, b in zip(hi, lo)]
-                    tau, residual = ref.log_checked(group, conv, row, start)
-                    assert residual < mp.mpf(10) ** -40, (row, residual)
+                tau = checked_log(group, conv, row, hi, lo)
                 # at the mpmath τ itself (ref.jacobian rounds its tangent to floats)
                 j = mp.inverse(ref._series(group, conv, tuple(tau), op[1], mp.mp.dps))
                 expected.append(ref.jac_out(group, conv, j))
@@ -253,12 +260,7 @@ def test_against_independent_mpmath(group, op, conv):
             logs = evaluate(group, "log", [x], conv)
             expected = []
             for row, hi, lo in zip(x, logs.hi, logs.lo):
-                if group == "S3":
-                    tau = ref.log(group, conv, row)
-                else:
-                    start = [mp.mpf(a) + mp.mpf(b) for a, b in zip(hi, lo)]
-                    tau, residual = ref.log_checked(group, conv, row, start)
-                    assert residual < mp.mpf(10) ** -40, residual
+                tau = checked_log(group, conv, row, hi, lo)
                 theta = mp.sqrt(sum(c * c for c in tau))
                 expected.append([1, 0, 0, 0] if theta == 0 else [c / theta for c in tau] + [theta])
             # at θ within rounding of π either sign of the axis is right (θ the same): the
@@ -287,16 +289,10 @@ def test_against_independent_mpmath(group, op, conv):
                      else ref.compose(group, conv, b, ref.inverse(group, conv, a))
                      for a, b in zip(x, y)]
             d = evaluate(group, "lminus" if op == "lminus" else "rminus", [y, x], conv)
-            taus = []
-            for prod, hi, lo in zip(pairs, d.hi, d.lo):
-                if group == "S3":
-                    taus.append(ref.log(group, conv, prod))
-                    continue
-                start = [mp.mpf(a) + mp.mpf(b) for a, b in zip(hi, lo)]
-                tau, residual = ref.log_checked(group, conv, prod, start)
-                scale = max(1, max(abs(mp.mpf(v)) for v in prod))  # Sim(3): s up to e¹⁰
-                assert residual < mp.mpf(10) ** -40 * scale, residual
-                taus.append(tau)
+            # Sim(3)'s residual scales with s, up to e¹⁰
+            taus = [checked_log(group, conv, prod, hi, lo,
+                                scale=max(1, max(abs(mp.mpf(v)) for v in prod)))
+                    for prod, hi, lo in zip(pairs, d.hi, d.lo)]
             if op == "interpolate":
                 ts = np.resize([0.3, 1.0, -0.5, 1.7, 1e-10], (len(x), 1))
                 t = evaluate(group, op, [x, y, ts], conv)
