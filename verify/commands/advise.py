@@ -4,9 +4,12 @@ from __future__ import annotations
 
 import argparse
 import json
+from typing import TYPE_CHECKING
 
 from verify.errors import UserError
-from verify.exemplary import coefficients
+
+if TYPE_CHECKING:
+    from verify.exemplary import coefficients
 
 DTYPES = ("float64", "float32")
 
@@ -50,6 +53,8 @@ def format_table(rows: list[dict]) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
+    from verify.exemplary import coefficients
+
     dtypes = tuple(args.dtype or DTYPES)
     if args.write and not args.remeasure:
         raise UserError("--write replaces the committed table and needs --remeasure")

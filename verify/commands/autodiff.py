@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 from reference import ops
-from verify import jsonout
-from verify.autodiff import OPS, AutodiffError, check, table
 from verify.errors import UserError
+
+OPS = ("exp", "log")
+"""``verify.autodiff.OPS``, here so that ``--help`` does not import numpy (a test checks that
+the two agree)."""
 
 
 def add_arguments(parser) -> None:
@@ -26,6 +28,9 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
+    from verify import jsonout
+    from verify.autodiff import AutodiffError, check, table
+
     try:
         result = check(args.target, groups=args.group, dtypes=args.dtype,
                        ops=tuple(args.op or OPS), python=args.python, timeout=args.timeout)

@@ -3,11 +3,16 @@
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
-from verify import jsonout, runner, verdict
 from verify.errors import UserError
-from verify.table import print_table
 from verify.verdict.options import add_run_options, run_kwargs
+
+if TYPE_CHECKING:
+    from verify import runner, verdict
+
+# The runner, the reference and numpy are imported by the functions that measure, not here:
+# ``lieverify check --help`` and ``gate --help`` need only the options.
 
 CHECK_SCHEMA = 1
 
@@ -36,6 +41,8 @@ def _evidence(ev: dict) -> dict:
 
 
 def results_json(run_: runner.Run) -> dict:
+    from verify import jsonout
+
     info = run_.target
     cases = []
     for cr in run_.cases:
@@ -61,6 +68,8 @@ def results_json(run_: runner.Run) -> dict:
 
 
 def execute(args) -> tuple[runner.Run, verdict.Bounds]:
+    from verify import runner, verdict
+
     kwargs = run_kwargs(vars(args))
     b = verdict.load(args.config).with_metric(args.metric)
     try:
@@ -73,6 +82,9 @@ def execute(args) -> tuple[runner.Run, verdict.Bounds]:
 
 
 def run(args) -> int:
+    from verify import jsonout
+    from verify.table import print_table
+
     run_, b = execute(args)
     print_table(run_.results, b, title=f"{run_.target.name} {run_.target.version}")
     if args.json_out:

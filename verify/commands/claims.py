@@ -11,18 +11,14 @@ from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 
-from reference.symbolic.claims import (
-    HOLDS,
-    HOLDS_NUMERICALLY,
-    SEED_PATH,
-    ClaimsError,
-    check,
-    load_claims,
-    render_markdown,
-)
-from reference.symbolic.claims.report import dumps, write_atomic
+import reference
 from verify.errors import UserError
+
+SEED_PATH = Path(reference.__file__).resolve().parent / "claims" / "seed.toml"
+"""``reference.symbolic.claims.SEED_PATH``, here so that ``--help`` does not import the
+symbolic layer (sympy; a test checks that the two agree)."""
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -38,6 +34,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from reference.symbolic.claims import (
+        HOLDS,
+        HOLDS_NUMERICALLY,
+        ClaimsError,
+        check,
+        load_claims,
+        render_markdown,
+    )
+    from reference.symbolic.claims.report import dumps, write_atomic
+
     if args.points < 1:
         raise UserError(f"--points must be at least 1, got {args.points}")
     try:

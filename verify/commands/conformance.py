@@ -12,8 +12,6 @@ from __future__ import annotations
 
 import argparse
 
-from verify import jsonout
-from verify.targets.libs import conformance
 from verify.verdict.options import (
     add_selection_options,
     add_worker_options,
@@ -31,6 +29,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from verify import jsonout
+    from verify.targets.libs import conformance
+
     values = vars(args)
     validate_selection(values)
     validate_worker(values)

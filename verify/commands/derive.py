@@ -11,17 +11,18 @@ import argparse
 import json
 import sys
 
-from reference.symbolic import coefficients as co
-from reference.symbolic import derive as dv
-from reference.symbolic import render
+from reference import ops
 from verify.errors import UserError
 
+# The symbolic layer (sympy) is imported by the functions that derive, not here: ``lieverify
+# derive --help`` needs only the group names (``reference.symbolic.derive.GROUP_MODULES`` has
+# the catalogue's groups, in its order: a test checks it).
 DEFAULT_ORDER = 12
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("target", metavar="TARGET",
-                        help=f"taylor, all, or a group: {', '.join(dv.GROUP_MODULES)}")
+                        help=f"taylor, all, or a group: {', '.join(ops.GROUPS)}")
     parser.add_argument("name", nargs="?", metavar="NAME",
                         help="coefficient name for `taylor` (A, B, C, D, …)")
     parser.add_argument("--order", default=None, metavar="N",
@@ -38,6 +39,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def _order(text: str | None) -> int:
     if text is None:
         return DEFAULT_ORDER
+    from reference.symbolic import derive as dv
+
     try:
         return dv.check_order(int(str(text), 10))
     except ValueError:
@@ -47,6 +50,9 @@ def _order(text: str | None) -> int:
 
 def taylor_document(name: str, order: int) -> dict:
     """{"name", "definition", "coefficients"} with coefficients[k] the exact θ^k coefficient."""
+    from reference.symbolic import coefficients as co
+    from reference.symbolic import derive as dv
+
     try:
         c = co.coefficient(name)
     except KeyError:
@@ -92,7 +98,8 @@ REPORT_SERIES = ("A", "B", "C", "D", "E", "log_R")
 
 def derivations_report(order: int = 12, bch_degree: int = 6) -> str:
     """Every group's derived closed forms, the main coefficients' exact series and BCH terms."""
-    from reference.symbolic import bch
+    from reference.symbolic import bch, render
+    from reference.symbolic import derive as dv
 
     summary = dv.derive_all(order, cache=True)
     parts = [
@@ -120,6 +127,9 @@ def derivations_report(order: int = 12, bch_degree: int = 6) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
+    from reference.symbolic import derive as dv
+    from reference.symbolic import render
+
     target = args.target
     if target == "taylor":
         if not args.name:

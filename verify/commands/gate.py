@@ -7,11 +7,12 @@ findings and the pytest plugin. ``--update-baseline`` records every check's fail
 
 from __future__ import annotations
 
-from verify import atomic, jsonout, speed, verdict
 from verify.commands.check import add_arguments as add_check_arguments
 from verify.commands.check import execute, results_json
 from verify.errors import UserError
-from verify.table import print_table
+
+# What measures and judges (numpy, the reference) is imported by ``run``, and the speed
+# comparison (mpmath) only for --bench: ``lieverify gate --help`` needs only the options.
 
 GATE_SCHEMA = 1
 
@@ -40,6 +41,8 @@ def add_arguments(parser) -> None:
 
 
 def _documents(run_, b, result, baseline_path) -> tuple[dict, dict]:
+    from verify import jsonout
+
     results = results_json(run_)
     head = {"schema": GATE_SCHEMA, "target": run_.target.name, "version": run_.target.version,
             "passed": result.passed, "n_checks": len(result.checks),
@@ -67,6 +70,9 @@ def _write(option: str, path, write) -> None:
 def run(args) -> int:
     if bool(args.bench) != bool(args.bench_baseline):
         raise UserError("--bench and --bench-baseline go together")
+    from verify import atomic, jsonout, verdict
+    from verify.table import print_table
+
     run_, b = execute(args)
     baseline_path = args.baseline or b.baseline
     if args.update_baseline and not baseline_path:
@@ -80,6 +86,8 @@ def run(args) -> int:
     baseline = verdict.load_baseline(baseline_path) if baseline_path else None
     result = verdict.decide(run_, b, baseline)
     if args.bench:
+        from verify import speed
+
         speed_checks = speed.compare(speed.load(args.bench), speed.load(args.bench_baseline),
                                      max_ratio=args.max_ratio, alpha=args.alpha,
                                      current_name=args.bench, baseline_name=args.bench_baseline)

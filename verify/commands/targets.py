@@ -9,8 +9,6 @@ from __future__ import annotations
 
 import argparse
 
-from verify.targets import listing
-
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="print strict JSON")
@@ -19,6 +17,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from verify.targets import listing
+
     entries = listing.listing()
     if args.available:
         entries = [e for e in entries if e["available"]]

@@ -6,8 +6,11 @@ import argparse
 import sys
 from pathlib import Path
 
-from verify import vectors
 from verify.errors import UserError
+
+FORMATS = ("jsonl", "csv", "npz")
+"""``verify.vectors.FORMATS``, here so that ``--help`` does not import the reference (a test
+checks that the two agree)."""
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -22,7 +25,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--convention", default="", metavar="K=V,...",
                         help="e.g. tangent_order=rho_phi,quaternion_order=xyzw")
     parser.add_argument("--dtype", default="float64", choices=["float64", "float32"])
-    parser.add_argument("--format", choices=list(vectors.FORMATS), default=None,
+    parser.add_argument("--format", choices=list(FORMATS), default=None,
                         help="output format (default: from the --out suffix)")
     parser.add_argument("--out", type=Path, required=True, metavar="FILE")
     parser.add_argument("--cache-dir", type=Path, default=None,
@@ -33,6 +36,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from verify import vectors
+
     case = vectors.case_of(args.group, args.op, args.dtype, args.convention)
     fmt = args.format or vectors.format_of(args.out)
     if args.n is not None and args.n < 1:
