@@ -25,6 +25,18 @@ row-major (16 numbers); ``quaternion`` is [q (4, in quaternion_order), t (3)] fo
 [q, t, s] for Sim(3). SO(3) elements are always 3×3 matrices and S³ elements quaternions."""
 
 
+EULER_RANGES = ("principal", "first_in_0_pi")
+"""The canonical ranges of a to_euler output (``reference.euler.RANGES``)."""
+
+EULER_LOCKS = ("third_zero", "first_zero", "any")
+"""What a to_euler output is exactly at the lock (``reference.euler.LOCK_CHOICES``)."""
+
+OPTIONAL = {"euler_range": "principal", "euler_lock": "third_zero"}
+"""Fields that only Euler-angle outputs read: left out of ``key()`` and ``to_dict()`` at their
+defaults, so that every other op's cache key and every convention object written before
+them are unchanged."""
+
+
 class ConventionError(ValueError):
     """A convention field holds a value that is not one of its allowed values."""
 
@@ -35,6 +47,8 @@ class Convention:
     quaternion_order: str = "wxyz"
     sim3_matrix: str = "R_t_sinv"
     rotation_form: str = "matrix"
+    euler_range: str = "principal"
+    euler_lock: str = "third_zero"
 
     def __post_init__(self) -> None:
         allowed = {
@@ -42,6 +56,8 @@ class Convention:
             "quaternion_order": QUATERNION_ORDERS,
             "sim3_matrix": SIM3_MATRICES,
             "rotation_form": ROTATION_FORMS,
+            "euler_range": EULER_RANGES,
+            "euler_lock": EULER_LOCKS,
         }
         for name, values in allowed.items():
             value = getattr(self, name)
@@ -52,10 +68,10 @@ class Convention:
 
     def key(self) -> str:
         """A stable string for cache keys and file names."""
-        return ",".join(f"{f.name}={getattr(self, f.name)}" for f in fields(self))
+        return ",".join(f"{k}={v}" for k, v in self.to_dict().items())
 
     def to_dict(self) -> dict[str, str]:
-        return asdict(self)
+        return {k: v for k, v in asdict(self).items() if OPTIONAL.get(k) != v}
 
     @classmethod
     def from_dict(cls, data: dict[str, str]) -> Convention:

@@ -18,6 +18,8 @@ Kinds of value:
 ``axis_angle``  [u, θ]: the unit axis and the angle of the principal Log, θ = ‖φ‖ ∈ [0, π]
                 (4 numbers); at θ = 0 any unit axis is right (the reference gives eₓ), at θ = π
                 both ±u
+``euler``       Euler angles (α, β, γ) of one axis sequence, in the sequence's order
+                (``reference.euler``: R = R_i(α) R_j(β) R_k(γ), intrinsic; 3 numbers)
 
 The manifold operations (⊕/⊖ and interpolation) are defined by the group operations on the
 exact inputs, without rounding in between: rplus(X, τ) = X · Exp(τ) (GTSAM's retract at its
@@ -27,12 +29,18 @@ interpolate(X, Y, t) = X · Exp(t · Log(X⁻¹ · Y)) with the principal Log (f
 representative: the shortest arc, slerp with the sign flip). ``S3.slerp`` is Shoemake's slerp
 of the quaternions as given, q₀ (q₀⁻¹ q₁)^t along the arc of angle Ω = ∠(q₀, q₁) ∈ [0, π]
 (no sign flip: q₁ and −q₁ give the two arcs); undefined at q₁ = −q₀ exactly.
+
+Euler angles: ``SO3.from_euler_<seq>`` and ``SO3.to_euler_<seq>`` for the 12 sequences of
+``reference.euler`` (``zyx`` … ``zxz``). to_euler's value is the decomposition in the canonical
+ranges (γ = 0 at the lock); a to_euler output is judged by the rotation it rebuilds, not angle
+by angle (``verify.metrics``).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
+from reference import euler
 from reference.conventions import NOTE, Convention
 
 
@@ -113,7 +121,16 @@ for _op in (
     Op("Sim3", "V_inv", ("tangent",), "block", "W(φ, λ)⁻¹"),
 ):
     OPS[(_op.group, _op.name)] = _op
-del _g, _op
+for _seq in euler.SEQUENCES:
+    _a, _b, _c = _seq
+    OPS[("SO3", f"from_euler_{_seq}")] = Op(
+        "SO3", f"from_euler_{_seq}", ("euler",), "element",
+        f"R_{_a}(α) R_{_b}(β) R_{_c}(γ): intrinsic {_a}-{_b}′-{_c}″ (extrinsic "
+        f"{_seq[::-1]} with the angles reversed)")
+    OPS[("SO3", f"to_euler_{_seq}")] = Op(
+        "SO3", f"to_euler_{_seq}", ("element",), "euler",
+        f"(α, β, γ) of R = R_{_a}(α) R_{_b}(β) R_{_c}(γ), canonical ranges, γ = 0 at the lock")
+del _g, _op, _seq, _a, _b, _c
 
 
 class UnknownOpError(KeyError):
@@ -165,6 +182,8 @@ def size(group_name: str, kind: str, convention: Convention = NOTE) -> int:
         return 3
     if kind == "axis_angle":
         return 4
+    if kind == "euler":
+        return 3
     if kind == "element":
         if g.name == "S3":
             return 4

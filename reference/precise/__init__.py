@@ -134,8 +134,15 @@ def evaluate(group: str, op: str, inputs: Sequence[np.ndarray],
 def condition_numbers(group: str, op: str, inputs: Sequence[np.ndarray],
                       convention: Convention = NOTE) -> np.ndarray:
     """κ of ``group.op`` at each of n points from the derivative, by the op's own Arb function
-    at high precision (``reference.precise.condition``); NaN where undecided."""
-    ops.op(group, op)
+    at high precision (``reference.precise.condition``); NaN where undecided.
+
+    An Euler-angle output (to_euler) is judged by the rotation it rebuilds, not angle by angle
+    (``verify.metrics``), and that rotation moves by the input's own rounding, about an eps:
+    its κ is 1 at every point, the lock included (where the angles themselves are not
+    determined at all)."""
+    if ops.op(group, op).output == "euler":
+        _, n = validate(group, op, inputs, convention)
+        return np.ones(n)
     from reference.precise.condition import condition_numbers as kappa
 
     return kappa(group, op, inputs, convention)

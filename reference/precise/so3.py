@@ -16,6 +16,7 @@ to_quaternion    the unit quaternion of Q with w ≥ 0: S³ Exp of Log(Q)
 from_axis_angle  Exp(θ u/‖u‖), the axis normalised exactly; to_axis_angle [φ/θ, θ] of Log
                  (θ = ‖φ‖; [eₓ, 0] at φ = 0 exactly)
 from_quaternion  R(q/‖q‖), column j = u ⊗ e_j ⊗ ū
+from_euler_<seq>, to_euler_<seq>  ``reference.precise.euler``
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ from collections.abc import Sequence
 from flint import arb, arb_mat
 
 from reference.precise import algebra, coeffs, formeval, fused
+from reference.precise import euler as _euler
 from reference.precise import linalg as la
 from reference.precise.layout import Context, near_pi, quat_in, quat_out
 from reference.symbolic import so3 as sym
@@ -251,3 +253,4 @@ OPS = algebra.with_derived_ops({
     "to_quaternion": to_quaternion, "from_quaternion": from_quaternion,
     "from_axis_angle": from_axis_angle, "to_axis_angle": to_axis_angle,
 })
+OPS.update(_euler.OPS)

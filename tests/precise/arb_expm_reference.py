@@ -401,3 +401,41 @@ def to_quaternion(conv: Convention, flat):
 def from_quaternion(conv: Convention, q):
     r = rot_of_quat(q_in(conv, q))
     return [r[i, j] for i in range(3) for j in range(3)]
+
+
+def euler_rotation(axes, angles):
+    """R_i(α) R_j(β) R_k(γ) as expm of each angle's hat matrix (the series, not cos/sin)."""
+    out = mp.eye(3)
+    for axis, theta in zip(axes, angles):
+        v = [mp.mpf(0)] * 3
+        v[axis] = mp.mpf(theta)
+        out = out * mp.expm(skew(v))
+    return out
+
+
+def euler_newton(axes, flat, start, *, locked: bool, iterations: int = 2):
+    """The Euler angles nearest ``start`` whose rotation is the polar factor of ``flat``, by
+    Gauss–Newton with a forward-difference Jacobian; at the lock γ stays 0 and only α, β move.
+    Returns the angles and the final residual max |R(angles) − Q|."""
+    target = polar(mp.matrix([[mp.mpf(flat[3 * i + j]) for j in range(3)] for i in range(3)]))
+    angles = [mp.mpf(a) for a in start]
+    free = [0, 1] if locked else [0, 1, 2]
+    h = mp.mpf(10) ** (-mp.mp.dps // 2)
+
+    def f(a):
+        e = euler_rotation(axes, a) - target
+        return mp.matrix([e[i, j] for i in range(3) for j in range(3)])
+
+    for _ in range(iterations):
+        f0 = f(angles)
+        jac = mp.zeros(9, len(free))
+        for c, j in enumerate(free):
+            a = list(angles)
+            a[j] += h
+            col = (f(a) - f0) / h
+            for i in range(9):
+                jac[i, c] = col[i]
+        step = mp.lu_solve(jac.T * jac, jac.T * f0)
+        for c, j in enumerate(free):
+            angles[j] -= step[c]
+    return angles, max(abs(x) for x in f(angles))

@@ -12,9 +12,11 @@ import mpmath as mp
 import numpy as np
 import pytest
 
-from reference import ops
+from reference import euler, ops
 from reference.conventions import NOTE, Convention
 from reference.precise import Status, evaluate
+from verify.sampling.inputs import sample
+from verify.sampling.sampleset import Case
 
 PI = math.pi  # the float just below π
 TWO_PI = 2 * math.pi
@@ -136,6 +138,8 @@ def _cases():
         for o in ops.ops_of(g):
             seen = set()
             for c in convs:
+                if "euler" in (*o.inputs, o.output) and c != NOTE:
+                    continue  # no convention field moves an Euler angle or a rotation matrix
                 if o.inputs == ("tangent",) and o.output != "element":
                     key = (c.tangent_order, c.sim3_matrix)
                     if key in seen:
@@ -270,6 +274,36 @@ def test_against_independent_mpmath(group, op, conv):
                     expected[i] = [-c for c in expected[i][:3]] + [expected[i][3]]
             check(t, expected, slack=mp.mpf(10) ** -30)
             assert t.branch_cut.any() or group != "SO3"
+        elif op.startswith("from_euler_"):
+            # the product of expm(α e_i^), expm(β e_j^), expm(γ e_k^): the series, where both
+            # backends use cos and sin (on 3×3 products and on quaternions)
+            seq = euler.sequence(op[len("from_euler_"):])
+            a = sample(Case(group, op), 40, seed=5).inputs[0]
+            t = evaluate(group, op, [a], conv)
+            rows = [ref.euler_rotation(seq.axes, row) for row in a]
+            check(t, [[m[i, j] for i in range(3) for j in range(3)] for m in rows])
+        elif op.startswith("to_euler_"):
+            # Gauss–Newton from the Arb value to the angles whose expm product is the polar
+            # factor (γ held at 0 on an input exactly at the lock), residual below 1e-45; the
+            # angles in the canonical ranges. Near the lock α and γ are ill-conditioned (1/cos β
+            # up to 1e16), so they are compared to 1e-30 rather than 1e-40
+            seq = euler.sequence(op[len("to_euler_"):])
+            x = sample(Case(group, op), 40, seed=5).inputs[0]
+            t = evaluate(group, op, [x], conv)
+            expected = []
+            for row, hi, lo in zip(x, t.hi, t.lo):
+                locked = euler.at_lock(seq, row.reshape(3, 3))
+                start = [mp.mpf(a) + mp.mpf(b) for a, b in zip(hi, lo)]
+                angles, residual = ref.euler_newton(seq.axes, row, start, locked=locked)
+                assert residual < mp.mpf(10) ** -45, (row, residual)
+                for value, (low, high) in zip(angles, euler.ranges(seq)):
+                    # the ends are floats: fl(π) < π, and π itself is in the range
+                    assert low - 1e-15 <= value <= high + 1e-15, (row, angles)
+                if locked:
+                    assert t.hi[len(expected), 2] == 0 and t.lo[len(expected), 2] == 0
+                expected.append(angles)
+            assert any(euler.at_lock(seq, row.reshape(3, 3)) for row in x)
+            check(t, expected, slack=mp.mpf(10) ** -30)
         elif op in ("rplus", "lplus"):
             # X · expm(τ^) (Exp(τ) · X) by the series and mpmath's products; every fourth
             # element (exp and compose are checked above on every one)

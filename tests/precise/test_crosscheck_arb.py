@@ -17,6 +17,8 @@ from reference.conventions import NOTE, Convention
 from reference.precise import Status, evaluate
 from reference.precise.mp import evaluate_mp
 from reference.precise.mp.probes import points, tangents_note, to_convention
+from verify.sampling.inputs import sample
+from verify.sampling.sampleset import Case
 
 DIGITS = 45
 AGREE = mpmath.mpf(10) ** -40
@@ -49,7 +51,10 @@ MANIFOLD_OPS = ("rplus", "lplus", "rminus", "lminus", "interpolate", "slerp")
 def _cases():
     for (g, name), o in ops.OPS.items():
         tangent_only = all(k == "tangent" for k in o.inputs) and o.output != "element"
-        for conv in (TANGENT_CONVENTIONS if tangent_only else ELEMENT_CONVENTIONS)[g]:
+        convs = (TANGENT_CONVENTIONS if tangent_only else ELEMENT_CONVENTIONS)[g]
+        if "euler" in (*o.inputs, o.output):
+            convs = [NOTE]  # no convention field moves an Euler angle or a rotation matrix
+        for conv in convs:
             yield pytest.param(g, name, conv, id=f"{g}-{name}-{conv.key()}")
 
 
@@ -102,6 +107,11 @@ def _with_block(group: str, conv: Convention, r: np.ndarray) -> np.ndarray:
 
 def inputs_for(group: str, op: str, conv: Convention) -> list[np.ndarray]:
     kinds = ops.op(group, op).inputs
+    if op.startswith(("from_euler_", "to_euler_")):
+        # the sampler's regimes (generic, near and exactly at the lock, near the identity,
+        # outside the ranges), 40 points; to_euler's rotations are the Arb reference's
+        # from_euler of its draw, which the backends are compared on here in turn
+        return list(sample(Case(group, op), 40, seed=3).inputs)
     if kinds == ("tangent",):
         return [_tangents(group, conv)]
     if kinds == ("axis", "angle"):

@@ -48,6 +48,7 @@ import numpy as np
 
 from reference import ops
 from reference.conventions import NOTE, Convention
+from reference.precise.mp import euler as mp_euler
 from reference.precise.mp import layout, lie, s3, se2, se3, sim3, so2, so3
 from reference.precise.mp.errors import NotConvergedError, NotInGroupError, UndefinedError
 from reference.precise.mp.matrices import row_major
@@ -148,6 +149,10 @@ def _compute(group: str, op: str, args: Sequence[Sequence], convention: Conventi
         out, theta = _manifold(module, op, convention, values)
     elif op in ("from_axis_angle", "to_axis_angle"):
         out, theta = _axis_angle(module, op, convention, values)
+    elif op.startswith("from_euler_"):
+        out = mp_euler.from_euler(op[len("from_euler_"):], values[0])
+    elif op.startswith("to_euler_"):
+        out = mp_euler.to_euler(op[len("to_euler_"):], values[0])
     else:
         out = getattr(module, op)(convention, *values)
     if spec.output == "tangent":

@@ -181,14 +181,16 @@ def phi1_block(a: Matrix, b: Matrix | None = None) -> Matrix:
     return sub_block(expm(big), 0, n, n, n + m)
 
 
-def inverse(a: Matrix) -> Matrix:
+def inverse(a: Matrix, *, partial_pivoting: bool = False) -> Matrix:
     """A⁻¹ by Gauss–Jordan elimination, pivoting on the diagonal where it is not tiny.
 
     Keeping the diagonal pivot keeps exact zeros exact: the inverse of a block-triangular
     Jacobian is block-triangular to the last bit, not merely to the working precision. A row
     exchange happens only when the diagonal entry is below 2^(−prec/4) of its column, so the
     growth it allows costs at most a quarter of the working digits, which the caller's
-    two-precision estimate sees.
+    two-precision estimate sees. ``partial_pivoting``: always the largest entry of the column
+    (``polar``, whose iteration must settle to 2⁸ units of its precision: a rotation with a
+    1e-10 diagonal entry, near an Euler lock, would lose 32 bits to a kept pivot).
     """
     n = len(a)
     with mpmath.extraprec(10 + 2 * n):
@@ -199,7 +201,7 @@ def inverse(a: Matrix) -> Matrix:
             pivot = max(range(col, n), key=lambda r: abs(work[r][col]))
             if work[pivot][col] == 0:
                 raise SingularMatrixError("singular matrix")
-            if abs(work[col][col]) >= threshold * abs(work[pivot][col]):
+            if not partial_pivoting and abs(work[col][col]) >= threshold * abs(work[pivot][col]):
                 pivot = col
             work[col], work[pivot] = work[pivot], work[col]
             p = work[col][col]
@@ -292,7 +294,7 @@ def polar(a: Matrix) -> Matrix:
         tol = mpmath.ldexp(mpmath.mpf(1), -mpmath.mp.prec + 8)
         scaling = True
         for _ in range(200):
-            inv_t = transpose(inverse(x))
+            inv_t = transpose(inverse(x, partial_pivoting=True))
             if scaling:
                 gamma = mpmath.sqrt(mpmath.sqrt(_frob2(inv_t) / _frob2(x)))
                 scaling = abs(gamma - 1) > POLAR_SCALE_OFF
