@@ -37,6 +37,9 @@ KINDS = {
     "angle": "a rotation angle θ in radians (one number, any sign and size)",
     "axis_angle": "[u, θ]: the unit axis and the angle of the principal Log, θ ∈ [0, π] (4 "
                   "numbers); at θ = 0 any unit axis is right, at θ = π both ±u",
+    "euler": "Euler angles (α, β, γ) of the op's axis sequence ijk, R = R_i(α) R_j(β) R_k(γ) "
+             "(intrinsic; an extrinsic sequence is the reversed name with the angles reversed); "
+             "canonical ranges α, γ ∈ [−π, π], β ∈ [−π/2, π/2] (Tait–Bryan) or [0, π] (proper)",
 }
 """What each kind of value is (the layouts of ``reference.ops``)."""
 
@@ -49,11 +52,17 @@ FIELDS = {
                    "[φ^ + λI ρ; 0 0]; s = exp(λ)",
     "rotation_form": "how SE3 and Sim3 elements are stored: matrix (the 4×4 homogeneous matrix, "
                      "16 numbers) or quaternion ([q, t], 7; Sim3 [q, t, s], 8)",
+    "euler_range": "the canonical ranges of a to_euler output: principal (α, γ ∈ [−π, π], β ∈ "
+                   "[−π/2, π/2] Tait–Bryan or [0, π] proper) or first_in_0_pi (α ∈ [0, π], "
+                   "β, γ ∈ [−π, π], Eigen's eulerAngles)",
+    "euler_lock": "what a to_euler output is exactly at the lock, where only α ± γ is "
+                  "determined: third_zero (γ = 0), first_zero (α = 0) or any",
 }
 """What each field of ``reference.conventions.Convention`` lays out."""
 
 VALUES = {"tangent_order": cv.TANGENT_ORDERS, "quaternion_order": cv.QUATERNION_ORDERS,
-          "sim3_matrix": cv.SIM3_MATRICES, "rotation_form": cv.ROTATION_FORMS}
+          "sim3_matrix": cv.SIM3_MATRICES, "rotation_form": cv.ROTATION_FORMS,
+          "euler_range": cv.EULER_RANGES, "euler_lock": cv.EULER_LOCKS}
 
 METRICS = """\
 Every error is measured against the reference's certified value (exact to 2⁻⁸⁰ relative, or
@@ -109,6 +118,8 @@ def fields_for(group: str, op: str, convention: Convention = NOTE) -> list[str]:
         found.append("sim3_matrix")
     if group in ("SE3", "Sim3") and "element" in kinds:
         found.append("rotation_form")
+    if o.output == "euler":
+        found += ["euler_range", "euler_lock"]
     order = [f.name for f in fields(Convention)]
     return sorted(found, key=order.index)
 
@@ -116,7 +127,7 @@ def fields_for(group: str, op: str, convention: Convention = NOTE) -> list[str]:
 def listing(group: str | None = None, convention: Convention = NOTE) -> dict:
     """Every operation (of ``group``, or of every group) under ``convention``, as plain data."""
     groups = [catalogue.group(group)] if group else list(catalogue.GROUPS.values())
-    conv = convention.to_dict()
+    conv = {f.name: getattr(convention, f.name) for f in fields(Convention)}  # every field
     ops = []
     for g in groups:
         for o in catalogue.ops_of(g.name):
@@ -126,8 +137,8 @@ def listing(group: str | None = None, convention: Convention = NOTE) -> dict:
                 "inputs": [{"kind": k, "size": s} for k, s in zip(o.inputs, sizes)],
                 "output": {"kind": o.output,
                            "size": catalogue.output_size(g.name, o.name, convention)},
-                "convention_fields": {f: conv[f] for f in fields_for(g.name, o.name,
-                                                                     convention)},
+                "convention_fields": {f: getattr(convention, f)
+                                      for f in fields_for(g.name, o.name, convention)},
             })
     return {
         "format": FORMAT, "version": VERSION, "convention": conv,

@@ -92,6 +92,8 @@ class Failure:
     INF = "inf"
     UNCERTIFIED = "uncertified reference"
     CRASH = "crash"
+    OUT_OF_RANGE = "outside the canonical range"
+    LOCK_CHOICE = "not the declared choice at the lock"
 
 
 @dataclass(frozen=True)
@@ -269,6 +271,8 @@ def _measure(
 
     if kind == "axis_angle":
         d, flags = _axis_angle_choices(got, exact, d, flags, branch_cut)
+    if kind == "euler":
+        return _measure_euler(op_name, got, hi, lo, dtype, convention, certified)
     if kind == "tangent" and op_name in LOG_OPS:
         d, flags = _branches(group, convention, got, hi, lo, d, flags, branch_cut, is_a_log)
     either_way = np.zeros(n, bool)
@@ -310,6 +314,105 @@ def _measure(
         flags[beyond] |= Flag.BEYOND_PRECISION
         excess[beyond] = np.nan
     return PointErrors(normwise, componentwise, defect, geodesic, excess, flags, failure, kappa)
+
+
+EULER_SLACK = 4.0
+"""How far (eps · π, absolutely) an Euler angle may pass its canonical range's ends, and how
+far from 0 the declared zero angle may be at the lock: the ends are themselves rounded
+(fl(π/2) < π/2), so an angle an ulp or two past them is the same decomposition."""
+
+
+FIRST_ORDER_REBUILD = 1e-8
+"""Angle differences (radians) up to which the rebuild error is taken at first order: its
+relative error is then below about this size."""
+
+
+def rebuild_errors(op_name: str, got: np.ndarray, hi: np.ndarray, lo: np.ndarray,
+                   dtype: str) -> np.ndarray:
+    """(n,) the angle between the rotations of the Euler angles ``got`` and of the exact ones
+    ``hi + lo``, in eps of ``dtype``; NaN where ``got`` is not finite.
+
+    With d = got − exact (in double-double, so exact to its rounding), R(got) = R(exact)·
+    Exp(ω) with, in the frame of R_j(β) R_k(γ), ω = d_α eᵢ + d_β e_j + d_γ R_j(β) e_k to
+    first order (R_k(γ) e_k = e_k, R_j(β) e_j = e_j): its norm where every |d| is below
+    ``FIRST_ORDER_REBUILD``; elsewhere (a wrong angle, or another decomposition at the lock)
+    both rotations from_euler at 40 digits (mpmath) and the angle 2 asin(‖ΔR‖_F / √8)."""
+    from reference import euler
+
+    seq = euler.sequence_of_op(op_name)
+    got = np.asarray(got, np.float64)
+    d = _diff(got, hi, lo)
+    beta = np.asarray(hi, np.float64)[:, 1]
+    i, j, k = seq.axes
+    column = np.zeros((len(beta), 3))  # R_j(β) e_k: k ≠ j, so cos β on e_k, ±sin β on e_m
+    column[:, k] = np.cos(beta)
+    m = 3 - j - k
+    column[:, m] = np.sin(beta) * (1.0 if (j, k, m) in ((0, 1, 2), (1, 2, 0), (2, 0, 1))
+                                   else -1.0)
+    omega = d[:, 2:3] * column
+    omega[:, i] += d[:, 0]
+    omega[:, j] += d[:, 1]
+    out = _norm(omega)
+    finite = np.all(np.isfinite(got), axis=1)
+    out[~finite] = np.nan
+    far = finite & (np.max(np.abs(d), axis=1) > FIRST_ORDER_REBUILD)
+    if far.any():
+        out[far] = _rebuild_exactly(seq.name, got[far], hi[far], lo[far])
+    return out / EPS[dtype]
+
+
+def _rebuild_exactly(name: str, got: np.ndarray, hi: np.ndarray, lo: np.ndarray) -> np.ndarray:
+    import mpmath
+
+    from reference.precise.mp.euler import from_euler
+
+    out = np.empty(got.shape[0])
+    with mpmath.workdps(40):
+        root8 = mpmath.sqrt(8)
+        for n in range(got.shape[0]):
+            r_got = from_euler(name, [mpmath.mpf(float(v)) for v in got[n]])
+            r_ref = from_euler(name, [mpmath.mpf(float(a)) + mpmath.mpf(float(b))
+                                      for a, b in zip(hi[n], lo[n])])
+            diff = mpmath.sqrt(mpmath.fsum((a - b) ** 2 for a, b in zip(r_got, r_ref)))
+            out[n] = float(2 * mpmath.asin(min(diff / root8, mpmath.mpf(1))))
+    return out
+
+
+def _measure_euler(op_name, got, hi, lo, dtype, convention, certified) -> PointErrors:
+    """to_euler: the error is the rotation the output rebuilds, against the input's (every
+    metric but defect, which has no meaning for angles); an output outside the declared
+    canonical ranges (``convention.euler_range``) or, exactly at the lock, not the declared
+    choice (``convention.euler_lock``) is a failure. Exactly at the lock is where the
+    reference's β is ±π/2 (0, π) to its double-double and its γ is 0."""
+    from reference import euler
+
+    eps = EPS[dtype]
+    seq = euler.sequence_of_op(op_name)
+    n = hi.shape[0]
+    rebuild = rebuild_errors(op_name, got, hi, lo, dtype)
+    failure = np.full(n, Failure.OK, dtype=object)
+    slack = EULER_SLACK * eps * math.pi
+    with np.errstate(invalid="ignore"):
+        for k, (low, high) in enumerate(euler.ranges(seq, convention.euler_range)):
+            outside = (got[:, k] < low - slack) | (got[:, k] > high + slack)
+            failure[outside] = Failure.OUT_OF_RANGE
+        locked = (hi[:, 2] == 0) & (lo[:, 2] == 0) & np.any(
+            [(hi[:, 1] == h) & (lo[:, 1] == low) for h, low in seq.locks_dd()], axis=0)
+        zero = {"third_zero": 2, "first_zero": 0}.get(convention.euler_lock)
+        if zero is not None:
+            failure[locked & (np.abs(got[:, zero]) > slack)] = Failure.LOCK_CHOICE
+    failure[np.any(np.isinf(got), axis=1)] = Failure.INF
+    failure[np.any(np.isnan(got), axis=1)] = Failure.NAN
+    if certified is not None:
+        failure[~np.asarray(certified, bool)] = Failure.UNCERTIFIED
+    # outside the ranges or not the lock choice: a failure that keeps its rebuild error (the
+    # report shows how far the rotation is off too); NaN, inf and uncertified have none
+    bad = np.isin(failure, (Failure.NAN, Failure.INF, Failure.UNCERTIFIED))
+    rebuild[bad] = np.nan
+    flags = np.zeros(n, dtype=np.int64)
+    kappa = np.ones(n)
+    return PointErrors(rebuild, rebuild.copy(), np.full(n, np.nan), rebuild.copy(),
+                       rebuild.copy(), flags, failure, kappa)
 
 
 def _quaternion_slice(group: str, kind: str, convention: Convention) -> slice | None:

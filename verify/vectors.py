@@ -94,10 +94,51 @@ def sampled(case: Case, n: int | None = None, seed: int = 0, **kwargs) -> TruthS
     return truth_set(s, settings=settings(), **kwargs)
 
 
+def off_group(case: Case, inputs: Sequence[np.ndarray]
+              ) -> tuple[int, int, str, float, float] | None:
+    """The first given point whose element or quaternion input is farther from the group than
+    rounding can put it: (point, input index, kind, defect, tolerance), or None. The defect is the
+    metrics' (‖RᵀR − I‖_F of the rotation block, scale-free for Sim(3)'s sR form; |‖q‖² − 1|
+    for a quaternion), exact (double-double); the tolerance is √eps of the dtype (1.5e-8 in
+    float64, 3.5e-4 in float32): far beyond what rounding a group element or composing a few
+    leaves, and a matrix or quaternion past it is another input than the user meant, which the
+    reference would silently project."""
+    from verify import metrics
+
+    tol = math.sqrt(metrics.EPS[case.dtype])
+    for k, kind in enumerate(case.spec.inputs):
+        if kind not in ("element", "quaternion"):
+            continue
+        values = np.asarray(inputs[k], np.float64)
+        part = metrics.rotation_part(case.group, kind, case.convention, values)
+        if part is None:
+            continue
+        form, block = part
+        defect = metrics._defect(form, block)
+        bad = np.flatnonzero(~(defect <= tol))
+        if bad.size:
+            i = int(bad[0])
+            return i, k, kind, float(defect[i]), tol
+    return None
+
+
 def given(case: Case, inputs: Sequence[np.ndarray], *, where: Sequence[str] | None = None,
           **kwargs) -> TruthSet:
-    """Reference vectors at given inputs. A point the reference rejects (an element too far
-    from the group, say) raises UserError naming ``where[i]`` (e.g. ``file:line``)."""
+    """Reference vectors at given inputs. An element or quaternion input farther from the
+    group than rounding explains (``off_group``), or a point the reference rejects (a
+    singular block, say), raises UserError naming ``where[i]`` (e.g. ``file:line``)."""
+    off = off_group(case, inputs)
+    if off is not None:
+        i, k, kind, defect, tol = off
+        place = where[i] if where is not None else f"point {i}"
+        quaternion = kind == "quaternion" or case.group == "S3" or (
+            case.group in ("SE3", "Sim3") and case.convention.rotation_form == "quaternion")
+        what = "|‖q‖² − 1|" if quaternion else "‖RᵀR − I‖_F"
+        raise UserError(
+            f"{place}: input {k} ({kind}) is not in {case.group}: {what} = {defect:.3g}, more "
+            f"than rounding explains (tolerance √eps = {tol:.2g}); the reference would answer "
+            "for its projection onto the group, not for this input: normalise or "
+            "orthogonalise it first")
     samples = sampling.from_inputs(case, inputs)
     try:
         return truth_set(samples, settings=settings(), **kwargs)

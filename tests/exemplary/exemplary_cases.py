@@ -14,6 +14,8 @@ from reference import ops
 from reference.precise import evaluate
 from reference.precise.types import Status
 from verify.metrics import Failure, measure
+from verify.sampling.inputs import sample
+from verify.sampling.sampleset import Case
 
 PI = math.pi
 
@@ -143,6 +145,10 @@ BEYOND_PI_OPS = ("exp", "jl", "jr", "V")
 def inputs_for(group: str, op: str, dtype: str, rng: np.random.Generator):
     """(inputs, regime labels) for ``group.op`` across regimes, in ``dtype``."""
     kinds = ops.op(group, op).inputs
+    if op.startswith(("from_euler_", "to_euler_")):
+        # the sampler's Euler regimes (near and exactly at the lock, outside the ranges)
+        s = sample(Case(group, op, dtype), 200, seed=int(rng.integers(2**31)))
+        return list(s.inputs), [str(r) for r in s.regimes]
     if kinds == ("tangent",):
         tau, labels = _tangents(group, dtype, rng, op in BEYOND_PI_OPS)
         return [tau], labels

@@ -46,7 +46,8 @@ def test_the_file_passes_check_and_the_quick_gate_as_written(written, cache, cap
 def test_every_convention_field_is_declared_with_its_allowed_values(written):
     text = written.read_text()
     allowed = {"tangent_order": cv.TANGENT_ORDERS, "quaternion_order": cv.QUATERNION_ORDERS,
-               "sim3_matrix": cv.SIM3_MATRICES, "rotation_form": cv.ROTATION_FORMS}
+               "sim3_matrix": cv.SIM3_MATRICES, "rotation_form": cv.ROTATION_FORMS,
+               "euler_range": cv.EULER_RANGES, "euler_lock": cv.EULER_LOCKS}
     assert set(allowed) == {f.name for f in fields(Convention)}
     for name, values in allowed.items():
         assert f'    {name}="{getattr(NOTE, name)}",' in text

@@ -35,11 +35,17 @@ def _verdict(target, cache, *, group, op, budget="quick", **kw):
      {"tiny", "small", "medium", "near_pi"}),
     ("bad-slerp-nlerp", "S3", "slerp", {"small", "medium"},
      {"zero", "tiny", "near_pi", "near_2pi"}),
+    ("bad-slerp-acos", "S3", "slerp", {"tiny", "small", "near_2pi"},
+     {"zero", "medium", "near_pi"}),
     ("bad-rminus-log-difference", "SO3", "rminus", {"tiny", "small", "medium", "near_pi"},
      {"zero", "subnormal"}),
     # acos and ÷ sin θ break at both ends, and the medium regime reaches π − 1e-2
     ("bad-axis-angle-acos", "SO3", "to_axis_angle",
      {"zero", "subnormal", "tiny", "small", "near_pi"}, set()),
+    # the regimes of to_euler are those of β's distance to the lock
+    ("bad-euler-asin", "SO3", "to_euler_zyx", {"near_lock", "at_lock"}, {"near_identity"}),
+    ("bad-euler-lock-cutoff", "SO3", "to_euler_zyx", {"near_lock"},
+     {"generic", "near_identity", "at_lock"}),
 ])
 def test_known_bad_specimens_fail_in_the_regime_they_break(cache, target, group, op, breaks,
                                                            holds):

@@ -26,7 +26,9 @@ def test_rotation_vectors_lie_in_their_band(regime, dtype):
 
 
 def test_failures_near_pi_shrink_to_one_ulp_on_an_axis():
-    phi = find(lst.rotation_vectors(regime="near_pi"), lambda v: np.linalg.norm(v) > math.pi)
+    # no example database: the search and its shrinking start from scratch on every machine
+    phi = find(lst.rotation_vectors(regime="near_pi"), lambda v: np.linalg.norm(v) > math.pi,
+               settings=settings(database=None))
     assert np.count_nonzero(phi) == 1
     assert abs(phi).max() == np.nextafter(math.pi, 4.0)
 

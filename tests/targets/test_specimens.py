@@ -167,8 +167,11 @@ def test_every_specimen_op_is_covered():
         # the manifold specimens: their regimes are the distance between two elements, which
         # this θ grid does not draw; tests/harness/test_runner.py gates them per regime
         ("bad-slerp-unguarded", "S3", "slerp"), ("bad-slerp-nlerp", "S3", "slerp"),
+        ("bad-slerp-acos", "S3", "slerp"),
         ("bad-rminus-log-difference", "SO3", "rminus"),
-        ("bad-axis-angle-acos", "SO3", "to_axis_angle")}
+        ("bad-axis-angle-acos", "SO3", "to_axis_angle"),
+        # and those of to_euler are the distance to the lock: test_runner.py too
+        ("bad-euler-asin", "SO3", "to_euler_zyx"), ("bad-euler-lock-cutoff", "SO3", "to_euler_zyx")}
     offered = {(n, g, o) for n, t in BUILTIN_TARGETS.items() for g, o in t.ops}
     assert offered <= covered, sorted(offered - covered)
 

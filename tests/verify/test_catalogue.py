@@ -30,7 +30,7 @@ def test_every_operation_samples_and_is_certified(dtype, convention, tmp_path, p
         assert all(x.dtype == np.dtype(dtype) for x in s.inputs), c
         assert t.rounded.shape == (9, c.output_size()) and t.rounded.dtype == np.dtype(dtype)
         assert t.certified.all(), (c, t.counts())
-        assert set(s.regimes) <= {r.name for r in rg.ANGLE_REGIMES}, c
+        assert set(s.regimes) <= {r.name for r in rg.ANGLE_REGIMES + rg.EULER_REGIMES}, c
 
 
 def test_standard_corpus_plumbing_at_a_small_count(tmp_path, monkeypatch, pool):
@@ -52,8 +52,9 @@ def test_standard_corpus_plumbing_at_a_small_count(tmp_path, monkeypatch, pool):
     assert np.array_equal(corpus[("SE3", "log")].samples.inputs[0],
                           corpus[("SE3", "inverse")].samples.inputs[0])
     # per group element.0, compose's element.1 and the offset element of ⊖, interpolate and
-    # slerp (one draw for all four); SO3's quaternions
-    sources = 6 * 3 + 1
+    # slerp (one draw for all four); SO3's quaternions; to_euler's rotations, from_euler of
+    # each sequence's own draw
+    sources = 6 * 3 + 1 + 12
     assert cache.stats["stored"] == len(ops.OPS) + sources
     again = tr.TruthCache(tmp_path)
     tr.standard_corpus(executor=pool, cache=again, progress=False)

@@ -62,7 +62,9 @@ def test_classify_bands(dtype):
 
 
 def test_registry_names_are_unique_and_looked_up_by_name():
-    assert len(rg.REGIMES) == len(rg.ANGLE_REGIMES + rg.TRANSLATION_REGIMES + rg.LAMBDA_REGIMES)
+    assert len(rg.REGIMES) == len(rg.ANGLE_REGIMES + rg.TRANSLATION_REGIMES + rg.LAMBDA_REGIMES
+                                  + rg.EULER_REGIMES)
+    assert rg.regime("near_lock").axis == "euler"
     assert rg.regime("near_pi").axis == "angle"
     with pytest.raises(KeyError, match="unknown regime 'near_tau'"):
         rg.regime("near_tau")

@@ -180,3 +180,32 @@ def test_sample_sets_reject_wrong_shapes_and_sizes():
 def test_default_counts_are_hundreds_per_op():
     counts = {k: sampling.default_count(*k) for k in ops.OPS}
     assert min(counts.values()) >= 300
+
+
+@pytest.mark.parametrize("name", ["zyx", "xyz", "zxz", "yzy"])
+@pytest.mark.parametrize("dtype", ["float64", "float32"])
+def test_euler_inputs_cover_the_lock_from_1e_16_and_sit_exactly_on_it(name, dtype):
+    from reference import euler
+    from verify.sampling import draws
+
+    seq = euler.sequence(name)
+    s = sample(Case("SO3", f"from_euler_{name}", dtype))
+    counts = {r: int((s.regimes == r).sum()) for r in set(s.regimes)}
+    assert set(counts) == {"generic", "near_lock", "at_lock", "near_identity", "outside_range"}
+    beta = s.inputs[0][:, 1].astype(np.float64)
+    d = draws.lock_distance(seq, beta)
+    near = s.regimes == "near_lock"
+    lo = 1e-16 if dtype == "float64" else 1e-9  # float32 cannot come nearer than ≈ 4e-8
+    assert d[near].max() <= 1e-2 and d[near].min() <= max(lo, 5e-8)
+    assert np.all(d[s.regimes == "generic"] > 1e-2)
+    lo_b, hi_b = seq.beta_range()
+    out = s.regimes == "outside_range"
+    assert np.all((beta[out] < lo_b) | (beta[out] > hi_b))
+    rot = sample(Case("SO3", f"to_euler_{name}", dtype))
+    lock = rot.regimes == "at_lock"
+    assert lock.sum() >= 20
+    for r in rot.inputs[0][lock].astype(np.float64):
+        assert euler.at_lock(seq, r.reshape(3, 3))
+    for r in rot.inputs[0][~lock][:50].astype(np.float64):
+        assert not euler.at_lock(seq, r.reshape(3, 3))
+    assert np.array_equal(rot.theta[lock], np.zeros(lock.sum()))

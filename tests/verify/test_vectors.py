@@ -163,11 +163,34 @@ def test_a_header_for_another_operation_is_rejected(tmp_path, capsys):
     assert "in.jsonl:1: the file is for SO3.log, not SO3.exp" in err
 
 
-def test_an_element_the_reference_rejects_names_its_line(tmp_path, capsys):
+def test_an_element_off_the_group_names_its_line_and_its_defect(tmp_path, capsys):
     far = json.dumps({"input": [[1.0, 1.0, 0, 1.0, 1.0, 0, 0, 0, 1.0]]})  # singular
     ok = json.dumps({"input": [[1.0, 0, 0, 0, 1.0, 0, 0, 0, 1.0]]})
     err = _bad(tmp_path, capsys, ok + "\n" + far + "\n", group="SO3", op="log")
-    assert "in.jsonl:2: the reference rejects this input" in err
+    assert "in.jsonl:2: input 0 (element) is not in SO3: ‖RᵀR − I‖_F = " in err
+    assert "normalise or orthogonalise it first" in err
+
+
+@pytest.mark.parametrize("group, op, row, what", [
+    ("SO3", "to_euler_zyx", [3.0, 0, 0, 0, 3.0, 0, 0, 0, 3.0], "‖RᵀR − I‖_F = 13.9"),
+    ("S3", "log", [1.0, 1e-3, 0, 0], "|‖q‖² − 1| = 1e-06"),
+    ("SO3", "from_quaternion", [2.0, 0, 0, 0], "|‖q‖² − 1| = 3"),
+])
+def test_a_scaled_matrix_or_non_unit_quaternion_is_an_error_not_a_projection(
+        tmp_path, capsys, group, op, row, what):
+    err = _bad(tmp_path, capsys, json.dumps({"input": [row]}) + "\n", group=group, op=op)
+    assert "in.jsonl:1: input 0 " in err and what in err and "tolerance √eps = 1.5e-08" in err
+
+
+def test_an_element_within_rounding_of_the_group_is_accepted(tmp_path, capsys):
+    import math
+
+    c, s = math.cos(0.3), math.sin(0.3)
+    row = [c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0 + 2.0**-52]  # a rounded rotation
+    src, out = tmp_path / "in.jsonl", tmp_path / "o.jsonl"
+    src.write_text(json.dumps({"input": [row]}) + "\n")
+    code, err = _run(capsys, "SO3", "log", "--inputs", src, "--out", out)
+    assert code == 0 and out.is_file(), err
 
 
 @pytest.mark.parametrize("content", [b"", b"\xff\xfe\x00binary"])

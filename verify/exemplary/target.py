@@ -4,7 +4,7 @@ column of a report. Note's convention, float64 and float32, computing in the inp
 from __future__ import annotations
 
 from reference.conventions import NOTE
-from verify.exemplary import manifold, s3, se2, se3, sim3, so2, so3
+from verify.exemplary import euler, manifold, s3, se2, se3, sim3, so2, so3
 from verify.targets.base import Target
 
 VERSION = "1"
@@ -31,6 +31,8 @@ def build() -> Target:
             target.add(group, op, getattr(module, op))
         for op, fn in manifold.ops(module).items():  # ⊕, ⊖, interpolate: see manifold
             target.add(group, op, fn)
+    for op, fn in euler.ops().items():  # Euler angles of the 12 sequences
+        target.add("SO3", op, fn)
     return target
 
 

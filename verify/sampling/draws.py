@@ -103,3 +103,60 @@ def lambdas(rng: np.random.Generator, count: int, dtype) -> Vectors:
     ])
     values = rg.round_to(rng.permutation(mag * rng.choice([-1.0, 1.0], size=count)), dtype)
     return Vectors(values[:, None], rg.classify(np.abs(values), dtype, rg.LAMBDA_REGIMES))
+
+
+# ---- Euler angles -----------------------------------------------------------------------------
+
+def lock_distance(seq, beta: np.ndarray) -> np.ndarray:
+    """|β − nearest lock| in float64 for float β, the lock values taken to double-double (so the
+    float nearest π/2 is 6.1e-17 from it, not 0)."""
+    beta = np.asarray(beta, np.float64)
+    return np.min([np.abs((beta - hi) - lo) for hi, lo in seq.locks_dd()], axis=0)
+
+
+@dataclass(frozen=True)
+class EulerDraw:
+    values: np.ndarray  # (count, 3) angles (α, β, γ), float64 holding values of the dtype
+    theta: np.ndarray  # the distance of β to the lock
+    labels: np.ndarray  # Euler regime per point
+    at_lock: np.ndarray  # drawn at the lock
+
+
+def _signed(rng, values: np.ndarray) -> np.ndarray:
+    return values * rng.choice([-1.0, 1.0], size=values.shape)
+
+
+def euler_angles(rng: np.random.Generator, count: int, dtype, seq,
+                 regimes: tuple[rg.Regime, ...]) -> EulerDraw:
+    """Angle triples of the sequence ``seq`` (``reference.euler.Sequence``) allocated over
+    ``regimes`` (``rg.EULER_REGIMES`` or ``EULER_ROTATIONS``), rounded to the dtype, shuffled."""
+    pi = math.pi
+    lo_b, hi_b = seq.beta_range()
+    parts, names = [], []
+    for r, k in zip(regimes, rg.allocate(count, regimes)):
+        a = rng.uniform(-pi, pi, (k, 2))
+        if r.name == "generic":  # β uniform in its range, away from both locks
+            b = rng.uniform(lo_b + rg.LOCK_BAND, hi_b - rg.LOCK_BAND, k)
+        elif r.name in ("near_lock", "at_lock"):
+            lock = rng.choice(seq.locks, size=k)
+            d = (_signed(rng, rg.stratified_log(rng, k, rg.LOCK_FROM, rg.LOCK_BAND))
+                 if r.name == "near_lock" else np.zeros(k))
+            b = lock + rng.permutation(d)
+        elif r.name == "near_identity":
+            small = rng.permutation(rg.stratified_log(rng, 2 * k, 1e-12, 1e-2))
+            a = _signed(rng, small.reshape(k, 2))
+            b = _signed(rng, rg.stratified_log(rng, k, 1e-12, 1e-2))
+        elif r.name == "outside_range":
+            a = _signed(rng, rng.uniform(pi, 3 * pi, (k, 2)))
+            over = rng.uniform(0.0, 2 * pi, k)
+            b = np.where(rng.random(k) < 0.5, hi_b + rg.LOCK_BAND + over,
+                         lo_b - rg.LOCK_BAND - over)
+        else:  # pragma: no cover - EULER_REGIMES has no other regime
+            raise ValueError(f"no Euler draw for regime {r.name!r}")
+        parts.append(np.column_stack([a[:, 0], b, a[:, 1]]))
+        names.append(np.full(k, r.name, dtype="<U13"))
+    values = rg.round_to(np.concatenate(parts) if parts else np.empty((0, 3)), dtype)
+    labels = np.concatenate(names) if names else np.empty(0, "<U13")
+    order = rng.permutation(count)
+    values, labels = values[order], labels[order]
+    return EulerDraw(values, lock_distance(seq, values[:, 1]), labels, labels == "at_lock")

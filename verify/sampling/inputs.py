@@ -35,7 +35,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from reference import ops
+from reference import euler, ops
 from reference.conventions import NOTE, Convention
 from verify.sampling import draws
 from verify.sampling import regimes as rg
@@ -66,6 +66,9 @@ class Role:
     shuffle: bool = False
     offset: bool = False
     """The element is X · Exp(δ) for the first element X, δ drawn over ``regimes``."""
+    source_op: str = "exp"
+    """The op of ``exp_group`` whose reference value is the element: Exp of a tangent draw, or
+    from_euler_<seq> of an Euler-angle draw (to_euler's rotations)."""
 
 
 _ALL = rg.ANGLE_REGIMES
@@ -79,6 +82,10 @@ def roles(case: Case) -> list[Role | str]:
     for kind in case.spec.inputs:
         if kind == "tangent":
             out.append(Role("tangent", _ALL))
+        elif kind == "element" and case.op.startswith("to_euler_"):
+            out.append(Role("euler.element", rg.EULER_ROTATIONS, "SO3",
+                            source_op="from_euler_" + case.op[len("to_euler_"):]))
+            n_elements += 1
         elif kind == "element" and n_elements == 1 and case.op in OFFSET_OPS:
             out.append(Role("offset", _ALL, case.group, offset=True))
             n_elements += 1
@@ -89,7 +96,7 @@ def roles(case: Case) -> list[Role | str]:
         elif kind == "quaternion":
             # both hemispheres: q and −q are the same rotation and both are valid inputs
             out.append(Role("quaternion", _ALL, "S3"))
-        elif kind in ("point", "scalar", "axis", "angle"):
+        elif kind in ("point", "scalar", "axis", "angle", "euler"):
             out.append(kind)
         else:  # pragma: no cover - the catalogue has no other input kind
             raise ValueError(f"{case}: no sampler for input kind {kind!r}")
@@ -105,7 +112,8 @@ def default_count(group: str, op: str) -> int:
     """Points per (group, op) in the standard corpus: the regime weights of its first input,
     which give ≥ 20 points per decade of θ from 1e-12 up and every regime."""
     first = roles(Case(group, op))[0]
-    regimes = first.regimes if isinstance(first, Role) else _ALL
+    regimes = (first.regimes if isinstance(first, Role)
+               else rg.EULER_REGIMES if first == "euler" else _ALL)
     return sum(r.weight for r in regimes)
 
 
@@ -178,6 +186,17 @@ def sources(case: Case, n: int, seed: int = 0) -> list[SampleSet]:
     out = []
     first: TangentDraw | None = None
     for role in roles(case):
+        if isinstance(role, Role) and role.source_op != "exp":
+            seq = euler.sequence(role.source_op[len("from_euler_"):])
+            e = draws.euler_angles(_rng(seed, case.group, role.source_op), n, case.dtype, seq,
+                                   role.regimes)
+            spec = {"sampler": SAMPLER_VERSION, "what": "source", "stream": role.source_op,
+                    "role": role.name, "n": n, "seed": seed}
+            out.append(SampleSet(Case(role.exp_group, role.source_op, case.dtype,
+                                      case.convention), (e.values.astype(case.dtype),),
+                                 e.labels,
+                                 {"euler": e.labels}, e.theta, seed, spec))
+            continue
         if isinstance(role, Role) and role.exp_group is not None:
             exp_case = Case(role.exp_group, "exp", case.dtype, case.convention)
             d = draw_tangents(role.exp_group, n, seed, role, case.dtype, case.convention,
@@ -311,6 +330,13 @@ def assemble(case: Case, n: int, seed: int, rounded: Sequence[np.ndarray],
             u = draws.axes(_rng(seed, case.group, "axis"), n, 3)
             inputs.append(u.astype(dt))
             continue
+        if role == "euler":  # angle triples of the op's sequence over the Euler regimes
+            seq = euler.sequence_of_op(case.op)
+            e = draws.euler_angles(_rng(seed, case.group, case.op, "euler"), n, case.dtype, seq,
+                                   rg.EULER_REGIMES)
+            inputs.append(e.values.astype(dt))
+            labels["euler"], theta = e.labels, e.theta
+            continue
         if role == "angle":  # signed angles over every angle regime: the op's regimes
             a = draws.rotations(_rng(seed, case.group, "angle"), n, case.dtype, 1, _ALL)
             inputs.append(a.values.astype(dt))
@@ -326,6 +352,9 @@ def assemble(case: Case, n: int, seed: int, rounded: Sequence[np.ndarray],
             if value.dtype != dt:
                 raise ValueError(f"{case}: Exp results are {value.dtype}, expected {dt}")
             these, th = dict(s.labels), s.theta
+            if role.source_op != "exp":  # to_euler: its rotations at the lock exactly on it
+                value = _exactly_at_lock(role.source_op, value, these["euler"] == "at_lock")
+                th = np.where(these["euler"] == "at_lock", 0.0, th)
             if role.offset:
                 offset = (these["angle"], th)
         suffix = "" if not any(k.startswith("angle") for k in labels) else ".1"
@@ -333,10 +362,26 @@ def assemble(case: Case, n: int, seed: int, rounded: Sequence[np.ndarray],
         theta = th if theta is None else theta
         inputs.append(np.ascontiguousarray(value, dtype=dt))
     spec = {**_spec(case, n, seed, "op"), "sources": [s.content_hash for s in src]}
-    primary = labels["angle"] if "angle" in labels else labels["point"]
+    primary = (labels["angle"] if "angle" in labels
+               else labels["euler"] if "euler" in labels else labels["point"])
     if offset is not None:  # the regime of two nearby elements is their distance's
         primary, theta = offset
     return SampleSet(case, tuple(inputs), primary, labels, theta, seed, spec)
+
+
+def _exactly_at_lock(source_op: str, rotations: np.ndarray, rows: np.ndarray) -> np.ndarray:
+    """The rounded rotations of Euler angles drawn at the lock, put exactly on it: the lock
+    entries (``reference.euler.lock_entries``) set to 0 and ±1. A float β is never exactly
+    ±π/2 or π, so the rounded R_i(α) R_j(β) R_k(γ) has entries of size cos β ≈ 6e-17 where the
+    lock has zeros; those alone move, by far less than an ulp of the other entries."""
+    seq = euler.sequence(source_op[len("from_euler_"):])
+    zeros, (a, b) = euler.lock_entries(seq)
+    out = np.array(rotations, copy=True)
+    rows = np.flatnonzero(rows)
+    for i, j in zeros:
+        out[rows, 3 * i + j] = 0.0
+    out[rows, 3 * a + b] = np.sign(out[rows, 3 * a + b])
+    return out
 
 
 ExpFn = Callable[[SampleSet], np.ndarray]
@@ -348,7 +393,7 @@ def reference_exp(source: SampleSet) -> np.ndarray:
     from reference.precise import evaluate
 
     c = source.case
-    return evaluate(c.group, "exp", list(source.inputs), c.convention, dtype=c.dtype).rounded
+    return evaluate(c.group, c.op, list(source.inputs), c.convention, dtype=c.dtype).rounded
 
 
 def sample(case: Case, n: int | None = None, seed: int = 0, *, exp: ExpFn | None = None

@@ -38,6 +38,8 @@ LAMBDA_TINY = 1e-8
 LAMBDA_TINY_FROM = 1e-20
 LAMBDA_MODERATE = 2.0
 LAMBDA_LARGE = 20.0
+LOCK_BAND = 1e-2
+LOCK_FROM = 1e-16
 
 Draw = Callable[[np.random.Generator, int, np.dtype], "AngleDraw"]
 
@@ -316,3 +318,33 @@ def allocate(count: int, regimes: tuple[Regime, ...]) -> list[int]:
     remainder), at least one per regime whenever ``count`` allows."""
     total = sum(r.weight for r in regimes)
     return _split(count, tuple(r.weight / total for r in regimes))
+
+
+# ---- Euler-angle regimes -----------------------------------------------------------------------
+
+def _lock_distance(lo: float, hi: float | None):
+    def contains(d, dtype):
+        d = np.asarray(d)
+        return (d > lo) & (d <= hi) if hi is not None else d > lo
+    return contains
+
+
+EULER_REGIMES: tuple[Regime, ...] = (
+    Regime("generic", "euler", "β more than 1e-2 from the lock, α, γ anywhere in [−π, π]", 90,
+           _lock_distance(LOCK_BAND, None)),
+    Regime("near_lock", "euler", "β within 1e-16 … 1e-2 of the lock (±π/2 Tait–Bryan, 0 and π "
+           "proper), both sides", 130, _lock_distance(0.0, LOCK_BAND)),
+    Regime("at_lock", "euler", "β at the lock: to_euler's matrix exactly at it (its lock entries "
+           "0 and ±1); from_euler's β the float nearest it", 30, lambda d, dt: np.asarray(d) == 0),
+    Regime("near_identity", "euler", "every angle 1e-12 … 1e-2 in size, either sign (for a "
+           "proper sequence near the lock too)", 50, lambda d, dt: np.zeros(np.shape(d), bool)),
+    Regime("outside_range", "euler", "from_euler only: α, γ beyond ±π, β beyond its canonical "
+           "range (up to ±3π)", 30, lambda d, dt: np.zeros(np.shape(d), bool)),
+)
+"""Euler-angle inputs: the distance of β to the lock is the axis of these regimes (``theta`` of
+an Euler point); near_identity and outside_range are drawn, never classified."""
+
+EULER_ROTATIONS = tuple(r for r in EULER_REGIMES if r.name != "outside_range")
+"""The regimes of to_euler's rotations (a rotation has no "outside the range")."""
+
+REGIMES.update({r.name: r for r in EULER_REGIMES})

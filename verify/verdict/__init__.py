@@ -15,23 +15,55 @@ report's findings and the pytest plugin.
 
 from __future__ import annotations
 
-from verify.verdict import defect  # noqa: F401
-from verify.verdict.baseline import (  # noqa: F401
-    BASELINE_SCHEMA,
-    baseline_from,
-    load_baseline,
-    save_baseline,
-)
-from verify.verdict.bounds import Bounds, load  # noqa: F401
-from verify.verdict.budgets import BUDGETS, Budget  # noqa: F401
-from verify.verdict.gate import (  # noqa: F401
-    CaseResult,
-    Check,
-    GateResult,
-    judge,
-    junit_xml,
-    require_measured,
-)
+import importlib
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from verify.verdict import defect  # noqa: F401
+    from verify.verdict.baseline import (  # noqa: F401
+        BASELINE_SCHEMA,
+        baseline_from,
+        load_baseline,
+        save_baseline,
+    )
+    from verify.verdict.bounds import Bounds, load  # noqa: F401
+    from verify.verdict.budgets import BUDGETS, Budget  # noqa: F401
+    from verify.verdict.gate import (  # noqa: F401
+        CaseResult,
+        Check,
+        GateResult,
+        judge,
+        junit_xml,
+        require_measured,
+    )
+
+# name -> the submodule that defines it. They are imported on first use (PEP 562), so that
+# ``verify.verdict.budgets`` and ``verify.verdict.options`` (what ``lieverify gate --help`` and
+# ``report --help`` need) come without numpy and the metrics.
+_LAZY = {
+    "BASELINE_SCHEMA": "baseline", "baseline_from": "baseline", "load_baseline": "baseline",
+    "save_baseline": "baseline",
+    "Bounds": "bounds", "load": "bounds",
+    "BUDGETS": "budgets", "Budget": "budgets",
+    "CaseResult": "gate", "Check": "gate", "GateResult": "gate", "judge": "gate",
+    "junit_xml": "gate", "require_measured": "gate",
+}
+_SUBMODULES = ("defect", "baseline", "bounds", "budgets", "gate", "options", "names")
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        value = getattr(importlib.import_module(f"{__name__}.{_LAZY[name]}"), name)
+    elif name in _SUBMODULES:
+        value = importlib.import_module(f"{__name__}.{name}")
+    else:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *_LAZY, *_SUBMODULES})
 
 
 def offered_cells(info) -> list[tuple[str, str, str, str]]:
@@ -54,6 +86,8 @@ def offered_cells(info) -> list[tuple[str, str, str, str]]:
 def decide(run_, bounds: Bounds, baseline: dict | None = None) -> GateResult:
     """The verdict of a run (``verify.runner.Run``): bound patterns must match a case the
     target offers, something must have been measured, then ``judge``."""
+    from verify.verdict.gate import judge, require_measured
+
     bounds.check_patterns(offered_cells(run_.target))
     require_measured(run_.results)
     return judge(run_.results, bounds, baseline, dispatch=run_.worker.get("dispatch"),

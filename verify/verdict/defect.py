@@ -40,6 +40,8 @@ POINT_KINDS = {"NaN": Failure.NAN, "inf": Failure.INF, "crash": Failure.CRASH}
 
 NON_PRINCIPAL = "non-principal"
 WRONG = "wrong answer"
+WRONG_FAILURES = (Failure.OUT_OF_RANGE, Failure.LOCK_CHOICE)
+"""Failures that are wrong answers (a finite output that breaks the op's declared contract)."""
 
 
 def point_masks(errors: PointErrors, *, metric: str = DEFAULT_METRIC,
@@ -53,6 +55,9 @@ def point_masks(errors: PointErrors, *, metric: str = DEFAULT_METRIC,
     cut = (e.flags & Flag.BRANCH_CUT) != 0
     with np.errstate(invalid="ignore"):
         wrong = ok & ~other & (np.nan_to_num(getattr(e, metric), nan=0.0) > bound)
+    # a to_euler output outside the declared ranges, or not the declared choice at the lock,
+    # is a wrong answer whatever rotation it rebuilds (its error is kept for the report)
+    wrong |= np.isin(e.failure, WRONG_FAILURES)
     out = {WRONG: wrong, NON_PRINCIPAL: ok & other & ~cut}
     for cls, failure in POINT_KINDS.items():
         out[cls] = e.failure == failure

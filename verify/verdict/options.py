@@ -14,7 +14,6 @@ from __future__ import annotations
 
 from reference import ops
 from verify.errors import UserError
-from verify.metrics import PointErrors
 from verify.verdict.budgets import BUDGETS
 from verify.verdict.names import check_names
 
@@ -74,6 +73,8 @@ def validate(values: dict, prefix: str = "--") -> None:
     validate_selection(values, prefix)
     check_names(f"{prefix}dtype", values.get("dtype"), DTYPES)
     if values.get("metric") is not None:
+        from verify.metrics import PointErrors  # numpy: not needed to define the options
+
         check_names(f"{prefix}metric", [values["metric"]], PointErrors.METRICS)
     if values.get("n") is not None and values["n"] < 1:
         raise UserError(f"{prefix}n {values['n']}: points per case must be at least 1")

@@ -12,6 +12,11 @@ nowhere else.
     nlerp is off the arc by O(Ω³), about 1e-5 relative just below the cut-off (rotation angle
     2Ω ≈ 0.063), so it is wrong for rotation angles between X and Y from ≈ 1e-5 up to the
     cut-off, accurate below (Ω³ under the rounding) and above it.
+``bad-slerp-acos``  S³ slerp by the sine-ratio form with Ω = acos(q₀·q₁) (the dot clipped to
+    [−1, 1]; q₀ returned where sin Ω = 0): acos near ±1 turns the rounding of the dot into an
+    error ≈ ε/Ω in Ω, so for nearby quaternions (rotation angles between them below ≈ 1e-2)
+    and nearly antipodal ones the interpolant is off far beyond what the inputs force (and at
+    rotation angles below ≈ 3e-8 the dot rounds to 1: q₀ whatever t). Accurate in between.
 ``bad-rminus-log-difference``  SO(3) Y ⊖ X as Log(Y) − Log(X): the two are equal only when X
     and Y commute (X near the identity, Y about X's axis); otherwise the difference is
     J_r⁻¹-shaped, off by O(θ_X) relative for nearby X and Y, so it is wrong in every regime of
@@ -51,6 +56,15 @@ def _slerp_nlerp(q0, q1, t):
     return out
 
 
+def _slerp_acos(q0, q1, t):
+    dot = np.clip(np.sum(q0 * q1, axis=1), -1.0, 1.0)[:, None]
+    omega = np.arccos(dot)
+    s = np.sin(omega)
+    safe = np.where(s == 0, 1.0, s)
+    out = (np.sin((1 - t) * omega) * q0 + np.sin(t * omega) * q1) / safe
+    return np.where(s == 0, q0, out)
+
+
 def _rminus_log_difference(y, x):
     return so3.log(y) - so3.log(x)
 
@@ -76,6 +90,9 @@ slerp_unguarded = _target(
 slerp_nlerp = _target(
     "bad-slerp-nlerp", "S3 slerp as normalised lerp when cos Ω > 0.9995: O(Ω³) off the arc",
     {("S3", "slerp"): _slerp_nlerp})
+slerp_acos = _target(
+    "bad-slerp-acos", "S3 slerp with Ω = acos(q₀·q₁): wrong for nearby and nearly antipodal "
+    "quaternions", {("S3", "slerp"): _slerp_acos})
 rminus_log_difference = _target(
     "bad-rminus-log-difference", "SO3 Y ⊖ X as Log(Y) − Log(X): wrong unless X, Y commute",
     {("SO3", "rminus"): _rminus_log_difference})
@@ -84,4 +101,4 @@ axis_angle_acos = _target(
     "bad-axis-angle-acos", "SO3 to_axis_angle by acos and a division by sin θ: fails near 0 "
     "and near π", {("SO3", "to_axis_angle"): _to_axis_angle_acos})
 
-TARGETS = (slerp_unguarded, slerp_nlerp, rminus_log_difference, axis_angle_acos)
+TARGETS = (slerp_unguarded, slerp_nlerp, slerp_acos, rminus_log_difference, axis_angle_acos)
