@@ -13,6 +13,7 @@ library.
 from __future__ import annotations
 
 import json
+import math
 import subprocess
 import sys
 
@@ -289,3 +290,161 @@ def check_defects_past_kappa(snippet, convention, run, run_programs, defects):
         outputs.append(got[0])
     for (group, op, _, _), got, want in zip(defects, run_programs(sources), outputs):
         assert np.array_equal(got, want), f"{group}.{op}: the snippet printed {got}, not {want}"
+
+
+# --- Euler angles --------------------------------------------------------------------------
+
+
+def euler_measure(op: str, R: np.ndarray, got: np.ndarray, convention):
+    """The harness's measure of the to_euler output ``got`` (1, 3) at the rotation ``R``
+    (1, 9) against the reference: (rebuild error in eps, failure reason, the reference's
+    rounded angles)."""
+    truth = evaluate("SO3", op, [R], convention)
+    assert truth.status[0] == Status.CERTIFIED, op
+    e = metrics.measure("SO3", op, np.asarray(got, np.float64), truth.hi, truth.lo,
+                        dtype="float64", convention=convention,
+                        certified=truth.status == Status.CERTIFIED)
+    return float(e.normwise[0]), e.failure[0], truth.rounded[0]
+
+
+def check_euler_defects(snippet, convention, run, run_programs, defects):
+    """Each defect (op, R as hex, kind, bound) of a to_euler op, ``run("SO3", op, [R])`` the
+    adapter's output at the rotation R (a rebuild error's κ is 1):
+
+    - ``"rebuild"``: the angles rebuild a rotation at least ``bound`` eps from R;
+    - ``"range"``: angle number ``bound`` is outside the declared canonical range (past the
+      harness's slack), the reference's inside it, and the harness says so;
+
+    and the program ``snippet("SO3", op, "float64", [R_hex])`` prints exactly that output."""
+    from reference import euler
+
+    slack = metrics.EULER_SLACK * EPS * np.pi
+    sources, outputs = [], []
+    for op, r_hex, kind, bound in defects:
+        R = hex_row(r_hex)
+        got = np.asarray(run("SO3", op, [R]))
+        error, failure, want = euler_measure(op, R, got, convention)
+        if kind == "rebuild":
+            assert failure == metrics.Failure.OK, (op, failure)
+            assert error >= bound, f"{op}: rebuild error {error:.3g} eps, expected ≥ {bound:g}"
+        elif kind == "range":
+            low, high = euler.ranges(euler.sequence_of_op(op), convention.euler_range)[bound]
+            assert not low - slack <= got[0, bound] <= high + slack, (op, got[0])
+            assert low <= want[bound] <= high, (op, want)
+            assert failure == metrics.Failure.OUT_OF_RANGE, (op, failure)
+        else:
+            raise ValueError(f"unknown kind {kind!r}")
+        sources.append(snippet("SO3", op, "float64", [r_hex]))
+        outputs.append(got[0])
+    for (op, *_), got, want in zip(defects, run_programs(sources), outputs):
+        assert np.array_equal(got, want), f"SO3.{op}: the snippet printed {got}, not {want}"
+
+
+def check_euler_at_lock(run, convention, op, zero, n=3):
+    """At ``n`` rotations the sampler draws exactly at the lock of ``op``'s sequence (lock
+    entries exactly 0 and ±1), the adapter's to_euler output rebuilds R within 4 eps, is in
+    the declared ranges and has angle number ``zero`` exactly 0 (the library's documented
+    choice), with Python warnings turned into errors (an adapter must not warn)."""
+    import warnings
+
+    from reference import euler
+    from verify.sampling.inputs import sample
+    from verify.sampling.sampleset import Case
+
+    seq = euler.sequence_of_op(op)
+    s = sample(Case("SO3", op, "float64", convention), 64, 5)
+    R = s.inputs[0][np.flatnonzero(s.regimes == "at_lock")[:n]]
+    assert len(R) == n and all(euler.at_lock(seq, r.reshape(3, 3).tolist()) for r in R)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        got = np.asarray(run("SO3", op, [R]))
+    for i in range(n):
+        error, failure, _ = euler_measure(op, R[i:i + 1], got[i:i + 1], convention)
+        assert got[i, zero] == 0, got[i]
+        assert failure == metrics.Failure.OK, failure
+        assert error <= 4, error
+
+
+# --- Euler angles near and at the lock, per library ---------------------------------------------
+
+# A rotation exactly at the zyx lock (R₀₀ = R₁₀ = R₂₁ = R₂₂ = 0, R₂₀ = −1: β = π/2) whose
+# α − γ is −2.238 (the reference: α = −2.238, γ = 0), and one at the xyz lock (R₀₂ = 1).
+ZYX_AT_LOCK = ["0x0.0p+0", "0x1.9231b4990ff8ep-1", "-0x1.3cd588868e39dp-1",
+               "0x0.0p+0", "-0x1.3cd588868e39dp-1", "-0x1.9231b4990ff8ep-1",
+               "-0x1.0000000000000p+0", "0x0.0p+0", "0x0.0p+0"]
+XYZ_AT_LOCK = ["0x0.0p+0", "0x0.0p+0", "0x1.0000000000000p+0",
+               "0x1.3333333333333p-1", "0x1.999999999999ap-1", "0x0.0p+0",
+               "-0x1.999999999999ap-1", "0x1.3333333333333p-1", "0x0.0p+0"]
+
+
+def euler_rows(seq: str, angles) -> np.ndarray:
+    """The correctly rounded reference rotations ``from_euler_<seq>`` of the angle triples."""
+    return evaluate("SO3", f"from_euler_{seq}", [np.array(angles, dtype=np.float64)],
+                    NOTE).rounded
+
+
+def euler_rebuild_eps(name: str, op: str, rows: np.ndarray):
+    """Target ``name``'s ``SO3.op`` (a to_euler) at the matrices ``rows``: its output, the
+    reference's, and the angle (eps) between the rotation the output rebuilds and the input's,
+    as the harness measures it (``metrics.rebuild_errors``)."""
+    got = run_quietly(name, "SO3", op, [rows])
+    truth = evaluate("SO3", op, [rows], resolve_target(name).convention)
+    assert np.all(truth.status == Status.CERTIFIED)
+    return got, truth, metrics.rebuild_errors(op, got, truth.hi, truth.lo, "float64")
+
+
+def check_euler_without_a_lock_branch(name: str, seq: str, snippet, run_programs,
+                                      nan_near: bool):
+    """A to_euler from the quaternion (two atan2 of products that both vanish at the lock, no
+    branch there) loses as 1/δ eps at δ from the lock, where the reference's rotation is
+    perfectly conditioned (κ 1): at δ = 1e-12 the rebuilt rotation is off by more than 1e10
+    eps, at δ = 1e-4 by more than 1e3 eps; exactly at the lock it is off by the whole first
+    angle (above 1e15 eps). With an unclamped arcsin (``nan_near``) the pitch is NaN where its
+    argument rounds past 1, as at δ = 1e-15 (pyquaternion) or 1e-8 (jaxlie). The snippets
+    print the same, bit for bit (NaN included)."""
+    op = f"to_euler_{seq}"
+    beta = math.pi / 2
+    rows = euler_rows(seq, [[0.7, beta - d, -0.4] for d in (1e-4, 1e-8, 1e-12, 1e-15)])
+    lock = hex_row(ZYX_AT_LOCK if seq == "zyx" else XYZ_AT_LOCK)
+    rows = np.vstack([rows, lock])
+    got, truth, rebuild = euler_rebuild_eps(name, op, rows)
+    assert np.all(np.isfinite(truth.rounded))
+    assert 1e3 < rebuild[0] < 1e6, rebuild  # δ = 1e-4: about 1/δ eps
+    if not np.isnan(rebuild[2]):
+        assert rebuild[2] > 1e10, rebuild  # δ = 1e-12
+    assert np.isnan(rebuild[4]) or rebuild[4] > 1e15, rebuild  # at the lock
+    nan = np.isnan(got[:, 1])
+    assert nan.any() == nan_near, got
+    assert not np.isnan(got[0]).any()
+    printed = run_programs([snippet("SO3", op, "float64", hex_rows([r])) for r in rows])
+    for row, again in zip(got, printed):
+        assert np.array_equal(again, row, equal_nan=True), (again, row)
+
+
+def check_euler_accurate_to_the_lock(name: str, seq: str, zero: int):
+    """A to_euler that decomposes the matrix by atan2 of its entries (no asin) rebuilds the
+    rotation within 2 eps at δ = 1e-4 … 1e-15 from the lock and exactly at it, where angle
+    ``zero`` (0: α, 2: γ) is the one it sets to 0, the other carrying the reference's α − γ."""
+    op = f"to_euler_{seq}"
+    rows = euler_rows(seq, [[0.7, math.pi / 2 - d, -0.4] for d in (1e-4, 1e-8, 1e-12, 1e-15)])
+    rows = np.vstack([rows, hex_row(ZYX_AT_LOCK if seq == "zyx" else XYZ_AT_LOCK)])
+    got, truth, rebuild = euler_rebuild_eps(name, op, rows)
+    assert np.all(rebuild <= 2), rebuild
+    assert got[4, zero] == 0
+    assert truth.rounded[4, 2] == 0  # the reference's γ = 0: α carries α − γ
+    other = 2 - zero
+    assert abs(got[4, other]) == pytest.approx(abs(truth.rounded[4, 0]), abs=4 * EPS)
+
+
+def check_as_euler_angles_is_outside_the_canonical_range(to_euler):
+    """Why to_euler_zyz is not offered: ``as_euler_angles`` (``to_euler(R)``, the library's
+    zyz angles of the matrix R) returns γ = atan2(z, w) − atan2(−x, y), which leaves [−π, π]:
+    at the reference's rotation zyz(0.7, 1.1, −2.5) it gives γ = −2.5 + 2π, the same rotation
+    (within 4 eps, rebuilt as the harness does) but outside the canonical range."""
+    rows = euler_rows("zyz", [[0.7, 1.1, -2.5]])
+    truth = evaluate("SO3", "to_euler_zyz", [rows], NOTE)
+    got = np.asarray(to_euler(rows), dtype=np.float64).reshape(1, 3)
+    assert truth.rounded[0, 2] == pytest.approx(-2.5, abs=1e-14)
+    assert got[0, 2] > math.pi
+    assert got[0, 2] == pytest.approx(truth.rounded[0, 2] + 2 * math.pi, abs=1e-14)
+    assert metrics.rebuild_errors("to_euler_zyz", got, truth.hi, truth.lo, "float64")[0] < 4

@@ -273,3 +273,9 @@ def test_manifold_defects_past_the_condition_number(name):
         gtsam_lib.snippet, t.convention,
         lambda group, op, inputs: t.run(group, op, inputs, "float64"), programs_output,
         MANIFOLD_DEFECTS[name])
+
+
+def test_ypr_is_accurate_to_the_lock_and_zeroes_the_roll_there():
+    """``Rot3::ypr`` (RQ: atan2 of the entries, no asin) rebuilds the rotation within 2 eps up
+    to 1e-15 from the lock; exactly at it the roll, our γ, is 0 (``euler_lock=third_zero``)."""
+    checks.check_euler_accurate_to_the_lock("gtsam", "zyx", zero=2)

@@ -49,9 +49,17 @@ def test_standard_run_gives_outputs_for_every_offered_case():
     offered = [cr for cr in run.cases if cr.result.skipped is None]
     assert {(cr.case.group, cr.case.op) for cr in offered} == {
         (g, o) for g in jaxlie_lib.GROUPS for o in jaxlie_lib.GROUP_OPS} | {
-        ("SO3", "to_quaternion"), ("SO3", "from_quaternion")}
+        ("SO3", "to_quaternion"), ("SO3", "from_quaternion"), ("SO3", "from_euler_zyx"),
+        ("SO3", "to_euler_zyx")}
     for cr in offered:
         assert cr.result.error is None, f"{cr.result.name}: {cr.result.error}"
+        if cr.case.op == "to_euler_zyx":
+            # the unclamped arcsin's NaN near and at the lock (the test at the end), only there
+            for s in cr.result.summaries:
+                if s.regime not in ("near_lock", "at_lock"):
+                    assert s.failures == 0, f"{cr.result.name} {s.regime}: {s.failure_reasons}"
+                assert set(s.failure_reasons) <= {"nan"}, s.failure_reasons
+            continue
         assert cr.outputs is not None and np.all(np.isfinite(cr.outputs)), cr.result.name
         failures = sum(s.failures for s in cr.result.summaries)
         assert failures == 0, f"{cr.result.name}: {failures} failures"
@@ -230,3 +238,12 @@ def test_manifold_defects_past_the_condition_number(target):
         jaxlie_lib.snippet, CONVENTION,
         lambda group, op, inputs: np.asarray(target.run(group, op, inputs, "float64")),
         lambda sources: programs_output(sources, timeout=300), MANIFOLD_DEFECTS)
+
+
+def test_as_rpy_radians_loses_as_one_over_the_distance_to_the_lock():
+    """``as_rpy_radians`` (of ``SO3.from_matrix(R)``) takes roll and yaw as arctan2 of
+    products that both vanish at the lock and the pitch as an unclamped arcsin: 1/δ eps at δ
+    from the lock, NaN where the arcsin argument rounds past 1, the rotation lost at it."""
+    checks.check_euler_without_a_lock_branch(
+        "jaxlie", "zyx", jaxlie_lib.snippet,
+        lambda sources: programs_output(sources, timeout=300), nan_near=True)

@@ -89,3 +89,10 @@ def test_slerp_evaluate_at_t_one_is_not_the_end_quaternion():
             ["-0x1.86a9fa71d280cp-46", "0x1.af2ab2048f6e7p-1", "-0x1.46a41746b8b23p-2",
              "-0x1.bd444bb1f9f23p-2"],
             ["0x1.0000000000000p+0"]], 5)])
+
+
+def test_as_euler_angles_is_outside_the_canonical_range():
+    import quaternion
+
+    checks.check_as_euler_angles_is_outside_the_canonical_range(
+        lambda R: quaternion.as_euler_angles(quaternion.from_rotation_matrix(R.reshape(-1, 3, 3))))

@@ -30,7 +30,8 @@ from reference.precise import evaluate
 from verify import runner
 from verify.targets.libs import pinocchio_lib
 
-CONVENTION = Convention(tangent_order="rho_phi", quaternion_order="xyzw")
+CONVENTION = Convention(tangent_order="rho_phi", quaternion_order="xyzw",
+                        euler_lock="first_zero")
 
 _run = partial(run_quietly, "pinocchio")
 
@@ -217,3 +218,10 @@ def test_se3_interpolate_inherits_log6():
             "-0x1.3bd6a0a95b462p-30,-0x1.ffc99db75bdcep-1,-0x1.bb35f0e9fc23dp-11,0x0.0p+0,"
             "0x0.0p+0,0x0.0p+0,0x1.0000000000000p+0",
             "0x1.a104af8a9fae6p-3")], 50)])
+
+
+def test_matrix_to_rpy_is_accurate_to_the_lock_and_zeroes_the_yaw_there():
+    """``matrixToRpy`` (Eigen's eulerAngles(2, 1, 0), atan2 of the entries) rebuilds the
+    rotation within 2 eps up to 1e-15 from the lock; exactly at it the yaw, our α, is 0
+    (``euler_lock=first_zero``: Eigen's first angle), the roll carrying α − γ."""
+    checks.check_euler_accurate_to_the_lock("pinocchio", "zyx", zero=0)

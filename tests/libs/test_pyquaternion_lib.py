@@ -31,7 +31,7 @@ from reference.precise import condition_numbers, evaluate
 from verify import runner
 from verify.targets.libs import pyquaternion_lib
 
-CONVENTION = Convention()  # wxyz, the default
+CONVENTION = Convention(euler_lock="any")  # wxyz, the default
 
 _run = partial(run_quietly, "pyquaternion")
 
@@ -62,6 +62,10 @@ def test_standard_run_gives_outputs_for_every_offered_case():
         assert cr.result.error is None, f"{cr.result.name}: {cr.result.error}"
         assert cr.outputs is not None, cr.result.name
         for s in cr.result.summaries:
+            if cr.case.op == "to_euler_xyz" and s.regime in ("near_lock", "at_lock"):
+                # the unclamped arcsin's NaN (the test at the end), only there
+                assert set(s.failure_reasons) <= {"nan"}, s.failure_reasons
+                continue
             assert s.failures == 0, f"{cr.result.name} {s.regime}: {s.failure_reasons}"
     assert_gate_and_report_agree(run, "pyquaternion")
 
@@ -69,7 +73,8 @@ def test_standard_run_gives_outputs_for_every_offered_case():
 def test_snippets_compute_what_the_adapter_computes():
     checks.check_snippets_compute(
         sorted(pyquaternion_lib.EXPRESSIONS), CONVENTION,
-        lambda group, op, point: _run(group, op, point)[0], _snippet, programs_output)
+        lambda group, op, point: _run(group, op, point)[0], _snippet, programs_output,
+        equal_nan=True)  # to_euler_xyz's sampled point is near the lock, where it is NaN
 
 
 def test_axis_angle_raises_where_the_squared_axis_length_is_zero():
@@ -161,3 +166,11 @@ def test_from_axis_angle_leaves_a_nearly_unit_axis_unnormalised(group):
     assert error > 200 * max(kappa, 1.0), f"error {error:.3g} eps, κ {kappa:.3g}"
     (again,) = programs_output([_snippet(group, "from_axis_angle", [axis[0], angle[0]])])
     assert np.array_equal(again, got[0])
+
+
+def test_yaw_pitch_roll_loses_as_one_over_the_distance_to_the_lock():
+    """``yaw_pitch_roll`` (of ``Quaternion(matrix=R)``) takes yaw and roll as atan2 of
+    products that both vanish at the lock and the pitch as an unclamped arcsin: 1/δ eps at δ
+    from the lock, NaN where the arcsin argument rounds past 1, the rotation lost at it."""
+    checks.check_euler_without_a_lock_branch("pyquaternion", "xyz", pyquaternion_lib.snippet,
+                                             programs_output, nan_near=True)

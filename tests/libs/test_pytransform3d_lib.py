@@ -3,6 +3,7 @@ programs, and the defects found, each measured against the reference."""
 
 from __future__ import annotations
 
+import dataclasses
 import sys
 from functools import partial
 
@@ -41,7 +42,35 @@ def test_target_metadata():
 
 
 def test_standard_run_gives_outputs_for_every_offered_case():
-    checks.check_standard_run("pytransform3d", pytransform3d_lib.EXPRESSIONS)
+    from verdict_agreement import assert_gate_and_report_agree
+
+    from verify import runner
+    from verify.metrics import Failure
+
+    run = runner.run("pytransform3d", budget="standard", n=16, progress=False)
+    offered = [cr for cr in run.cases if cr.result.skipped is None]
+    assert {(cr.case.group, cr.case.op) for cr in offered} == set(pytransform3d_lib.EXPRESSIONS)
+    for cr in offered:
+        assert cr.result.error is None, f"{cr.result.name}: {cr.result.error}"
+        assert cr.outputs is not None and np.all(np.isfinite(cr.outputs)), cr.result.name
+        for s in cr.result.summaries:
+            # The only failures: to_euler's β a little past ±π/2 within 1e-7 of the lock
+            # (asserted in test_euler_defects).
+            if cr.case.op.startswith("to_euler_") and s.regime == "near_lock":
+                assert set(s.failure_reasons) <= {Failure.OUT_OF_RANGE}, s.failure_reasons
+            else:
+                assert s.failures == 0, f"{cr.result.name} {s.regime}: {s.failure_reasons}"
+    # The report has no finding class for an output outside the canonical range (the gate
+    # fails those cells, verify.verdict.gate naming the reason): the verdicts are compared on
+    # the other cases.
+    out_of_range = {cr.result.name for cr in offered
+                    if any(s.failure_reasons for s in cr.result.summaries)}
+    assert out_of_range <= {f"SO3.{op}.float64" for _, op in pytransform3d_lib.EXPRESSIONS
+                            if op.startswith("to_euler_")}
+    assert_gate_and_report_agree(
+        dataclasses.replace(run, cases=[cr for cr in run.cases
+                                        if cr.result.name not in out_of_range]),
+        "pytransform3d")
 
 
 def test_snippets_compute_what_the_adapter_computes():
@@ -170,3 +199,35 @@ AXIS_ANGLE_DEFECTS = [
 def test_axis_angle_defects_past_the_condition_number():
     checks.check_defects_past_kappa(pytransform3d_lib.snippet, CONVENTION, _run,
                                     _programs_output, AXIS_ANGLE_DEFECTS)
+
+
+# Euler angles. general_intrinsic_euler_from_active_matrix takes the gimbal-lock branch
+# wherever β is within eps = 1e-7 of the lock (``_constants.eps``): γ = 0 and α from the sum
+# (difference) of the first and third angles, which drops a rotation of about β's distance to
+# the lock (8e7 and 5e8 eps at the quick gate's worst inputs, κ 1). That branch also skips
+# Step 7's "valid_beta" correction, so β = λ + atan2(…) may pass ±π/2: 1.5707963268256
+# (π/2 + 3e-11) at the last input, outside the documented [-pi/2, pi/2].
+EULER_DEFECTS = [
+    ("to_euler_xzy", (
+        "-0x1.940c6b1b6ff9bp-28,-0x1.0000000000000p+0,-0x1.1fb847816b22dp-27,0x1.01dd1374c80ecp-3,"
+        "0x1.03fe42f483162p-27,-0x1.fbece2ea93bd5p-1,0x1.fbece2ea93bd5p-1,-0x1.d9495acac8ce2p-28,"
+        "0x1.01dd1374c80eap-3").split(","), "rebuild", 1e7),
+    ("to_euler_yxz", (
+        "-0x1.7b0de1d7b3100p-5,-0x1.ff739c39d0bcfp-1,0x1.86c0a1a12934ap-25,-0x1.a9097f0c6c6c8p-25,"
+        "-0x1.737bbcfebc827p-25,-0x1.fffffffffffedp-1,0x1.ff739c39d0bcdp-1,-0x1.7b0de1d7b3236p-5,"
+        "-0x1.976490f15f2eap-25").split(","), "rebuild", 1e8),
+    ("to_euler_xyz", (
+        "0x1.0d06412b10e0fp-35,-0x1.bd06af3579d20p-39,0x1.0000000000000p+0,0x1.e07d45a85f0e7p-1,"
+        "0x1.61b0671dc3df2p-2,-0x1.e5b898769c38ep-36,-0x1.61b0671dc3df2p-2,0x1.e07d45a85f0e7p-1,"
+        "0x1.dc17ca41e5b1ep-37").split(","), "range", 1),
+]
+
+
+def test_euler_defects():
+    checks.check_euler_defects(pytransform3d_lib.snippet, CONVENTION, _run, _programs_output,
+                               EULER_DEFECTS)
+
+
+@pytest.mark.parametrize("op", ["to_euler_zyx", "to_euler_zxz"])
+def test_euler_angles_at_the_lock_set_the_third_angle_to_zero(op):
+    checks.check_euler_at_lock(_run, CONVENTION, op, zero=2)

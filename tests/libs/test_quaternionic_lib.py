@@ -111,3 +111,10 @@ def test_slerp_of_nearly_antipodal_quaternions_errs_past_the_condition_number():
             ["0x1.2d1a2a945eb2cp-16", "0x1.fffffffe9dd97p-1", "0x1.0337fef0e2ac9p-30",
              "0x1.1ac69f94aa8ffp-29"],
             ["0x1.4c3eab215bdd9p-1"]], 1e3)])
+
+
+def test_as_euler_angles_is_outside_the_canonical_range():
+    import quaternionic
+
+    checks.check_as_euler_angles_is_outside_the_canonical_range(
+        lambda R: quaternionic.array.from_rotation_matrix(R.reshape(-1, 3, 3)).to_euler_angles)

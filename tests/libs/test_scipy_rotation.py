@@ -123,3 +123,33 @@ def test_from_matrix_reorthogonalises_through_a_quaternion():
     moved = rebuilt[:, :3, :3] != X[:, :3, :3]
     assert moved.any()
     assert np.max(np.abs(rebuilt - X)[:, :3, :3]) < 1e-14
+
+
+# Euler angles. _get_angles treats every β within 1e-7 of the lock ("eps = 1e-7") as locked:
+# the third angle set to 0 and the first to 2·atan2 of the half sum (difference), which drops
+# a rotation of about β's distance to the lock. The quick gate's worst inputs: 8e7 and 4.9e8
+# eps from the rotation (κ 1), and every sequence alike.
+EULER_DEFECTS = [
+    ("to_euler_zyx", (
+        "-0x1.e1febe3e418eep-28,-0x1.769f19b273ff0p-4,0x1.fddaa40520e38p-1,-0x1.9ff295cec403bp-28,"
+        "0x1.fddaa40520e38p-1,0x1.769f19b273fedp-4,-0x1.0000000000000p+0,-0x1.721eedff25d12p-28,"
+        "-0x1.0302414266d52p-27").split(","), "rebuild", 1e7),
+    ("to_euler_zxz", (
+        "0x1.8993985050eb1p-1,-0x1.477a3ca0fdfe7p-1,0x1.f17d975b9fb78p-25,-0x1.477a3ca0fdff4p-1,"
+        "-0x1.8993985050ebap-1,0x1.fbd58b207d098p-28,0x1.55d24c3018a43p-25,-0x1.6efe75c6d936dp-25,"
+        "-0x1.ffffffffffff1p-1").split(","), "rebuild", 1e8),
+]
+
+
+def test_euler_angles_near_the_lock_are_those_of_another_rotation():
+    checks.check_euler_defects(scipy_rotation.snippet, CONVENTION,
+                               lambda group, op, x: resolve_target("scipy").run(
+                                   group, op, x, "float64"),
+                               programs_output, EULER_DEFECTS)
+
+
+@pytest.mark.parametrize("op", ["to_euler_zyx", "to_euler_xzx"])
+def test_euler_angles_at_the_lock_set_the_third_angle_to_zero_without_a_warning(op):
+    checks.check_euler_at_lock(
+        lambda group, o, x: resolve_target("scipy").run(group, o, x, "float64"),
+        CONVENTION, op, zero=2)

@@ -214,3 +214,54 @@ def test_from_axis_angle_snippet_computes_what_the_adapter_computes(target, grou
     got = run_quietly(NAME, group, "from_axis_angle", [x[None, :] for x in inputs])[0]
     assert np.array_equal(_snippet_output(group, "from_axis_angle", inputs), got)
     assert _error_eps(group, "from_axis_angle", inputs, got) < 16
+
+
+# Euler angles, at the quick gate's worst inputs. tr2rpy takes the lock branch where
+# |1 − |R[2, 0]|| < 20 eps (tol=20): 1 − sin β ≈ δ²/2, so every β within δ ≈ 9.4e-8 of ±π/2
+# is treated as locked (roll = 0, yaw from two entries), dropping a rotation of about δ:
+# 4e7 and 5e8 eps, κ 1. tr2eul's test is on |R[0, 2]|, |R[1, 2]| < 20 eps, sin β itself, so
+# its cut-off drops at most ~20 eps: 14 eps at the worst input, and near θ = π it can give a
+# θ outside [0, π].
+EULER_DEFECTS = [
+    ("to_euler_zyx", _split(
+        "-0x1.e1febe3e418eep-28,-0x1.769f19b273ff0p-4,0x1.fddaa40520e38p-1,"
+        "-0x1.9ff295cec403bp-28,0x1.fddaa40520e38p-1,0x1.769f19b273fedp-4,"
+        "-0x1.0000000000000p+0,-0x1.721eedff25d12p-28,-0x1.0302414266d52p-27")[0], "rebuild", 1e7),
+    ("to_euler_yxz", _split(
+        "-0x1.7b0de1d7b3100p-5,-0x1.ff739c39d0bcfp-1,0x1.86c0a1a12934ap-25,"
+        "-0x1.a9097f0c6c6c8p-25,-0x1.737bbcfebc827p-25,-0x1.fffffffffffedp-1,"
+        "0x1.ff739c39d0bcdp-1,-0x1.7b0de1d7b3236p-5,-0x1.976490f15f2eap-25")[0], "rebuild", 1e8),
+    ("to_euler_zyz", _split(
+        "-0x1.1c3af8f01478ap-1,-0x1.a9dc44d631b6ep-1,0x1.8ade17ccc9246p-50,"
+        "-0x1.a9dc44d631b6ep-1,0x1.1c3af8f01478ap-1,-0x1.c536befce36f3p-49,"
+        "0x1.0b5c95d1581c1p-49,-0x1.9fd02f2224bd2p-49,-0x1.0000000000000p+0")[0], "rebuild", 8),
+    # tr2eul's lock branch sets φ = 0 and takes θ = atan2(R[0, 2], R[2, 2]) with no sign
+    # correction: at the reference's rotation of (3, π − 1e-15, 0.5), where R[0, 2] =
+    # cos φ sin θ is −1e-15 (cos 3 < 0), θ comes back −π + 1e-15, outside [0, π].
+    ("to_euler_zyz", _split(
+        "0x1.9a2f7ef858b7dp-1,-0x1.326af0dcfcab1p-1,-0x1.2062041244635p-50,"
+        "-0x1.326af0dcfcab1p-1,-0x1.9a2f7ef858b7dp-1,0x1.48dd2597d7d62p-53,"
+        "-0x1.ff46b2898a9efp-51,0x1.174fba8afb147p-51,-0x1.0000000000000p+0")[0], "range", 1),
+]
+
+
+def test_euler_lock_cutoffs(target):
+    checks.check_euler_defects(
+        lib.snippet, lib._convention(), lambda *a: run_quietly(NAME, *a),
+        lambda sources: programs_output(sources, flags=("-W", "ignore")), EULER_DEFECTS)
+
+
+@pytest.mark.parametrize("op, zero", [("to_euler_zyx", 2), ("to_euler_xyz", 2),
+                                      ("to_euler_yxz", 2), ("to_euler_zyz", 0)])
+def test_euler_angles_at_the_lock_are_the_documented_choice(target, op, zero):
+    # tr2rpy: "we arbitrarily set θ_R = 0" (roll, γ after the reversal); tr2eul: "we
+    # arbitrarily set φ = 0" (α). The two differ, so the target declares euler_lock=any.
+    checks.check_euler_at_lock(lambda *a: run_quietly(NAME, *a), lib._convention(), op, zero)
+
+
+def test_euler_snippets_compute_what_the_adapter_computes(target):
+    keys = sorted(key for key in lib.EXPRESSIONS if "euler" in key[1])
+    checks.check_snippets_compute(
+        keys, lib._convention(), lambda group, op, point: run_quietly(NAME, group, op, point)[0],
+        lambda group, op, rows: lib.snippet(group, op, "float64", checks.hex_rows(rows)),
+        lambda sources: programs_output(sources, flags=("-W", "ignore")))

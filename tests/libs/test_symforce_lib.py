@@ -30,7 +30,7 @@ NAMES = ("symforce", "symforce-eps")
 PIN = Path(__file__).resolve().parents[2] / "envs" / "main" / "symforce.txt"
 EPS = np.finfo(np.float64).eps
 CONVENTION = Convention(tangent_order="phi_rho", quaternion_order="xyzw",
-                        rotation_form="quaternion")
+                        rotation_form="quaternion", euler_lock="any")
 
 
 def _target(name):
@@ -145,3 +145,13 @@ def test_the_default_epsilon_is_what_biases_rot2_to_tangent():
     (got,) = programs_output([symforce_lib.snippet("SO2", "log", "float64", SO2_MEDIUM,
                                                  name="symforce-eps")])
     assert _eps_error("SO2", "log", SO2_MEDIUM, got) <= 16
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_to_yaw_pitch_roll_loses_as_one_over_the_distance_to_the_lock(name):
+    """``Rot3.to_yaw_pitch_roll`` takes yaw and roll as atan2 of quaternion products that both
+    vanish at the lock (no branch there; the pitch's asin argument is clamped, so no NaN):
+    1/δ eps at δ from it, the whole α − γ lost exactly at it (it returns (0, π/2, 0))."""
+    checks.check_euler_without_a_lock_branch(
+        name, "zyx", lambda *a: symforce_lib.snippet(*a, name=name), programs_output,
+        nan_near=False)

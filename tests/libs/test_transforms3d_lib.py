@@ -24,7 +24,7 @@ from reference.precise import evaluate
 from verify import runner
 from verify.targets.libs import transforms3d_lib
 
-CONVENTION = Convention()  # wxyz, the default
+CONVENTION = Convention(euler_lock="first_zero")  # wxyz, the default; mat2euler's lock
 
 _run = partial(run_quietly, "transforms3d")
 _programs_output = partial(programs_output, flags=("-W", "ignore"))
@@ -136,3 +136,42 @@ def test_missing_library_is_named_with_its_pin(monkeypatch):
     monkeypatch.setitem(sys.modules, "transforms3d", None)
     with pytest.raises(LibraryNotInstalled, match=r"transforms3d==0\.4\.2.*make setup"):
         transforms3d_lib.target()
+
+
+# Euler angles. mat2euler takes the lock branch where cy = ‖(M[i, i], M[j, i])‖ ≤ 4 eps
+# (_EPS4), β within about 4 eps of the lock, and drops the rest of the rotation there: a few
+# eps (6.4 at the quick gate's worst input, κ 1; the exemplary stays within 2), a small
+# cut-off, not a lost digit count.
+EULER_DEFECTS = [
+    ("to_euler_xyz", (
+        "-0x1.007ae61abd76bp-51,-0x1.4bb4b75130bfbp-51,-0x1.0000000000000p+0,"
+        "-0x1.9dbfb20ea00b0p-2,0x1.d4584dd1ba28ap-1,-0x1.8f95a06d1594ep-52,"
+        "0x1.d4584dd1ba28ap-1,0x1.9dbfb20ea00b0p-2,-0x1.70a34e01dfca1p-51").split(","),
+     "rebuild", 5),
+]
+
+
+def test_euler_lock_branch_cuts_off_within_four_eps_of_the_lock():
+    checks.check_euler_defects(transforms3d_lib.snippet, CONVENTION, _run, _programs_output,
+                               EULER_DEFECTS)
+
+
+@pytest.mark.parametrize("op", ["to_euler_zyx", "to_euler_zxz"])
+def test_euler_angles_at_the_lock_set_the_first_angle_to_zero(op):
+    checks.check_euler_at_lock(_run, CONVENTION, op, zero=0)
+
+
+@pytest.mark.parametrize("seq", transforms3d_lib.NEGATED_BETA)
+def test_mat2euler_of_odd_proper_sequences_is_outside_the_canonical_range(seq):
+    # Why to_euler of xzx, yxy, zyz is not offered: at the reference's rotation of angles
+    # (0.4, 1.1, −0.7), whose β is in [0, π], mat2euler returns a β in [−π, 0] (the same
+    # rotation, in another range).
+    from transforms3d.euler import euler2mat, mat2euler
+
+    angles = np.array([[0.4, 1.1, -0.7]])
+    R = evaluate("SO3", f"from_euler_{seq}", [angles], CONVENTION).rounded
+    assert normwise_eps(euler2mat(*angles[0], axes=f"r{seq}").reshape(1, 9),
+                        evaluate("SO3", f"from_euler_{seq}", [angles], CONVENTION)) < 4
+    alpha, beta, gamma = mat2euler(R[0].reshape(3, 3), axes=f"r{seq}")
+    assert -np.pi <= beta < 0
+    assert ("SO3", f"to_euler_{seq}") not in transforms3d_lib.EXPRESSIONS

@@ -200,11 +200,23 @@ def _double_cover(group: str, op: str, conv: Convention, got: np.ndarray,
                   want: np.ndarray) -> np.ndarray:
     """``got`` with each quaternion turned to the sign of ``want``'s (q and −q are one
     rotation) and, for SO(3)/S³ Log, each other-branch output φ(1 − 2π/θ) mapped back to φ, so
-    that only a wrong convention, not the double cover, shows as a mismatch."""
+    that only a wrong convention, not the double cover, shows as a mismatch. Euler angles that
+    rebuild the reference's rotation are taken as the reference's: the other decomposition
+    (α ± π, π − β or −β, γ ± π: another canonical range) and any split of α ± γ at the lock
+    are the same rotation; the range and the lock choice are the gate's to judge."""
     from reference import ops as catalogue
 
     kind = catalogue.op(group, op).output
     out = np.array(got, np.float64, copy=True)
+    if kind == "euler":
+        from reference import euler
+        from verify.exemplary.euler import from_euler
+
+        rebuild = from_euler(euler.sequence_of_op(op).name)
+        with np.errstate(invalid="ignore"):
+            same = np.linalg.norm(rebuild(out) - rebuild(np.asarray(want, np.float64)),
+                                  axis=1) <= TOLERANCE
+        out[same] = want[same]
     if kind == "quaternion" or (kind == "element" and (
             group == "S3" or (group in ("SE3", "Sim3") and conv.rotation_form == "quaternion"))):
         flip = np.sum(out[:, :4] * want[:, :4], axis=1) < 0
@@ -228,10 +240,11 @@ def _relerrs(got: np.ndarray, want: np.ndarray) -> np.ndarray:
 
 
 def _generic_rows(group: str, regimes, labels: dict, tangents: np.ndarray, n: int) -> np.ndarray:
-    """Up to ``n`` rows of a draw with a ``medium`` angle, in draw order: first those whose λ
-    is generic too (Sim(3)), then those whose translation is; the first ``n`` rows when no
-    angle is medium."""
-    medium = np.flatnonzero(np.asarray(regimes) == "medium")
+    """Up to ``n`` rows of a draw with a ``medium`` angle (for Euler angles: a ``generic`` β,
+    far from the lock, where only one answer is in the canonical ranges), in draw order: first
+    those whose λ is generic too (Sim(3)), then those whose translation is; the first ``n``
+    rows when no angle is medium."""
+    medium = np.flatnonzero(np.isin(np.asarray(regimes), ("medium", "generic")))
     if medium.size == 0:
         return np.arange(min(n, len(regimes)))
     score = np.zeros(medium.size, np.int64)
@@ -244,15 +257,16 @@ def _generic_rows(group: str, regimes, labels: dict, tangents: np.ndarray, n: in
 
 
 def _exp_at(source, rows: np.ndarray) -> np.ndarray:
-    """The rounded reference Exp of ``source``'s tangents at ``rows``; zeros elsewhere (rows
+    """The rounded reference Exp of ``source``'s tangents at ``rows`` (its own op: Exp, or
+    from_euler of the Euler angles a to_euler's rotations come from); zeros elsewhere (rows
     that are drawn but not used: a subnormal θ alone can take the reference seconds)."""
     from reference import ops as catalogue
 
     c = source.case
     tangents = source.inputs[0]
-    out = np.zeros((len(tangents), catalogue.output_size(c.group, "exp", c.convention)),
+    out = np.zeros((len(tangents), catalogue.output_size(c.group, c.op, c.convention)),
                    np.dtype(c.dtype))
-    out[rows] = _reference(c.group, "exp", [tangents[rows]], c.convention)
+    out[rows] = _reference(c.group, c.op, [tangents[rows]], c.convention)
     return out
 
 

@@ -31,6 +31,18 @@ SO3   exp, log      ``Rot3.Expmap(a).matrix()``, ``Rot3.Logmap(Rot3(R))``
       to_quaternion ``Rot3(R).toQuaternion()`` → [w, x, y, z] (Eigen's matrix → quaternion; w
                     may come out negative: the metric accepts ±q and counts sign flips)
       from_quaternion ``Rot3.Quaternion(w, x, y, z).matrix()``
+      from_euler_zyx ``Rot3.Ypr(y, p, r).matrix()``: ``Rot3.h``: ``Ypr(y, p, r)`` is
+                    ``RzRyRx(r, p, y)``, R = Rz(y) Ry(p) Rx(r) (``RzRyRx``: "Rotations around
+                    Z, Y, then X axes"), our zyx in its own angle order
+      to_euler_zyx  ``Rot3(R).ypr()`` ("a vector containing ypr s.t. R = Rot3::Ypr(y,p,r)"):
+                    ``xyz()`` reversed, from ``RQ`` (``Rot3.cpp``): x = −atan2(−R₂₁, R₂₂),
+                    then y and z by atan2 of the entries of R·Rx(−x) and R·Rx(−x)·Ry(−y), no
+                    asin: principal ranges, and at the lock (R₂₁ = R₂₂ = 0) x, the roll, our
+                    γ, is −atan2(−0, 0) = 0 (``euler_lock=third_zero``). Not offered otherwise:
+                    ``RzRyRx(x, y, z)`` is the same zyx (one mapping per op: ``Ypr``, the
+                    catalogue's angle order), ``rpy()``/``xyz()`` the same angles reversed;
+                    GTSAM has no other sequence as one call (``Rx``/``Ry``/``Rz`` products are
+                    compositions)
 SE3   exp, log      ``Pose3.Expmap(a).matrix()``, ``Pose3.Logmap(Pose3(X))``
       jr, jr_inv    ``Pose3.ExpmapDerivative(a)``, ``Pose3.LogmapDerivative(a)`` (right side:
                     the conformance check confirms it)
@@ -137,6 +149,9 @@ EXPRESSIONS: dict[tuple[str, str], str] = {
     ("SO3", "to_quaternion"): "[(q := gtsam.Rot3(a.reshape(3, 3)).toQuaternion()).w(), q.x(), "
                               "q.y(), q.z()]",
     ("SO3", "from_quaternion"): "gtsam.Rot3.Quaternion(a[0], a[1], a[2], a[3]).matrix()",
+    # Euler angles: Rot3::Ypr(y, p, r) and Rot3::ypr() (see the module docstring).
+    ("SO3", "from_euler_zyx"): "gtsam.Rot3.Ypr(a[0], a[1], a[2]).matrix()",
+    ("SO3", "to_euler_zyx"): "gtsam.Rot3(a.reshape(3, 3)).ypr()",
     ("SE3", "exp"): "gtsam.Pose3.Expmap(a).matrix()",
     ("SE3", "log"): "gtsam.Pose3.Logmap(gtsam.Pose3(a.reshape(4, 4)))",
     ("SE3", "jr"): "gtsam.Pose3.ExpmapDerivative(a)",
@@ -202,7 +217,10 @@ IMPORTS = "import gtsam"
 
 # wxyz: Rot3.Quaternion(w, x, y, z); R_t_sinv: Similarity3::matrix() is [R t; 0 1/s];
 # tangent order: Pose3/Similarity3 [ω, v(, λ)] (phi_rho), Pose2 [x, y, θ] (rho_phi).
-_CONVENTION = {"quaternion_order": "wxyz", "sim3_matrix": "R_t_sinv", "rotation_form": "matrix"}
+# Euler (Rot3::ypr, RQ in Rot3.cpp): atan2 only, so principal ranges; γ (x, the roll) = 0 at
+# the lock, the default choice.
+_CONVENTION = {"quaternion_order": "wxyz", "sim3_matrix": "R_t_sinv", "rotation_form": "matrix",
+               "euler_range": "principal", "euler_lock": "third_zero"}
 
 
 def _library(adapter: Adapter, groups: set[str], tangent_order: str) -> Library:

@@ -39,6 +39,21 @@ Jacobian), so jl, jr, their inverses and V are not offered. Every batched functi
 ``jax.jit(jax.vmap(f))`` of the per-point ``f``; jit compilation happens on the first call of
 each (op, dtype, batch size).
 
+Euler angles: SO3 from_euler_zyx is ``SO3.from_rpy_radians(roll, pitch, yaw).as_matrix()``
+("Uses the ZYX mobile robot convention": ``from_z_radians(yaw) @ from_y_radians(pitch) @
+from_x_radians(roll)``, R = Rz(yaw) Ry(pitch) Rx(roll), our zyx with the angles reversed by the
+adapter), and to_euler_zyx ``SO3.from_matrix(R).as_rpy_radians()`` reversed back to (yaw, pitch,
+roll). jaxlie computes on quaternions: the three axis rotations are multiplied as quaternions
+and ``as_matrix()`` is its public way to a matrix; the matrix comes in through
+``from_matrix`` (Day's method), as for every other SO3 op here. ``as_rpy_radians``: roll and
+yaw ``arctan2`` of quaternion products, pitch ``arcsin(2(q0 q2 − q3 q1))`` unclamped: principal
+ranges, no branch at the lock (``euler_lock=any``). Found (tests/libs/test_jaxlie_lib.py): the
+two arctan2 take quotients of products that both vanish at the lock, so the rotation rebuilt
+is off by about 1/δ eps at δ from it (1e4 eps at 1e-4, 1.3e14 at 1e-15; κ 1), the arcsin is NaN
+where its argument rounds past 1 (7 of 33 near-lock points in the quick gate, 1 of 8 at it),
+and exactly at the lock roll and yaw are arctan2 of rounding noise (9.6e15 eps); the same law
+gives 17.8 eps at a generic point 0.07 from the lock. float32 alike (2.3e7 eps near the lock).
+
 Derivatives (``Target.add_derivative``, checked by ``verify.autodiff``): reverse mode,
 ``jax.jacrev``, of the same per-point functions: d Exp(τ)/dτ in the element layout above, and
 d/dδ Log(X · Exp(δ)) at δ = 0 with jaxlie's ``manifold.rplus`` (X @ exp(δ)) inside.
@@ -62,8 +77,10 @@ ADAPTERS = [Adapter("jaxlie", __name__, "target", "jaxlie", env="main",
 REQUIREMENT = ["jaxlie==1.5.0", "jax==0.10.2", "jaxlib==0.10.2"]
 FILES = "envs/main/jaxlie.txt"
 
+# as_rpy_radians: roll and yaw from arctan2, pitch arcsin (principal ranges); no branch at the
+# lock (jaxlie/_so3.py compute_roll/pitch/yaw_radians), so no choice there to check.
 CONVENTION = Convention(tangent_order="rho_phi", quaternion_order="wxyz",
-                        rotation_form="quaternion")
+                        rotation_form="quaternion", euler_range="principal", euler_lock="any")
 
 GROUPS = ("SO2", "SE2", "SO3", "SE3", "S3")
 GROUP_OPS = ("exp", "log", "adjoint", "compose", "inverse", "act", "rplus", "rminus")
@@ -118,6 +135,11 @@ def point_functions(jnp, jaxlie, group: str) -> dict[str, object]:
     if group == "SO3":
         fns["to_quaternion"] = lambda x: to_obj(x).wxyz
         fns["from_quaternion"] = lambda q: jaxlie.SO3(q).as_matrix().reshape(9)
+        # from_rpy_radians(roll, pitch, yaw) = from_z(yaw) @ from_y(pitch) @ from_x(roll):
+        # our zyx with the angles reversed; as_rpy_radians() the same, reversed back.
+        fns["from_euler_zyx"] = lambda e: jaxlie.SO3.from_rpy_radians(
+            e[2], e[1], e[0]).as_matrix().reshape(9)
+        fns["to_euler_zyx"] = lambda x: jnp.stack(to_obj(x).as_rpy_radians()[::-1])
     return fns
 
 
@@ -179,12 +201,16 @@ _SNIPPET_EXPR = {
     "rminus": "jaxlie.manifold.rminus({obj}(a[1]), {obj}(a[0]))",
     "to_quaternion": "{obj}(a[0]).wxyz",
     "from_quaternion": "jaxlie.SO3(jnp.asarray(a[0])).as_matrix().reshape(9)",
+    "from_euler_zyx": "jaxlie.SO3.from_rpy_radians(*jnp.asarray(a[0])[::-1]).as_matrix()"
+                      ".reshape(9)",
+    "to_euler_zyx": "jnp.stack({obj}(a[0]).as_rpy_radians()[::-1])",
 }
+SO3_ONLY = ("to_quaternion", "from_quaternion", "from_euler_zyx", "to_euler_zyx")
 
 
 def snippet(group: str, op: str, dtype: str, inputs_hex: list[list[str]]) -> str:
     """A self-contained jaxlie program that recomputes one point and prints its output as hex."""
-    if op not in _SNIPPET_EXPR or group not in GROUPS:
+    if op not in _SNIPPET_EXPR or group not in GROUPS or (op in SO3_ONLY and group != "SO3"):
         raise ValueError(f"jaxlie adapter offers no {group}.{op}")
     cls = "SO3" if group == "S3" else group
     if group in MATRIX_DIM:

@@ -64,6 +64,17 @@ ops only S³ interpolate (``slerp_evaluate``, which flips to the shorter arc); n
 ``quaternion.slerp`` is a time-series resampler (``slerp(R1, R2, t1, t2, t_out)``), the same
 function on other arguments.
 
+Euler angles: SO3 from_euler_zyz is
+``quaternion.as_rotation_matrix(quaternion.from_euler_angles(e))``: its docstring says
+"R = exp(alpha*z/2) * exp(beta*y/2) * exp(gamma*z/2)", R = Rz(α) Ry(β) Rz(γ), our zyz in its
+own angle order. The library makes quaternions, and the conversion to a matrix is its
+documented way there, as for SO3 exp and from_quaternion above. It passes the quick gate
+(within 2 eps of the reference's rotation in every regime). to_euler_zyz is not offered:
+``as_euler_angles`` returns α = atan2(z, w) + atan2(−x, y) and
+γ = atan2(z, w) − atan2(−x, y), each in [−2π, 2π], not the canonical [−π, π] (the docstring
+states no range;
+``test_as_euler_angles_is_outside_the_canonical_range`` shows one), so it is not our op.
+
 The adapter does no arithmetic: each op is the expression in ``EXPRESSIONS``, evaluated on the
 input batches, its output only reshaped. ``snippet`` prints the same expression as a program.
 """
@@ -94,6 +105,10 @@ EXPRESSIONS: dict[tuple[str, str], str] = {
     ("SO3", "log"): f"quaternion.as_rotation_vector({_R0})",
     ("SO3", "to_quaternion"): f"quaternion.as_float_array({_R0})",
     ("SO3", "from_quaternion"): f"quaternion.as_rotation_matrix({_Q0}).reshape(-1, 9)",
+    # from_euler_angles: "R = exp(alpha*z/2) * exp(beta*y/2) * exp(gamma*z/2)", our zyz
+    # (see the module docstring).
+    ("SO3", "from_euler_zyz"):
+        "quaternion.as_rotation_matrix(quaternion.from_euler_angles(x0)).reshape(-1, 9)",
     ("S3", "exp"): "quaternion.as_float_array(quaternion.from_rotation_vector(x0))",
     ("S3", "log"): f"quaternion.as_rotation_vector({_Q0})",
     ("S3", "compose"): f"quaternion.as_float_array({_Q0} * {_Q1})",

@@ -28,6 +28,16 @@ SO3  exp              ``pin.exp3(p)``: Rodrigues' formula with θ² = ‖φ‖²
                       its sign as Eigen returns it
      from_quaternion  ``Q(q).toRotationMatrix()``: Eigen's formula for a unit quaternion (no
                       normalisation)
+     from_euler_zyx   ``pin.rpy.rpyToMatrix(e[2], e[1], e[0])``: ``src/math/rpy.hxx``: "Given
+                      r, p, y, the rotation is given as R = R_z(y)R_y(p)R_x(r)", our zyx with
+                      the angles reversed by the adapter; computed as the product of three
+                      ``AngleAxis`` (quaternions), then ``toRotationMatrix``
+     to_euler_zyx     ``pin.rpy.matrixToRpy(R)[::-1]`` (reversed back to (y, p, r)): Eigen's
+                      ``R.eulerAngles(2, 1, 0).reverse()``, then moved into the ranges that
+                      ``rpy.hxx`` guarantees, "r∈[−π,π] p∈[−π/2,π/2] y∈[−π,π], unlike Eigen's
+                      eulerAngles() function" (``euler_range=principal``); at the lock Eigen
+                      takes its first angle, the yaw, as atan2(R₁₀, R₀₀) of two zeros, 0, and
+                      puts the whole rotation in the roll: our α = 0, ``euler_lock=first_zero``
 SE3  exp              ``pin.exp6(p).homogeneous``: the tangent is a ``Motion`` [v; ω], linear
                       part first: ``tangent_order=rho_phi``
      log              ``pin.log6(M(p)).vector`` ([v; ω])
@@ -123,6 +133,10 @@ EXPRESSIONS: dict[tuple[str, str], str] = {
     ("SO3", "jr_inv_log"): "pin.Jlog3(p.reshape(3, 3))",
     ("SO3", "to_quaternion"): "pin.Quaternion(p.reshape(3, 3)).coeffs()",
     ("SO3", "from_quaternion"): "pin.Quaternion(p).toRotationMatrix()",
+    # Euler angles: pinocchio.rpy, R = Rz(y) Ry(p) Rx(r) from (r, p, y): our zyx with the
+    # angles reversed (see the module docstring).
+    ("SO3", "from_euler_zyx"): "pin.rpy.rpyToMatrix(p[2], p[1], p[0])",
+    ("SO3", "to_euler_zyx"): "pin.rpy.matrixToRpy(p.reshape(3, 3))[::-1]",
     ("SE3", "exp"): "pin.exp6(p).homogeneous",
     ("SE3", "log"): f"pin.log6({_M}).vector",
     ("SE3", "jr"): "pin.Jexp6(p)",
@@ -151,5 +165,9 @@ EXPRESSIONS: dict[tuple[str, str], str] = {
 LIBRARY = Library(
     ADAPTERS[0], REQUIREMENT, FILES, IMPORTS, EXPRESSIONS, per_point=True, label="Pinocchio",
     # Motion [v; ω]; Quaternion coeffs xyzw; the bindings are compiled for double.
-    convention_fields={"tangent_order": "rho_phi", "quaternion_order": "xyzw"})
+    convention_fields={"tangent_order": "rho_phi", "quaternion_order": "xyzw",
+                       # matrixToRpy: "r∈[−π,π] p∈[−π/2,π/2] y∈[−π,π]" (src/math/rpy.hxx);
+                       # at the lock Eigen's eulerAngles(2, 1, 0) sets its first angle, the
+                       # yaw, to 0
+                       "euler_range": "principal", "euler_lock": "first_zero"})
 target, snippet, _convention = LIBRARY.target, LIBRARY.snippet, LIBRARY.convention

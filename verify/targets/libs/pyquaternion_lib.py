@@ -26,6 +26,18 @@ SO3  exp              ``Quaternion(axis=p, angle=math.hypot(*p)).rotation_matrix
                       rtol 1e-5, atol 1e-8)
      from_quaternion  ``Quaternion(q).rotation_matrix`` (it normalises q in place when
                       ``abs(1 − ‖q‖²) ≥ 1e-14``, then forms Q(q) Q̄(q)ᵀ)
+     to_euler_xyz     ``Quaternion(matrix=R).yaw_pitch_roll[::-1]``: pyquaternion has Euler
+                      angles only as this property of a Quaternion, and ``Quaternion(matrix=R)``
+                      is its documented constructor from a matrix (as for log and
+                      to_quaternion), so the pair is the library's one way. Its docstring calls
+                      the angles "intrinsic Tait-Bryan angles following the z-y'-x'' convention"
+                      but then says "The resulting rotation_matrix would be R = R_x(roll)
+                      R_y(pitch) R_z(yaw)", and the code (pitch = arcsin(2(wy + zx))) is the
+                      latter: our xyz at (roll, pitch, yaw), reversed by the adapter (the
+                      conformance run confirms it; the z-y′-x″ reading is an O(1) error).
+                      Ranges: yaw, roll "in the range [-pi, pi]" (atan2), pitch arcsin
+                      (principal); no branch at the lock (``euler_lock=any``). There is no
+                      Euler → Quaternion constructor, so no from_euler
 S3   exp              ``Quaternion.exp(Quaternion(vector=p / 2)).elements``: ``Quaternion.exp``
                       is the quaternion exponential exp(w)(cos‖v‖, sin‖v‖ v/‖v‖) (its source),
                       so the exponential of the pure quaternion (0, φ/2) is the unit quaternion
@@ -62,6 +74,13 @@ Found (tests/libs/test_pyquaternion_lib.py; figures from ``lieverify check pyqua
 - ``Quaternion.log``'s angle arccos(w/‖q‖): S³ and SO(3) Log of every rotation by θ ≤ 2e-8 is
   0 (4.5e15 eps in the tiny and small regimes, 2e11 in the subnormal one), and it loses 1/θ at
   moderate angles (7.1e3 eps for S³, 7.9e3 for SO(3) in the medium regime; θ ≈ 0.03, κ < 300).
+
+- ``yaw_pitch_roll``: yaw and roll are atan2 of products that both vanish at the lock, so the
+  rotation rebuilt is off by about 1/δ eps at δ from the lock (5.7e7 eps at 1e-8, 7e14 near
+  1e-15; κ 1); the pitch's arcsin is unclamped, NaN where its argument rounds past 1 (5 of 33
+  near-lock points, 3 of 8 at it); exactly at the lock (the test's point) it returns
+  (0, π/2, 0), the whole α − γ lost (2.9e15 eps). In the generic regime 8.9 eps at a point
+  0.28 from the lock.
 
 An exception the library raises (the axis–angle constructor's zero axis) is not caught: the
 case fails as a whole, as with every other adapter, and the report isolates the input that
@@ -103,6 +122,9 @@ EXPRESSIONS: dict[tuple[str, str], str] = {
     ("SO3", "log"): f"2 * Quaternion.log(q if {_FROM_R}.scalar >= 0 else -q).vector",
     ("SO3", "to_quaternion"): "Quaternion(matrix=p.reshape(3, 3)).elements",
     ("SO3", "from_quaternion"): "Quaternion(p).rotation_matrix",
+    # yaw_pitch_roll of R = Rx(roll) Ry(pitch) Rz(yaw): our xyz, the angles reversed (see
+    # the module docstring).
+    ("SO3", "to_euler_xyz"): "Quaternion(matrix=p.reshape(3, 3)).yaw_pitch_roll[::-1]",
     ("S3", "exp"): "Quaternion.exp(Quaternion(vector=p / 2)).elements",
     ("S3", "log"): "2 * Quaternion.log(Quaternion(p if p[0] >= 0 else -p)).vector",
     ("S3", "compose"): "(Quaternion(p) * Quaternion(v)).elements",
@@ -117,5 +139,8 @@ EXPRESSIONS: dict[tuple[str, str], str] = {
 LIBRARY = Library(
     ADAPTERS[0], REQUIREMENT, FILES, IMPORTS, EXPRESSIONS, per_point=True,
     # q = hstack((scalar, vector)); every entry goes through float().
-    convention_fields={"quaternion_order": "wxyz"})
+    convention_fields={"quaternion_order": "wxyz",
+                       # yaw_pitch_roll: yaw, roll "in the range [-pi, pi]", pitch arcsin;
+                       # no branch at the lock (pyquaternion/quaternion.py)
+                       "euler_range": "principal", "euler_lock": "any"})
 target, snippet, _convention = LIBRARY.target, LIBRARY.snippet, LIBRARY.convention

@@ -24,6 +24,15 @@ S3   exp              ``pr.quaternion_from_compact_axis_angle(φ)``
 SO3, S3 from_axis_angle  ``pr.matrix_from_axis_angle([u, θ])``, ``pr.quaternion_from_axis_angle``
      to_axis_angle    ``pr.axis_angle_from_matrix(R)``, ``pr.axis_angle_from_quaternion(q)``
                       ((u, θ), θ ∈ [0, π] through ``norm_axis_angle``: our layout)
+SO3  from_euler_<seq> ``pr.matrix_from_euler(e, i, j, k, extrinsic=False)``, (i, j, k) the axis
+                      indices of <seq> ("0: x, 1: y, 2: z"), the 12 sequences: intrinsic, "Rotation
+                      angles in radians about the axes i, j, k in this order", the catalogue's
+                      <seq>. ``extrinsic=True`` is the same rotations with the axes and the
+                      angles reversed (the function swaps them and computes the other): not
+                      offered twice
+     to_euler_<seq>   ``pr.euler_from_matrix(R, i, j, k, extrinsic=False)`` (Shuster and
+                      Markley's method through ``general_intrinsic_euler_from_active_matrix``;
+                      ``strict_check`` at its default, as for every op here)
 SE3  exp              ``pt.transform_from_exponential_coordinates(τ)``
      log              ``pt.exponential_coordinates_from_transform(X)``
      jl, jl_inv       ``pt.left_jacobian_SE3(τ)``, ``pt.left_jacobian_SE3_inv(τ)``
@@ -42,7 +51,11 @@ Conventions: exponential coordinates are (ω₁, ω₂, ω₃, v₁, v₂, v₃)
 are related to rotation" (``left_jacobian_SE3`` docstring): tangent order ``phi_rho``; the SE(3)
 left Jacobian is [[J, 0], [Q, J]] in that order (the same docstring, Barfoot and Furgale's Q),
 our J_l. Quaternions are (w, x, y, z) ("Unit quaternion to represent rotation: (w, x, y, z)",
-``quaternion_from_axis_angle``). Elements are 4×4 matrices.
+``quaternion_from_axis_angle``). Elements are 4×4 matrices. Euler angles (``euler_from_matrix``
+docstring): "The first and last angle are normalized to [-pi, pi]. The middle angle is
+normalized to either [0, pi] (proper Euler angles) or [-pi/2, pi/2] (Cardan / Tait-Bryan
+angles)": ``euler_range`` ``principal``; at the lock "Step 6 - Handle gimbal locks ... gamma =
+0.0" (its source), the third angle of the intrinsic sequence: ``euler_lock`` ``third_zero``.
 
 Input checks that change nothing here: ``check_matrix``/``check_transform`` (called by default,
 ``strict_check=True``) raise for a matrix farther than 1e-6 from orthonormal, which no sampled
@@ -58,11 +71,15 @@ dtypes: float64 only: every ``check_*`` function converts its input with
 
 Not offered: SO(3) compose, inverse, act, adjoint (pytransform3d has no functions for them
 beyond numpy's ``@`` and ``.T``), S³ Jacobians and adjoint (those of SO(3)), SO(2), SE(2),
-Sim(3); ⊕/⊖ (no functions); ``pq_slerp`` and ``dual_quaternion_sclerp`` (see EXPRESSIONS).
+Sim(3); ⊕/⊖ (no functions); ``pq_slerp`` and ``dual_quaternion_sclerp`` (see EXPRESSIONS);
+``quaternion_from_euler``/``euler_from_quaternion`` (quaternions; the catalogue's Euler ops are
+matrices) and the deprecated per-sequence functions (``matrix_from_euler_xyz``,
+``intrinsic_euler_xyz_from_active_matrix``, …: the same rotations, one mapping per op).
 """
 
 from __future__ import annotations
 
+from reference.euler import SEQUENCES
 from verify.targets.libs import Adapter
 from verify.targets.libs._expressions import Library
 
@@ -137,11 +154,20 @@ EXPRESSIONS: dict[tuple[str, str], str] = {
         "[pr.quaternion_from_axis_angle(np.r_[u, a]) for u, a in zip(x0, x1)]",
     ("S3", "to_axis_angle"): "[pr.axis_angle_from_quaternion(q) for q in x0]",
 }
+# Euler angles: the general functions with the sequence's axis indices, intrinsic.
+for _seq in SEQUENCES:
+    _axes = ", ".join(str("xyz".index(c)) for c in _seq)
+    EXPRESSIONS[("SO3", f"from_euler_{_seq}")] = (
+        f"[pr.matrix_from_euler(e, {_axes}, extrinsic=False) for e in x0]")
+    EXPRESSIONS[("SO3", f"to_euler_{_seq}")] = (
+        f"[pr.euler_from_matrix(m.reshape(3, 3), {_axes}, extrinsic=False) for m in x0]")
 
 LIBRARY = Library(
     ADAPTERS[0], REQUIREMENT, FILES, IMPORTS, EXPRESSIONS,
     # phi_rho: (omega, v) theta; wxyz: (w, x, y, z); 4x4 matrices; every check_* converts to
-    # float64. See the docstring.
+    # float64. Euler angles: euler_from_matrix's "normalized to [-pi, pi] ... [0, pi] ...
+    # [-pi/2, pi/2]" and "gamma = 0.0" at the lock. See the docstring.
     convention_fields={"tangent_order": "phi_rho", "quaternion_order": "wxyz",
-                       "rotation_form": "matrix"})
+                       "rotation_form": "matrix", "euler_range": "principal",
+                       "euler_lock": "third_zero"})
 target, snippet, _convention = LIBRARY.target, LIBRARY.snippet, LIBRARY.convention

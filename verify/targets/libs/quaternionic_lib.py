@@ -64,6 +64,17 @@ Not offered: Jacobians, SE(3), Sim(3), SO(2), SE(2) (none in the library); SO(3)
 inverse and act of matrices (the library works on quaternions). Of the manifold ops only S³
 slerp (``quaternionic.slerp``, the arc as given); no ⊕/⊖.
 
+Euler angles: SO3 from_euler_zyz is
+``quaternionic.array.from_euler_angles(e).to_rotation_matrix``: its docstring says
+"R = exp(alpha*z/2) * exp(beta*y/2) * exp(gamma*z/2)", R = Rz(α) Ry(β) Rz(γ), our zyz in its
+own angle order. The library makes quaternions, and the conversion to a matrix is its
+documented way there, as for SO3 exp and from_quaternion above. It passes the quick gate
+(within 2 eps of the reference's rotation in every regime). to_euler_zyz is not offered:
+``to_euler_angles`` returns α = atan2(z, w) + atan2(−x, y) and
+γ = atan2(z, w) − atan2(−x, y), each in [−2π, 2π], not the canonical [−π, π] (the docstring
+states no range;
+``test_as_euler_angles_is_outside_the_canonical_range`` shows one), so it is not our op.
+
 The adapter does no arithmetic: each op is the expression in ``EXPRESSIONS``, evaluated on the
 input batches, its output only reshaped. ``snippet`` prints the same expression as a program.
 """
@@ -94,6 +105,10 @@ EXPRESSIONS: dict[tuple[str, str], str] = {
     ("SO3", "log"): f"{_R0}.to_rotation_vector",
     ("SO3", "to_quaternion"): f"{_R0}.ndarray",
     ("SO3", "from_quaternion"): f"{_A0}.to_rotation_matrix.reshape(-1, 9)",
+    # from_euler_angles: "R = exp(alpha*z/2) * exp(beta*y/2) * exp(gamma*z/2)", our zyz
+    # (see the module docstring).
+    ("SO3", "from_euler_zyz"):
+        "quaternionic.array.from_euler_angles(x0).to_rotation_matrix.reshape(-1, 9)",
     ("S3", "exp"): "quaternionic.array.from_rotation_vector(x0).ndarray",
     ("S3", "log"): f"{_A0}.to_rotation_vector",
     ("S3", "compose"): f"({_A0} * {_A1}).ndarray",

@@ -57,7 +57,13 @@ dtypes: float64 only: ``exp``, ``log``, ``to_matrix`` and ``inverse`` allocate f
 Not offered: SO(3) Exp, Log, compose, inverse, act of matrices (rowan works on quaternions; a
 user converts with ``from_matrix``/``to_matrix``), Jacobians, SE(3). ``to_axis_angle`` is not
 S3.to_axis_angle: its angle is 2·arccos(w) ∈ [0, 2π] with no w ≥ 0 flip (the quaternion's own
-angle), and at angle 0 it returns the axis 0, not a unit axis.
+angle), and at angle 0 it returns the axis 0, not a unit axis. ``from_euler``/``to_euler``
+(12 sequences, intrinsic or extrinsic) convert between Euler angles and *quaternions*, while
+the catalogue's SO3.from_euler/to_euler are Euler angles ↔ matrices: offering them would
+compose two functions (``to_matrix(from_euler(…))``, ``to_euler(from_matrix(R))``, the latter
+through ``eigh``), which rowan does not document as its matrix route, so they are not offered.
+(``to_euler`` itself reads a proper sequence's β by ``arccos`` of a matrix entry, locked where
+``np.isclose(sin β, 0, atol=1e-3)``.)
 
 The adapter does no arithmetic: each op is the expression in ``EXPRESSIONS``, evaluated on the
 input batches, its output only reshaped. ``snippet`` prints the same expression as a program.

@@ -20,6 +20,18 @@ S3   exp              ``Rotation.from_rotvec(φ).as_quat()``: the quaternion of 
      compose          ``(Rotation.from_quat(p) * Rotation.from_quat(q)).as_quat()``
      inverse          ``Rotation.from_quat(q).inv().as_quat()``
      act              ``Rotation.from_quat(q).apply(v)``
+SO3  from_euler_<seq> ``Rotation.from_euler("<SEQ>", angles).as_matrix()``, for the 12
+                      sequences; the upper-case name is scipy's intrinsic sequence ("{'X', 'Y',
+                      'Z'} for intrinsic rotations", the ``from_euler`` docstring), the
+                      catalogue's ``<seq>`` with the angles in the same order. The lower-case
+                      (extrinsic) spellings are the same rotations with the angles reversed and
+                      are not offered a second time
+     to_euler_<seq>   ``Rotation.from_matrix(R).as_euler("<SEQ>", suppress_warnings=True)``:
+                      the matrix becomes a quaternion (as for every op on an element) and the
+                      angles come from it by Bernardes and Viollet's method (the ``as_euler``
+                      docstring). ``suppress_warnings=True`` only silences the "Gimbal lock
+                      detected" ``UserWarning`` (the computation is the same; a warning per
+                      batch would be noise, and under ``-W error`` an exception)
 SE3  exp              ``RigidTransform.from_exp_coords(τ).as_matrix()``
      log              ``RigidTransform.from_matrix(X).as_exp_coords()``
      compose          ``(RigidTransform.from_matrix(A) * RigidTransform.from_matrix(B))``
@@ -33,6 +45,11 @@ Conventions (declared in ``target()``): quaternions are scalar-last [x, y, z, w]
 [rx, ry, rz, vx, vy, vz], rotation first (``RigidTransform.from_exp_coords`` docstring: "The
 first 3 encode rotation ... the last 3 encode translation"): tangent order ``phi_rho``, and its
 map is expm of the 4×4 algebra matrix, our SE(3) Exp. Elements are 4×4 matrices.
+Euler angles (``as_euler`` docstring): "First angle belongs to [-180, 180] degrees (both
+inclusive) ... Second angle belongs to: [-90, 90] degrees if all axes are different (like xyz),
+[0, 180] degrees if first and third axes are the same": ``euler_range`` ``principal``; at the
+gimbal lock "the third angle is set to zero": ``euler_lock`` ``third_zero`` (of the intrinsic
+sequence as given: ``_get_angles`` leaves the third angle of the intrinsic result at 0).
 
 Constructors that change their input (part of what is measured, since a user goes through
 them): ``Rotation.from_matrix`` orthogonalises its input (its docstring: "an approximation is
@@ -59,6 +76,7 @@ stand-alone program.
 
 from __future__ import annotations
 
+from reference.euler import SEQUENCES
 from verify.targets.libs import Adapter
 from verify.targets.libs._expressions import Library
 
@@ -100,11 +118,21 @@ EXPRESSIONS: dict[tuple[str, str], str] = {
         "RigidTransform.from_matrix(x0.reshape(-1, 4, 4)).inv().as_matrix().reshape(-1, 16)",
     ("SE3", "act"): "RigidTransform.from_matrix(x0.reshape(-1, 4, 4)).apply(x1)",
 }
+# Euler angles, the 12 sequences by scipy's intrinsic (upper-case) names.
+for _seq in SEQUENCES:
+    EXPRESSIONS[("SO3", f"from_euler_{_seq}")] = (
+        f"Rotation.from_euler({_seq.upper()!r}, x0).as_matrix().reshape(-1, 9)")
+    EXPRESSIONS[("SO3", f"to_euler_{_seq}")] = (
+        f"Rotation.from_matrix(x0.reshape(-1, 3, 3)).as_euler({_seq.upper()!r}, "
+        "suppress_warnings=True)")
 
 LIBRARY = Library(
     ADAPTERS[0], REQUIREMENT, FILES, IMPORTS, EXPRESSIONS,
     # xyzw: Rotation.as_quat default (scalar_first=False); phi_rho: from_exp_coords order.
-    # float64 only: the Cython backend returns float64 for float32 input.
+    # float64 only: the Cython backend returns float64 for float32 input. Euler angles: the
+    # as_euler docstring's ranges ("First angle belongs to [-180, 180] degrees ...") and
+    # "the third angle is set to zero" at the gimbal lock.
     convention_fields={"tangent_order": "phi_rho", "quaternion_order": "xyzw",
-                       "rotation_form": "matrix"})
+                       "rotation_form": "matrix", "euler_range": "principal",
+                       "euler_lock": "third_zero"})
 target, snippet, _convention = LIBRARY.target, LIBRARY.snippet, LIBRARY.convention

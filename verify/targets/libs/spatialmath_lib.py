@@ -49,13 +49,31 @@ SO3  from_axis_angle  ``base.angvec2r(θ, u)`` (Rodrigues with ``unitvec(u)``; t
 S3   from_axis_angle  ``UnitQuaternion.AngVec(θ, u).vec`` ([cos(θ/2), sin(θ/2) unitvec(u)])
      to_axis_angle    ``UnitQuaternion(q).angvec()``: ``tr2angvec`` of the quaternion's matrix
                       (θ ∈ [0, π]: the w ≥ 0 representative's axis–angle), reordered
+SO3  from_euler_zyx  ``base.rpy2r(e[::-1], order="zyx")``: "rpy2r(⍺, β, γ) ... roll (⍺), pitch
+                      (β), yaw (γ) ... 'zyx' [default], rotate by γ about the z-axis, then by β
+                      about the new y-axis, then by ⍺ about the new x-axis", the source
+                      ``rotz(angles[2]) @ roty(angles[1]) @ rotx(angles[0])``: the catalogue's
+                      zyx at (yaw, pitch, roll), so the adapter reverses the three angles
+     from_euler_xyz, from_euler_yxz  the same with ``order="xyz"`` (``rotx(γ) roty(β)
+                      rotz(⍺)``) and ``order="yxz"`` (``roty(γ) rotx(β) rotz(⍺)``)
+     to_euler_zyx, _xyz, _yxz  ``base.tr2rpy(R, order=…)[::-1]`` ((roll, pitch, yaw),
+                      reversed)
+     from_euler_zyz   ``base.eul2r(e)``: "rotations about the Z, Y, Z axes respectively",
+                      ``rotz(φ) roty(θ) rotz(ψ)``, the catalogue's zyz in the same order
+     to_euler_zyz     ``base.tr2eul(R)`` (``flip=False``, the default)
 
 Conventions (declared in ``target()``): SE(2)/SE(3) twists are [v, ω], translation first
 (``BasePoseMatrix.log`` docstring: "the twist coordinates vector ... containing the unique
 elements with translational elements first"; ``trexp``: "t = tw[0:3], w = tw[3:6]"): tangent
 order ``rho_phi``; the adjoint is in the same order (``tr2adjoint``: [[R, [t]×R], [0, R]]).
 Quaternions are [s, v] = [w, x, y, z] (``Quaternion`` docstring: "s + <v1, v2, v3>";
-``UnitQuaternion.vec`` is [s, v]). Elements are matrices (``.A``).
+``UnitQuaternion.vec`` is [s, v]). Elements are matrices (``.A``). Euler angles: every angle
+of ``tr2rpy`` and ``tr2eul`` is an ``atan2``/``atan``/``asin`` in the principal ranges
+(``euler_range`` ``principal``; the docstrings state none). At the lock the choice differs by
+function: ``tr2rpy`` "we arbitrarily set θ_R = 0" (roll, the catalogue's third angle after the
+reversal: γ = 0), ``tr2eul`` "we arbitrarily set φ = 0" (its first angle: α = 0); a target
+declares one choice, so ``euler_lock`` is ``any`` (not checked) and the tests check each
+function's documented choice at the lock.
 
 Constructors: element inputs are wrapped with ``check=False``, which skips spatialmath's
 validity test (the matrix is stored as given, never changed, with or without the check); the
@@ -69,7 +87,10 @@ w ≥ 0 (the harness compares quaternions up to sign).
 dtypes: float64 only: spatialmath takes θ with ``math.sin``/``math.cos`` and norms in double,
 so a float32 case would measure a float64 computation rounded once.
 
-Not offered: jr, jr_inv (no function), SE(2)/SE(3) Jacobians, V, V⁻¹ (none public), Sim(3).
+Not offered: the Euler sequences spatialmath has no function for (8 of 12); ``SO3.RPY``,
+``SO3.Eul`` and ``.rpy()``, ``.eul()`` (the same functions behind the class); ``flip=True``
+(α in quadrants 2 or 3: another range); jr, jr_inv (no function), SE(2)/SE(3) Jacobians,
+V, V⁻¹ (none public), Sim(3).
 ``Twist3``/``Twist2`` wrap the same ``trexp``/``trlog``.
 
 The adapter does no arithmetic: each op is the expression below, evaluated on the input
@@ -146,12 +167,27 @@ EXPRESSIONS: dict[tuple[str, str], str] = {
         each_row("np.r_[smb.tr2angvec(m.reshape(3, 3))[::-1]]", "m"),
     ("S3", "from_axis_angle"): each_row("UnitQuaternion.AngVec(a[0], u).vec", "u", "a"),
     ("S3", "to_axis_angle"): each_row("np.r_[UnitQuaternion(q).angvec()[::-1]]", "q"),
+    # Euler angles: rpy2r/tr2rpy take and give (roll, pitch, yaw) for R = rotz(yaw) roty(pitch)
+    # rotx(roll) ('zyx'), rotx(yaw) roty(pitch) rotz(roll) ('xyz'), roty(yaw) rotx(pitch)
+    # rotz(roll) ('yxz'): the catalogue's sequence with the angles reversed ([::-1], a
+    # permutation). eul2r/tr2eul: Z(φ) Y(θ) Z(ψ), in order.
+    ("SO3", "from_euler_zyx"): each_row("smb.rpy2r(e[::-1], order='zyx')", "e"),
+    ("SO3", "to_euler_zyx"): each_row("smb.tr2rpy(m.reshape(3, 3), order='zyx')[::-1]", "m"),
+    ("SO3", "from_euler_xyz"): each_row("smb.rpy2r(e[::-1], order='xyz')", "e"),
+    ("SO3", "to_euler_xyz"): each_row("smb.tr2rpy(m.reshape(3, 3), order='xyz')[::-1]", "m"),
+    ("SO3", "from_euler_yxz"): each_row("smb.rpy2r(e[::-1], order='yxz')", "e"),
+    ("SO3", "to_euler_yxz"): each_row("smb.tr2rpy(m.reshape(3, 3), order='yxz')[::-1]", "m"),
+    ("SO3", "from_euler_zyz"): each_row("smb.eul2r(e)", "e"),
+    ("SO3", "to_euler_zyz"): each_row("smb.tr2eul(m.reshape(3, 3))", "m"),
 }
 
 LIBRARY = Library(
     ADAPTERS[0], REQUIREMENT, FILES, IMPORTS, EXPRESSIONS,
     # [v, ω] twists (translation first); [s, v] quaternions; 4×4 matrices; math.sin/cos in
-    # double. See the docstring.
+    # double. Euler angles: atan2/atan/asin outputs in the principal ranges; at the lock tr2rpy
+    # sets roll = 0 ("we arbitrarily set θ_R = 0") and tr2eul φ = 0 ("we arbitrarily set
+    # φ = 0"), two choices, so none is declared. See the docstring.
     convention_fields={"tangent_order": "rho_phi", "quaternion_order": "wxyz",
-                       "rotation_form": "matrix"})
+                       "rotation_form": "matrix", "euler_range": "principal",
+                       "euler_lock": "any"})
 target, snippet, _convention = LIBRARY.target, LIBRARY.snippet, LIBRARY.convention

@@ -32,6 +32,15 @@ SO3   exp, log    ``Rot3.from_tangent(a, E).to_rotation_matrix()``,
       to_quaternion ``Rot3.from_rotation_matrix(R, E).to_storage()`` (Shepperd's method; w may
                   come out negative: the metric accepts ±q and counts sign flips)
       from_quaternion ``Rot3(q).to_rotation_matrix()``
+      from_euler_zyx ``Rot3.from_yaw_pitch_roll(y, p, r).to_rotation_matrix()`` ("Construct
+                  from yaw, pitch, and roll Euler angles"; the generated code is the quaternion
+                  product of the three half-angle rotations about z, y, x: R = Rz(y) Ry(p)
+                  Rx(r), our zyx in its own angle order, checked by the conformance run)
+      to_euler_zyx ``Rot3.from_rotation_matrix(R, E).to_yaw_pitch_roll()``: yaw and roll
+                  atan2 of quaternion products, pitch −asin of a clamped one (principal
+                  ranges); there is no branch at the lock ("the yaw and roll angles are not
+                  uniquely defined, so the returned values are not unique in this case"), so
+                  no lock choice is declared (``euler_lock=any``)
       compose, inverse, act: through ``Rot3.from_rotation_matrix`` and back with
                   ``to_rotation_matrix``: a matrix user has no other way, so the conversions
                   are part of what is measured
@@ -63,6 +72,13 @@ matter here, since no SE(n) tangent op is offered.
 Constructors, from our arrays: ``Rot2([c, s])``, ``Rot3(q)``, ``Pose3.from_storage`` copy the
 entries (no normalisation); ``Rot3.from_rotation_matrix`` converts the matrix to a quaternion
 (part of what is measured, as said above).
+
+Found (tests/libs/test_symforce_lib.py; ``lieverify gate symforce --budget quick --op
+to_euler_zyx``): ``to_yaw_pitch_roll``'s two atan2 take quotients of products that both vanish
+at the lock, so the rotation it rebuilds is off by about 1/δ eps at δ from the lock (4.7e7 eps
+at 1e-8, 1.5e14 at 1e-15; κ 1), and exactly at the lock both are atan2(0, 0) = 0: (0, π/2, 0),
+the whole α − γ lost (1e16 eps). The same law reaches the generic regime: 8 eps at a point
+0.07 from the lock. Both targets alike (the epsilon does not enter it).
 
 Not offered: Jacobians, V, V⁻¹, adjoints (the runtime package has none: only
 ``*_with_jacobians`` variants of compose/between/inverse), SE(2)/SE(3) exp and log (above),
@@ -114,6 +130,11 @@ TEMPLATES: dict[tuple[str, str], str] = {
     ("SO3", "compose"): f"({_ROT3_A} * {_ROT3_B}).to_rotation_matrix()",
     ("SO3", "inverse"): f"{_ROT3_A}.inverse().to_rotation_matrix()",
     ("SO3", "act"): f"{_ROT3_A} * b",
+    # Euler angles: Rot3.from_yaw_pitch_roll(yaw, pitch, roll) and to_yaw_pitch_roll(), our
+    # zyx in its own angle order (see the module docstring).
+    ("SO3", "from_euler_zyx"): "sym.Rot3.from_yaw_pitch_roll(a[0], a[1], a[2])"
+                               ".to_rotation_matrix()",
+    ("SO3", "to_euler_zyx"): f"{_ROT3_A}.to_yaw_pitch_roll()",
     ("S3", "exp"): "sym.Rot3.from_tangent(a{e1}).to_storage()",
     ("S3", "log"): "sym.Rot3(a).to_tangent({e0})",
     ("S3", "compose"): "(sym.Rot3(a) * sym.Rot3(b)).to_storage()",
@@ -146,7 +167,10 @@ LIBRARIES = {
     adapter.name: Library(
         adapter, REQUIREMENT, FILES, "import sym", expressions(adapter.name),
         convention_fields={"tangent_order": "phi_rho", "quaternion_order": "xyzw",
-                           "rotation_form": "quaternion"},
+                           "rotation_form": "quaternion",
+                           # to_yaw_pitch_roll: yaw, roll from atan2, pitch −asin of a
+                           # clamped argument; no branch at the lock (sym/rot3.py)
+                           "euler_range": "principal", "euler_lock": "any"},
         per_point=True, arguments=("a", "b"), label="sym (SymForce's runtime package)")
     for adapter in ADAPTERS}
 

@@ -36,9 +36,25 @@ SO3  from_axis_angle  ``axangles.axangle2mat(u, θ)`` (``is_normalized=False``, 
                       library normalises the axis, by ``math.sqrt(x*x + y*y + z*z)``)
 S3   from_axis_angle  ``quaternions.axangle2quat(u, θ)`` (the default normalises the axis)
 
+SO3  from_euler_<seq> ``euler.euler2mat(α, β, γ, axes="r<seq>")``, the 12 sequences: "The first
+                      character is 'r' (rotating == intrinsic), or 's' (static == extrinsic)"
+                      (the ``euler`` module docstring), so "r<seq>" is the catalogue's <seq>
+                      with the angles in the same order (checked on every sequence against the
+                      reference). The 's' codes are the same 12 rotations with the sequence and
+                      the angles reversed (``euler2mat`` itself swaps the first and third angle
+                      of an 'r' code and computes the reversed 's' one): not offered twice
+     to_euler_<seq>   ``euler.mat2euler(R, axes="r<seq>")``, the 9 sequences whose output is in
+                      the canonical ranges (see Not offered)
+
 Conventions: quaternions are [w, x, y, z] (every docstring of ``quaternions``: "w, i, j, k");
 ``axangle2mat`` and ``quat2mat`` return matrices acting on column vectors ("applied to the left
 of coordinate vectors"), ours. Only SO(3) and S³ are offered.
+Euler angles: ``mat2euler`` (Gohlke's algorithm) takes every angle by ``math.atan2``: α, γ ∈
+[−π, π] and β ∈ [−π/2, π/2] (Tait–Bryan, ``atan2(−M[k, i], cy)`` with cy ≥ 0) or [0, π]
+(proper, ``atan2(sy, M[i, i])``): ``euler_range`` ``principal``; where cy (sy) ≤ 4 eps
+(``_EPS4``) it sets "``az = 0.0``" of the static sequence it computes, which the final
+"``if frame: ax, az = az, ax``" makes the *first* angle of an 'r' code: ``euler_lock``
+``first_zero`` (the module documents no range and no lock choice; these are its source's).
 
 dtypes: float64 only. transforms3d follows the input dtype in some functions (``qmult``,
 ``quat2mat``, ``qexp``, ``qlog``, ``mat2quat``) but not in others: ``qconjugate``/``qinverse``
@@ -47,7 +63,12 @@ multiply by a float64 array, ``rotate_vector`` builds a float64 array, ``axangle
 measure a mixture, so none is offered.
 
 Not offered: SO(3) compose, inverse, act (transforms3d has no functions for them: a user writes
-``A @ B``, ``A.T``, ``A @ p`` in numpy), Jacobians, adjoints; ``euler`` maps onto none of our ops.
+``A @ B``, ``A.T``, ``A @ p`` in numpy), Jacobians, adjoints. ``mat2euler`` of the proper
+sequences of odd parity (xzx, yxy, zyz) is not SO3.to_euler: the source negates all three
+angles for them ("``if parity: ax, ay, az = -ax, -ay, -az``"), so β ∈ [−π, 0], never the
+canonical [0, π] (a valid representation in another range, e.g. (π + α, −β, π + γ)).
+``euler2quat``/``quat2euler`` (quaternions) and ``taitbryan`` (extrinsic z-y-x: xyz again) are
+not offered either: the catalogue's Euler ops are matrices, one mapping per op.
 ``axangles.mat2axangle`` is not SO3.to_axis_angle: its axis is an eigenvector of arbitrary sign
 (``np.linalg.eig``) and its angle ``atan2(sin, cos)`` is in (−π, π], negative for half the axes.
 ``quaternions.quat2axangle`` is not S3.to_axis_angle: θ = 2·acos(w) ∈ [0, 2π], the quaternion's
@@ -56,6 +77,7 @@ own angle with no w ≥ 0 flip.
 
 from __future__ import annotations
 
+from reference.euler import SEQUENCES
 from verify.targets.libs import Adapter
 from verify.targets.libs._expressions import Library
 
@@ -68,7 +90,7 @@ ADAPTERS = [Adapter(
                 "S³ (wxyz), float64, one point per call",
     homepage="https://matthew-brett.github.io/transforms3d/")]
 
-IMPORTS = "import math\n\nfrom transforms3d import axangles, quaternions"
+IMPORTS = "import math\n\nfrom transforms3d import axangles, euler, quaternions"
 
 # (group, op) -> the library calls on the input batches x0, x1, one point (row) at a time.
 EXPRESSIONS: dict[tuple[str, str], str] = {
@@ -92,9 +114,21 @@ EXPRESSIONS: dict[tuple[str, str], str] = {
     ("S3", "from_axis_angle"):
         "np.array([quaternions.axangle2quat(u, a[0]) for u, a in zip(x0, x1)])",
 }
+# Euler angles by the 'r' (rotating = intrinsic) codes; β ∈ [−π, 0] from mat2euler for the
+# proper sequences of odd parity, whose to_euler is therefore not offered.
+NEGATED_BETA = ("xzx", "yxy", "zyz")
+for _seq in SEQUENCES:
+    EXPRESSIONS[("SO3", f"from_euler_{_seq}")] = (
+        f"np.array([euler.euler2mat(*e, axes='r{_seq}').ravel() for e in x0])")
+    if _seq not in NEGATED_BETA:
+        EXPRESSIONS[("SO3", f"to_euler_{_seq}")] = (
+            f"np.array([euler.mat2euler(m.reshape(3, 3), axes='r{_seq}') for m in x0])")
 
 LIBRARY = Library(
     ADAPTERS[0], REQUIREMENT, FILES, IMPORTS, EXPRESSIONS,
     # "w, i, j, k" in quaternions.py; float64 only: some functions promote float32 to float64.
-    convention_fields={"quaternion_order": "wxyz"})
+    # mat2euler: atan2 for every angle; "az = 0.0" at the lock, swapped to the first angle of
+    # an 'r' code ("if frame: ax, az = az, ax").
+    convention_fields={"quaternion_order": "wxyz", "euler_range": "principal",
+                       "euler_lock": "first_zero"})
 target, snippet, _convention = LIBRARY.target, LIBRARY.snippet, LIBRARY.convention
