@@ -19,9 +19,10 @@ import numpy as np
 import pytest
 from driver_checks import frame
 
+from reference import euler
 from reference.conventions import Convention
 from reference.precise import evaluate
-from verify import bounds, gate, runner
+from verify import bounds, gate, metrics, runner
 from verify.cli import main
 from verify.drivers import eigen_targets
 from verify.drivers.eigen_targets import VARIANTS, snippet
@@ -31,11 +32,16 @@ from verify.worker.client import WorkerClient
 ROOT = Path(__file__).resolve().parents[2]
 EIGEN_DIR = ROOT / "verify" / "drivers" / "eigen"
 NAMES = tuple(VARIANTS)
-CONVENTION = Convention(quaternion_order="xyzw")
+CONVENTION = Convention(quaternion_order="xyzw", euler_range="first_in_0_pi",
+                        euler_lock="first_zero")
+SEQUENCES = ("xyz", "xzy", "yxz", "yzx", "zxy", "zyx", "xyx", "xzx", "yxy", "yzy", "zxz", "zyz")
 OFFERED = {
+    *(("SO3", f"{way}_euler_{seq}") for seq in SEQUENCES for way in ("from", "to")),
     ("SO3", "exp"), ("SO3", "log"), ("SO3", "to_quaternion"), ("SO3", "from_quaternion"),
     ("SO3", "compose"), ("SO3", "inverse"), ("SO3", "act"),
+    ("SO3", "from_axis_angle"), ("SO3", "to_axis_angle"),
     ("S3", "compose"), ("S3", "inverse"), ("S3", "act"), ("S3", "interpolate"),
+    ("S3", "from_axis_angle"), ("S3", "to_axis_angle"),
     ("SE3", "compose"), ("SE3", "inverse"), ("SE3", "act"),
 }
 
@@ -203,6 +209,16 @@ def _tiny_rotation_float32():
     return np.array([[1.0, a, 0.0, -a, 1.0, 0.0, 0.0, 0.0, 1.0]], dtype="float32")
 
 
+def _compile_and_run(tmp_path, source: str, flags: list[str]) -> list[str]:
+    """The snippet ``source`` compiled with ``flags`` against Debian's Eigen and run: what it
+    prints, split on whitespace."""
+    (tmp_path / "repro.cpp").write_text(source)
+    subprocess.run(["g++", *flags, "-I/usr/include/eigen3", "repro.cpp", "-o", "repro"],
+                   cwd=tmp_path, check=True, timeout=300)
+    return subprocess.run([str(tmp_path / "repro")], capture_output=True, text=True,
+                          check=True, timeout=30).stdout.split()
+
+
 @pytest.mark.parametrize("name, dtype, make_input", [
     ("eigen-broken", "float64", _near_pi_rotation),
     ("eigen-O3-fastmath", "float32", _tiny_rotation_float32),
@@ -214,12 +230,8 @@ def test_snippet_reproduces_the_drivers_wrong_output(built, tmp_path, name, dtyp
     with WorkerClient.for_target(name) as client:
         got = client.call("SO3", "log", [R], dtype).output[0]
     source = snippet(name, "SO3", "log", dtype, [[float(v).hex() for v in R[0]]])
-    (tmp_path / "repro.cpp").write_text(source)
     flags = built[name].build["flags"].replace("-DLIEVERIFY_BROKEN", "").split()
-    subprocess.run(["g++", *flags, "-I/usr/include/eigen3", "repro.cpp", "-o", "repro"],
-                   cwd=tmp_path, check=True, timeout=300)
-    printed = subprocess.run([str(tmp_path / "repro")], capture_output=True, text=True,
-                             check=True, timeout=30).stdout.split()
+    printed = _compile_and_run(tmp_path, source, flags)
     assert np.array([float.fromhex(s) for s in printed], dtype=dtype).tobytes() == got.tobytes()
     want = evaluate("SO3", "log", [R], CONVENTION, dtype=dtype).rounded[0]
     assert np.linalg.norm(got - want) / np.linalg.norm(want) > 1e-7
@@ -263,11 +275,182 @@ def test_snippet_reproduces_s3_interpolate_bit_for_bit(built, tmp_path, dtype, a
         got = client.call("S3", "interpolate", [q0, q1, tt], dtype).output[0]
     source = snippet("eigen-O2", "S3", "interpolate", dtype,
                      [[float(v).hex() for v in a[0]] for a in (q0, q1, tt)])
-    (tmp_path / "repro.cpp").write_text(source)
-    subprocess.run(["g++", *built["eigen-O2"].build["flags"].split(), "-I/usr/include/eigen3",
-                    "repro.cpp", "-o", "repro"], cwd=tmp_path, check=True, timeout=300)
-    printed = subprocess.run([str(tmp_path / "repro")], capture_output=True, text=True,
-                             check=True, timeout=30).stdout.split()
+    printed = _compile_and_run(tmp_path, source, built["eigen-O2"].build["flags"].split())
+    assert np.array([float.fromhex(s) for s in printed], dtype=dtype).tobytes() == got.tobytes()
+
+
+_EPS = np.finfo(float).eps
+
+
+def _eigen(group, op, inputs, dtype="float64", name="eigen-O2"):
+    with WorkerClient.for_target(name) as client:
+        res = client.call(group, op, inputs, dtype)
+    assert res.ok, res.failure
+    return res.output
+
+
+def test_axis_angle_is_the_principal_one_and_accurate(built):
+    """AngleAxis(angle, axis) takes the unit axis as given: toRotationMatrix() and
+    Quaternion(aa) are within a few eps for angles of any sign and size. AngleAxis(q) gives
+    θ = 2 atan2(‖v‖, |w|) ∈ [0, π] and the axis of the w ≥ 0 representative (−q gives the same
+    [u, θ]), (eₓ, 0) at the identity; AngleAxis(R) goes through Quaternion(R)."""
+    axes = np.array([[1.0, 2.0, -2.0], [0.0, 0.6, 0.8], [-0.48, 0.6, 0.64]]) / [[3.0], [1], [1]]
+    angles = np.array([[0.7], [-4.0], [1e3]])
+    for group in ("SO3", "S3"):
+        want = evaluate(group, "from_axis_angle", [axes, angles], CONVENTION).rounded
+        got = _eigen(group, "from_axis_angle", [axes, angles])
+        if group == "S3":  # ±q: the same rotation
+            got = got * np.sign(np.sum(got * want, axis=1, keepdims=True))
+        assert np.max(np.linalg.norm(got - want, axis=1)) < 16 * _EPS
+    phi = np.array([[0.3, -0.4, 1.2], [2.0, 1.0, -2.0], [0.0, 0.0, 0.0]])
+    q = evaluate("S3", "exp", [phi], CONVENTION).rounded
+    want = evaluate("S3", "to_axis_angle", [q], CONVENTION).rounded
+    got = _eigen("S3", "to_axis_angle", [q])
+    assert np.array_equal(_eigen("S3", "to_axis_angle", [-q]), got)
+    assert got[2].tolist() == [1.0, 0.0, 0.0, 0.0] and want[2, 3] == 0
+    assert np.max(np.linalg.norm(got[:2] - want[:2], axis=1)) < 4 * _EPS
+    R = evaluate("SO3", "exp", [phi[:2]], CONVENTION).rounded
+    want = evaluate("SO3", "to_axis_angle", [R], CONVENTION).rounded
+    assert np.max(np.linalg.norm(_eigen("SO3", "to_axis_angle", [R]) - want, axis=1)) < 8 * _EPS
+
+
+# ----------------------------------------------------------------------------------------------
+# Euler angles: eulerAngles(a0, a1, a2) and the AngleAxis product
+
+
+def test_euler_angles_pass_the_gate_in_every_regime(built, cache):
+    """eulerAngles has no lock branch (β = atan2 of an entry and a hypot, α = atan2 of two
+    entries folded into [0, π], γ from α): its rotation is within 2 eps (rebuilt) in every
+    regime, the lock included; the AngleAxis product (a quaternion product, then its matrix)
+    within 4 eps, the outside_range angles included; in both builds. Its outputs lie in its
+    documented [0:π]×[−π:π]×[−π:π], not the principal ranges (a Tait–Bryan β past ±π/2 where
+    α was folded by π)."""
+    for name in ("eigen-O2", "eigen-O3-fastmath"):
+        for ops, bound in ((("to_euler_zyx", "to_euler_xzx"), 2.02),
+                           (("from_euler_yzx", "from_euler_zyz"), 4.5)):
+            run_ = runner.run(name, budget="quick", groups=["SO3"], ops=list(ops),
+                              dtypes=["float64"], n=48, cache_dir=cache, progress=False)
+            verdict = gate.judge(run_.results, bounds.Bounds(default=bound))
+            assert verdict.failures == []
+            regimes = {c.regime for c in verdict.checks if c.kind == "bound"}
+            assert {"generic", "near_lock", "at_lock", "near_identity"} <= regimes
+    R = evaluate("SO3", "from_euler_zyx", [np.array([[-2.5, 0.4, 1.0], [1.0, -0.3, -2.0]])],
+                 CONVENTION).rounded
+    got = _eigen("SO3", "to_euler_zyx", [R])
+    assert np.all((got[:, 0] >= 0) & (got[:, 0] <= np.pi))
+    assert abs(got[0, 1]) > np.pi / 2  # α = −2.5 + π, β = π − 0.4: outside the principal range
+    ref = evaluate("SO3", "to_euler_zyx", [R], CONVENTION)
+    assert metrics.rebuild_errors("to_euler_zyx", got, ref.hi, ref.lo, "float64").max() < 2
+
+
+def _at_lock(seq, alpha=0.7, gamma=-0.4):
+    """R_i(α) R_j(β) R_k(γ) at the lock β (the first of the sequence's), rounded and put
+    exactly on it (its lock entries 0 and ±1), as the sampler's at_lock points are."""
+    s = euler.sequence(seq)
+    R = evaluate("SO3", f"from_euler_{seq}", [np.array([[alpha, s.locks[0], gamma]])],
+                 CONVENTION).rounded
+    zeros, (a, b) = euler.lock_entries(s)
+    for i, j in zeros:
+        R[0, 3 * i + j] = 0.0
+    R[0, 3 * a + b] = np.sign(R[0, 3 * a + b])
+    return R, zeros
+
+
+@pytest.mark.parametrize("seq, entry", [("zyx", (0, 0)), ("yxz", (2, 2)), ("zyz", (0, 2))])
+def test_finding_euler_angles_at_the_lock_alpha_is_pi_where_a_zero_is_negative(built, seq,
+                                                                               entry):
+    """Exactly at the lock eulerAngles takes α = atan2 of two lock entries, both zero: with
+    +0 (as the sampler's lock has them) α = 0, the declared first_zero; where one of them is
+    −0 (what a product such as Rz(α)·Ry(β) can leave there) the odd sequences (zyx, yxz, zyz,
+    ...) get atan2(+0, −0) = π and keep it, so the same rotation comes back as α = π: still the
+    rotation (within an eps of the reference's), but not the choice at the lock."""
+    R, zeros = _at_lock(seq)
+    assert entry in zeros
+    ref = evaluate("SO3", f"to_euler_{seq}", [R], CONVENTION)
+    assert ref.hi[0, 2] == 0  # the reference's γ = 0 there
+    plus = _eigen("SO3", f"to_euler_{seq}", [R])
+    minus_R = R.copy()
+    minus_R[0, 3 * entry[0] + entry[1]] = -0.0
+    minus = _eigen("SO3", f"to_euler_{seq}", [minus_R])
+    assert plus[0, 0] == 0 and minus[0, 0] == np.float64(np.pi)
+    for got in (plus, minus):
+        assert metrics.rebuild_errors(f"to_euler_{seq}", got, ref.hi, ref.lo, "float64")[0] < 2
+    errors = metrics.measure("SO3", f"to_euler_{seq}", np.vstack([plus, minus]),
+                             np.vstack([ref.hi] * 2), np.vstack([ref.lo] * 2),
+                             dtype="float64", convention=CONVENTION)
+    assert list(errors.failure) == [metrics.Failure.OK, metrics.Failure.LOCK_CHOICE]
+
+
+def _zyx_lock_with_minus_zero():
+    R, _ = _at_lock("zyx")
+    R[0, 0] = -0.0
+    return R
+
+
+@pytest.mark.parametrize("name, op, dtype, make_input", [
+    ("eigen-O2", "to_euler_zyx", "float64", _zyx_lock_with_minus_zero),
+    ("eigen-O3-fastmath", "from_euler_zxz", "float32",
+     lambda: np.array([[2.5, np.pi - 1e-3, -7.0]], "float32")),
+])
+def test_snippet_reproduces_the_euler_ops_bit_for_bit(built, tmp_path, name, op, dtype,
+                                                       make_input):
+    """The reproducers of the lock finding (−0 in R00 at zyx's lock: α = π) and of a
+    from_euler near the proper sequence's lock, angles outside the ranges, under fast-math."""
+    x = make_input()
+    got = _eigen("SO3", op, [x], dtype, name=name)[0]
+    source = snippet(name, "SO3", op, dtype, [[float(v).hex() for v in x[0]]])
+    printed = _compile_and_run(tmp_path, source, built[name].build["flags"].split())
+    assert np.array([float.fromhex(s) for s in printed], dtype=dtype).tobytes() == got.tobytes()
+    if op == "to_euler_zyx":
+        assert got[0] == np.float64(np.pi)
+
+
+_SUBNORMAL_R = np.array([[1.0, 0x2a21 * 2.0**-1074, 0xaae * 2.0**-1074, -0x2a21 * 2.0**-1074,
+                          1.0, 0x8c8 * 2.0**-1074, -0xaae * 2.0**-1074, -0x8c8 * 2.0**-1074,
+                          1.0]])
+_SUBNORMAL_Q = np.array([[float.fromhex(h) for h in (
+    "-0x0.00006c483123fp-1022", "0x0.0000a43163333p-1022", "0x0.0001054e4b8dfp-1022",
+    "0x1.0000000000000p+0")]])
+
+
+def test_finding_to_axis_angle_of_subnormal_rotations_loses_the_axis_digits(built):
+    """A rotation by a subnormal angle: AngleAxis normalises the quaternion's vector part v
+    by its norm, itself subnormal (stableNorm, since the squares underflow), so the unit axis
+    keeps only as many digits as ‖v‖ has: for R (v = 0.25·(R − Rᵀ)^∨, one entry rounded by
+    half a subnormal ulp, ‖v‖ ≈ 6000 ulps) the axis is off by about 3e-5 relative (1e11 eps),
+    for q (‖v‖ ≈ 2⁻¹⁰³⁹, 35 bits) by thousands of eps, where the axis is exact (the reference's,
+    from the exact inputs). The angle, 2‖v‖, is within a subnormal ulp or two."""
+    tiny = 2.0**-1074
+    for group, x, at_least in (("SO3", _SUBNORMAL_R, 1e-5), ("S3", _SUBNORMAL_Q, 1e3 * _EPS)):
+        want = evaluate(group, "to_axis_angle", [x], CONVENTION, dtype="float64").rounded
+        got = _eigen(group, "to_axis_angle", [x])
+        assert np.linalg.norm(got[0, :3] - want[0, :3]) > at_least
+        assert 0 < want[0, 3] < 2.0**-1022 and abs(got[0, 3] - want[0, 3]) <= 2 * tiny
+
+
+def test_finding_fast_math_reads_subnormal_rotations_as_the_identity_in_to_axis_angle(built):
+    """The -O3 -ffast-math build runs with denormals-are-zero: the subnormal entries of R
+    and q are read as 0, the vector part is 0 and AngleAxis gives (eₓ, 0), no rotation, where
+    the reference's angle is a (subnormal) nonzero number about another axis."""
+    for group, x in (("SO3", _SUBNORMAL_R), ("S3", _SUBNORMAL_Q)):
+        want = evaluate(group, "to_axis_angle", [x], CONVENTION, dtype="float64").rounded
+        assert want[0, 3] > 0 and abs(want[0, 0]) < 0.5
+        got = _eigen(group, "to_axis_angle", [x], name="eigen-O3-fastmath")
+        assert got.tolist() == [[1.0, 0.0, 0.0, 0.0]]
+
+
+@pytest.mark.parametrize("group, op, dtype, inputs", [
+    ("SO3", "to_axis_angle", "float64", [_SUBNORMAL_R]),
+    ("S3", "from_axis_angle", "float32", [np.array([[0.0, 0.6, 0.8]], "float32"),
+                                          np.array([[-4.0]], "float32")]),
+])
+def test_snippet_reproduces_the_axis_angle_ops_bit_for_bit(built, tmp_path, group, op, dtype,
+                                                           inputs):
+    """The reproducer of the subnormal-axis finding, and of the two-input from_axis_angle."""
+    got = _eigen(group, op, inputs, dtype)[0]
+    source = snippet("eigen-O2", group, op, dtype, [[float(v).hex() for v in a[0]]
+                                                    for a in inputs])
+    printed = _compile_and_run(tmp_path, source, built["eigen-O2"].build["flags"].split())
     assert np.array([float.fromhex(s) for s in printed], dtype=dtype).tobytes() == got.tobytes()
 
 

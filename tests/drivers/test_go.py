@@ -35,7 +35,8 @@ from verify.worker.client import WorkerClient
 ROOT = Path(__file__).resolve().parents[2]
 GO_DIR = ROOT / "verify" / "drivers" / "go"
 NAME = "gonum"
-OFFERED = {("S3", o) for o in ("exp", "log", "compose", "inverse", "act", "adjoint")} | {
+OFFERED = {("S3", o) for o in ("exp", "log", "compose", "inverse", "act", "adjoint",
+                               "from_axis_angle")} | {
     ("SO3", o) for o in ("from_quaternion", "compose", "inverse", "act")}
 EPS = np.finfo(float).eps
 # the environment the Makefile builds in (so the snippets share its build cache entries)
@@ -376,6 +377,7 @@ def test_snippets_reproduce_the_drivers_outputs_bit_for_bit(built, tmp_path):
         "so3_from_quaternion": ("SO3", "from_quaternion", [q]),
         "so3_compose": ("SO3", "compose", [R, R.reshape(3, 3).T.reshape(1, 9).copy()]),
         "so3_act": ("SO3", "act", [R, np.array([[1.0, 2.0, -3.0]])]),
+        "s3_from_axis_angle": ("S3", "from_axis_angle", [axis[None, :], np.array([[2.5]])]),
     }
     sources, expected = {}, {}
     for stem, (group, op, inputs) in cases.items():
@@ -433,3 +435,17 @@ def test_the_reports_go_regression_test_fails_on_the_defect_and_passes_where_gon
     assert re.search(r"^ok\s+\S+/accurate", out, re.MULTILINE), out
     assert re.search(r"^FAIL\s+\S+/defect", out, re.MULTILINE), out
     assert "output 0 is +Inf" in out
+
+
+def test_new_rotation_is_s3_from_axis_angle_normalising_the_axis(built):
+    """r3.NewRotation(θ, u) takes any non-zero axis (its norm is divided out) and any angle;
+    against the reference, within 2 eps, and the identity at θ = 0 exactly."""
+    u = np.array([[3.0, -4.0, 12.0], [1e-200, 0.0, 0.0], [0.0, 1.0, 0.0]])
+    theta = np.array([[0.7], [-2.0], [0.0]])
+    with WorkerClient.for_target(NAME) as client:
+        res = client.call("S3", "from_axis_angle", [u, theta])
+    assert res.ok, res.failure
+    got = res.output
+    want = _reference("S3", "from_axis_angle", [u, theta])
+    assert np.max(np.abs(got - want)) <= 2 * 2.0**-52
+    assert got[2].tolist() == [1.0, 0.0, 0.0, 0.0]

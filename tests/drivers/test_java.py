@@ -37,8 +37,13 @@ from verify.worker.client import WorkerClient
 ROOT = Path(__file__).resolve().parents[2]
 JAVA_DIR = ROOT / "verify" / "drivers" / "java"
 NAME = "commons-math"
+AXIS_ANGLE = {(g, o) for g in ("SO3", "S3") for o in ("from_axis_angle", "to_axis_angle")}
+SEQUENCES = ("xyz", "xzy", "yxz", "yzx", "zxy", "zyx", "xyx", "xzx", "yxy", "yzy", "zxz", "zyz")
+FROM_EULER = {("SO3", f"from_euler_{q}") for q in SEQUENCES}
+EULER = FROM_EULER | {("SO3", f"to_euler_{q}") for q in SEQUENCES}
 OFFERED = ({("SO3", o) for o in ("to_quaternion", "from_quaternion", "compose", "inverse", "act")}
-           | {("S3", o) for o in ("compose", "inverse", "act", "adjoint")})
+           | {("S3", o) for o in ("compose", "inverse", "act", "adjoint")} | AXIS_ANGLE | EULER)
+U = np.array([[1.0, -2.0, 2.0]]) / 3.0  # a unit axis (to rounding)
 EPS = np.finfo(float).eps
 # the gate's worst S3.act input (small regime): q, p
 ACT_Q = [float.fromhex(h) for h in ("0x1.ffffd3defe7e9p-1", "-0x1.47431039eae1ap-10",
@@ -350,6 +355,220 @@ def test_to_quaternion_near_pi_takes_the_w_nonnegative_representative(built):
     assert np.all(_relerr(got, want) < 4 * EPS)
 
 
+def _rows(got, want):
+    return np.linalg.norm(got - want, axis=1) / np.linalg.norm(want, axis=1)
+
+
+def _calls(target, *calls):
+    """The outputs of several calls (group, op, *inputs) made in one worker session (one JVM
+    start, not one a call)."""
+    out = []
+    with WorkerClient.for_target(target) as client:
+        for group, op, *inputs in calls:
+            res = client.call(group, op, [np.atleast_2d(np.asarray(x, dtype=float))
+                                          for x in inputs])
+            assert res.ok, res.failure
+            out.append(res.output)
+    return out
+
+
+def test_axis_angle_is_vector_operator_and_hamiltons_after_the_sign_flips(built):
+    """new Rotation(axis, angle, VECTOR_OPERATOR) turns vectors by the angle about the axis: a
+    quarter turn about +z takes +x to +y (the matrix's (1, 0) entry is +1) and, its vector part
+    negated, is Hamilton's (√½, 0, 0, √½); the constructor normalises the axis (length 2 gives
+    the same); getAxis(VECTOR_OPERATOR)/getAngle() give the w ≥ 0 representative's (u, θ), so
+    −q gives (0, 0, 1, π/2) too."""
+    h = np.sqrt(0.5)
+    z = np.array([[0.0, 0.0, 1.0], [0.0, 0.0, 2.0]])
+    quarter = np.full((2, 1), np.pi / 2)
+    R, q, aa = _calls(NAME, ("SO3", "from_axis_angle", z, quarter),
+                      ("S3", "from_axis_angle", z, quarter),
+                      ("S3", "to_axis_angle", [[h, 0.0, 0.0, h], [-h, 0.0, 0.0, -h]]))
+    for m in R.reshape(2, 3, 3):
+        assert abs(m[1, 0] - 1) < 2 * EPS and abs(m[0, 1] + 1) < 2 * EPS
+    assert np.abs(q - [h, 0.0, 0.0, h]).max() < 2 * EPS
+    assert np.abs(aa - [0.0, 0.0, 1.0, np.pi / 2]).max() < 2 * EPS
+
+
+def test_axis_angle_ops_are_accurate_at_generic_angles(built):
+    """From and to axis–angle at angles of every size away from 0 (from: any sign and beyond
+    2π; to: θ ∈ [0, π] from the reference's to_axis_angle), to a few eps."""
+    angles = np.array([[-7.0], [0.3], [3.0], [np.pi], [5.0], [1e-150]])
+    axes = np.repeat(U, len(angles), axis=0)
+    phis = np.array([[0.5, -1.0, 0.25], [-2.0, 0.3, 1.1], [1e-3, 2e-3, -3e-3], [1e-150, 0, 0]])
+    X = {group: _reference(group, "exp", [phis]) for group in ("SO3", "S3")}
+    calls = [(g, "from_axis_angle", axes, angles) for g in ("SO3", "S3")]
+    calls += [(g, "to_axis_angle", X[g]) for g in ("SO3", "S3")]
+    for (group, op, *inputs), got in zip(calls, _calls(NAME, *calls)):
+        want = _reference(group, op, inputs)
+        assert np.all(_rows(got, want) < 4 * EPS), (group, op)
+
+
+def test_finding_get_axis_is_plus_x_when_the_squared_sine_underflows(built):
+    """getAxis tests q1² + q2² + q3² == 0 and returns +x (getAngle then 2 asin(0) = 0): below
+    |v| ≈ 1.5e-162 the squares underflow and the axis of a rotation by θ = 1e-170, 1e-200,
+    1e-300 about u = (1, −2, 2)/3 is lost (the reference's is u, θ kept), a relative error of
+    ‖u − eₓ‖ = 2/√3; at θ = 1e-150 the squares are normal and the output is the reference's."""
+    thetas = np.array([[1e-170], [1e-200], [1e-300], [1e-150]])
+    X = {g: _reference(g, "exp", [thetas * U]) for g in ("SO3", "S3")}
+    outs = _calls(NAME, *((g, "to_axis_angle", X[g]) for g in ("SO3", "S3")))
+    for group, got in zip(("SO3", "S3"), outs):
+        want = _reference(group, "to_axis_angle", [X[group]])
+        assert np.abs(want[:, :3] - U).max() < 2 * EPS
+        assert want[:, 3] == pytest.approx(thetas[:, 0], rel=1e-9)
+        assert got[:3].tolist() == [[1.0, 0.0, 0.0, 0.0]] * 3, group
+        assert _rows(got[3:], want[3:])[0] < 4 * EPS
+        assert _rows(got[:3], want[:3]) == pytest.approx([2 / np.sqrt(3)] * 3)
+
+
+def test_the_declared_axis_angle_conventions_are_the_calls_the_driver_makes(built):
+    """java_targets.CONVENTIONS has an entry for every axis–angle op of both targets, and its
+    call is the one the driver's hello names for that op."""
+    calls = {}
+    for name in (NAME, java_targets.GEOMETRY):
+        status, replies, _ = session(checks.built_drivers([name])[name].path, b"")
+        assert status == 0
+        calls |= {(name, o["group"], o["op"]): o["call"] for o in replies[0][0]["target"]["ops"]}
+    axis_angle = {k for k in calls if k[2] in ("from_axis_angle", "to_axis_angle")
+                  or "_euler_" in k[2]}
+    assert set(java_targets.CONVENTIONS) == axis_angle
+    for key, conv in java_targets.CONVENTIONS.items():
+        assert conv["call"] == calls[key], key
+        assert all(path.endswith(".java") and line for path, line in conv["source"])
+    assert java_targets.AXIS_ANGLE_CONVENTION in java_targets.kernel_source(
+        "k_so3_from_axis_angle")
+
+
+def test_the_declared_axis_angle_source_lines_are_in_the_libraries_sources():
+    """Each line CONVENTIONS cites is a line of the pinned library's source, read from its
+    -sources.jar in the local Maven repository (fetched by `mvn dependency:sources`; skipped,
+    saying so, where that jar is not there: the driver's build does not need it)."""
+    import zipfile
+
+    m2 = Path.home() / ".m2" / "repository" / "org" / "apache" / "commons"
+    jars = {NAME: m2 / "commons-math3" / "3.6.1" / "commons-math3-3.6.1-sources.jar",
+            java_targets.GEOMETRY: (m2 / "commons-geometry-euclidean" / "1.0"
+                                    / "commons-geometry-euclidean-1.0-sources.jar")}
+    missing = [str(j) for j in jars.values() if not j.is_file()]
+    if missing:
+        pytest.skip(f"no sources jar to read the cited lines from: {', '.join(missing)}")
+    for (name, *_), conv in java_targets.CONVENTIONS.items():
+        with zipfile.ZipFile(jars[name]) as z:
+            for path, line in conv["source"]:
+                member, = (n for n in z.namelist() if n.endswith("/" + path))
+                text = z.read(member).decode("utf-8")
+                assert line in {ln.strip() for ln in text.splitlines()}, (name, path, line)
+
+
+def test_a_zero_axis_is_refused_naming_why(built):
+    """new Rotation(axis, angle, …) throws MathIllegalArgumentException for an axis of norm 0;
+    the call's error says so, and the worker keeps serving."""
+    messages = [call(1, "SO3", "from_axis_angle", "float64",
+                     [np.zeros((1, 3)), np.array([[0.5]])]),
+                call(2, "S3", "from_axis_angle", "float64",
+                     [np.array([[0.0, 0.0, 1.0]]), np.array([[0.0]])])]
+    status, replies, _ = session(built.path, b"".join(messages))
+    assert status == 0
+    (error, _), (result, payload) = replies[1:]
+    assert (error["type"], error["id"], error["kind"]) == ("error", 1, "exception")
+    assert error["message"].startswith("SO3.from_axis_angle raised org.apache.commons.math3."
+                                       "exception.MathIllegalArgumentException: ")
+    assert "zero norm for rotation axis" in error["message"]
+    assert np.frombuffer(payload, "<f8").tolist() == [1.0, -0.0, -0.0, -0.0]
+
+
+def test_gate_fails_commons_math_axis_angle_only_where_the_squares_underflow(built):
+    run_ = runner.run(NAME, budget="quick", ops=["from_axis_angle", "to_axis_angle"],
+                      progress=False)
+    verdict = gate.judge(run_.results, bounds.Bounds(default=4))
+    failed = {(c.case, c.regime) for c in verdict.failures}
+    assert failed == {(f"{g}.to_axis_angle.float64", r) for g in ("SO3", "S3")
+                      for r in ("subnormal", "tiny")}
+    assert len({c.case for c in verdict.checks}) == 4
+
+
+# ----------------------------------------------------------------------------------------------
+# Euler angles: new Rotation(RotationOrder, VECTOR_OPERATOR, a1, a2, a3), getAngles
+
+ANGLES = np.array([[0.4, -1.1, 2.9], [-2.5, 0.7, -0.3], [1.3, 1.2, -3.0]])
+
+
+def _rebuild_eps(op, got, matrix):
+    """The angle between the rotation ``got`` rebuilds and the reference's to_euler of
+    ``matrix`` (verify.metrics: both rebuilt at 40 digits), in eps."""
+    from verify.metrics import rebuild_errors
+
+    ref = evaluate("SO3", op, [matrix], CONVENTION, dtype="float64")
+    return rebuild_errors(op, got, ref.hi, ref.lo, "float64")
+
+
+def test_euler_orders_are_the_intrinsic_sequences_with_vector_operator(built):
+    """new Rotation(RotationOrder.ABC, VECTOR_OPERATOR, a1, a2, a3) is R_A(a1) R_B(a2) R_C(a3)
+    (r1.compose(r2.compose(r3))): the reference's from_euler_abc to a few eps, for all 12
+    orders and angles outside the canonical ranges; getAngles of the matrix rebuilds it (to
+    16 eps: the matrix constructor's correction and the quaternion lie between), in the
+    principal ranges (β ∈ [−π/2, π/2] Cardan, [0, π] Euler)."""
+    with WorkerClient.for_target(NAME) as client:
+        for seq in SEQUENCES:
+            want = _reference("SO3", f"from_euler_{seq}", [ANGLES])
+            got = client.call("SO3", f"from_euler_{seq}", [ANGLES]).output
+            assert np.all(_relerr(got, want) < 4 * EPS), seq
+            back = client.call("SO3", f"to_euler_{seq}", [want]).output
+            assert np.all(_rebuild_eps(f"to_euler_{seq}", back, want) < 16), seq
+            low, high = (0.0, np.pi) if seq[0] == seq[2] else (-np.pi / 2, np.pi / 2)
+            assert np.all((back[:, 1] >= low) & (back[:, 1] <= high)), seq
+            assert np.all(np.abs(back) <= np.pi), seq
+
+
+def test_finding_get_angles_throws_within_1e_10_of_the_lock_a_nan_for_that_point_only(built):
+    """getAngles throws CardanEulerSingularityException where |sin β| > 0.9999999999 (β within
+    ~1.4e-5 of ±π/2) and, for a proper sequence, |cos β| beyond it (β near 0, the identity
+    included): the driver returns NaN for those points and the others of the batch are
+    measured. The reference decomposes each of them (finite angles, rebuilding the input)."""
+    cases = {"zyx": np.array([[0.3, np.pi / 2 - 1e-5, -0.7], [0.3, 1.0, -0.7],
+                              [-2.0, -np.pi / 2, 0.4]]),
+             "zxz": np.array([[0.3, 1e-6, -0.7], [0.3, 1.0, -0.7], [1.0, np.pi - 1e-7, 2.0]])}
+    for seq, angles in cases.items():
+        R = _reference("SO3", f"from_euler_{seq}", [angles])
+        want = _reference("SO3", f"to_euler_{seq}", [R])
+        assert np.all(np.isfinite(want))
+        got = _call("SO3", f"to_euler_{seq}", R)
+        assert np.isnan(got[[0, 2]]).all(), seq
+        assert _rebuild_eps(f"to_euler_{seq}", got[1:2], R[1:2])[0] < 4, seq
+    # the identity is a lock of every proper sequence
+    assert np.isnan(_call("SO3", "to_euler_zxz", np.eye(3).reshape(1, 9))).all()
+
+
+def test_finding_get_angles_loses_digits_by_asin_just_outside_its_threshold(built):
+    """Just past its 1e-10 threshold (β = π/2 − 2e-5 … 1e-4) getAngles answers, by asin of
+    the rotated axis's entry, whose rounding is divided by cos β: rebuild errors of 1e3 to 1e5
+    eps against the reference's decomposition."""
+    angles = np.array([[0.3, np.pi / 2 - 2e-5, -0.7], [1.0, np.pi / 2 - 3e-5, 2.0],
+                       [-2.0, -np.pi / 2 + 1e-4, 0.4]])
+    R = _reference("SO3", "from_euler_zyx", [angles])
+    got = _call("SO3", "to_euler_zyx", R)
+    errors = _rebuild_eps("to_euler_zyx", got, R)
+    assert np.all(np.isfinite(got))
+    assert np.all((errors > 1e3) & (errors < 1e5)), errors
+
+
+def test_gate_fails_commons_math_to_euler_near_and_at_the_lock(built):
+    """The quick gate on from_euler and to_euler of zyx and zxz: from_euler passes in every
+    regime; to_euler fails near and at the lock (NaN where getAngles throws, 1e3–1e4 eps by
+    asin / acos just past its threshold), zxz near the identity too (a lock of a proper
+    sequence), and zyx once past 4 eps in the generic regime (11 eps: matrix → quaternion →
+    rotated axes → atan2)."""
+    run_ = runner.run(NAME, budget="quick", ops=[f"{d}_euler_{q}" for d in ("from", "to")
+                                                 for q in ("zyx", "zxz")], progress=False)
+    verdict = gate.judge(run_.results, bounds.Bounds(default=4))
+    failed = {(c.case, c.regime) for c in verdict.failures}
+    assert failed == ({("SO3.to_euler_zyx.float64", r) for r in ("near_lock", "at_lock",
+                                                                 "generic")}
+                      | {("SO3.to_euler_zxz.float64", r) for r in ("near_lock", "at_lock",
+                                                                   "near_identity")})
+    assert {c.kind for c in verdict.failures} == {"NaN", "bound"}
+
+
 # ----------------------------------------------------------------------------------------------
 # Reproducers
 
@@ -441,6 +660,20 @@ def test_snippets_reproduce_the_drivers_outputs_bit_for_bit(built, tmp_path):
         "so3_compose": ("SO3", "compose", [R, R.reshape(3, 3).T.reshape(1, 9).copy()]),
         "so3_inverse": ("SO3", "inverse", [R]),
         "so3_act": ("SO3", "act", [R, np.array([[1.0, 2.0, -3.0]])]),
+        "so3_from_axis_angle": ("SO3", "from_axis_angle", [U, np.array([[-2.5]])]),
+        "s3_from_axis_angle": ("S3", "from_axis_angle", [U, np.array([[2.5]])]),
+        "so3_to_axis_angle": ("SO3", "to_axis_angle", [R]),
+        "so3_to_axis_angle_finding": ("SO3", "to_axis_angle",
+                                      [_reference("SO3", "exp", [1e-170 * U])]),
+        "s3_to_axis_angle": ("S3", "to_axis_angle", [-q]),
+        "s3_to_axis_angle_finding": ("S3", "to_axis_angle",
+                                     [_reference("S3", "exp", [1e-200 * U])]),
+        "so3_from_euler_zxz": ("SO3", "from_euler_zxz", [ANGLES[:1]]),
+        "so3_to_euler_yxz": ("SO3", "to_euler_yxz", [R]),
+        "so3_to_euler_asin_finding": ("SO3", "to_euler_zyx", [_reference(
+            "SO3", "from_euler_zyx", [np.array([[0.3, np.pi / 2 - 2e-5, -0.7]])])]),
+        "so3_to_euler_singular": ("SO3", "to_euler_zyx", [_reference(
+            "SO3", "from_euler_zyx", [np.array([[0.3, np.pi / 2 - 1e-5, -0.7]])])]),
     }
     sources, expected = {}, {}
     with WorkerClient.for_target(NAME) as client:
@@ -456,7 +689,8 @@ def test_snippets_reproduce_the_drivers_outputs_bit_for_bit(built, tmp_path):
         words = printed[stem]
         bits = [int(w, 16) for w in words[1::2]]
         assert bits == got.view(np.uint64).tolist(), stem
-        assert [float(w) for w in words[0::2]] == got.tolist(), stem
+        assert [float(w) for w in words[0::2]] == got.tolist() or np.isnan(got).all(), stem
+    assert printed["so3_to_euler_singular"][0::2] == ["NaN"] * 3
 
 
 def _regression_test(group, op, inputs, regime):
@@ -477,12 +711,16 @@ def _regression_test(group, op, inputs, regime):
 
 def test_the_reports_java_regression_test_fails_on_the_defect_and_passes_where_right(
         built, tmp_path):
-    """The bug report's regression test, compiled and run: the S³ act finding fails it (exit
-    1, saying why), an accurate SO(3) from_quaternion passes it (both expected values from the
-    reference)."""
+    """The bug report's regression test, compiled and run: the S³ act finding and the lost axis
+    of a rotation by 1e-200 fail it (exit 1, saying why), an accurate SO(3) from_quaternion and
+    to_axis_angle pass it (every expected value from the reference)."""
     q = _reference("S3", "exp", [np.array([[0.3, -1.2, 0.7]])])
     cases = {"defect": ("S3", "act", [np.array([ACT_Q]), np.array([ACT_P])], "small"),
-             "accurate": ("SO3", "from_quaternion", [q], "medium")}
+             "accurate": ("SO3", "from_quaternion", [q], "medium"),
+             "axis_angle_defect": ("S3", "to_axis_angle",
+                                   [_reference("S3", "exp", [1e-200 * U])], "tiny"),
+             "axis_angle_accurate": ("SO3", "to_axis_angle",
+                                     [_reference("SO3", "exp", [0.7 * U])], "medium")}
     sources = {}
     for stem, (group, op, inputs, regime) in cases.items():
         lang, source = _regression_test(group, op, inputs, regime)
@@ -492,9 +730,11 @@ def test_the_reports_java_regression_test_fails_on_the_defect_and_passes_where_r
     ran = {stem: subprocess.run(["java", "-cp", classpath, f"Repro_{stem}"],
                                 capture_output=True, text=True, timeout=60)
            for stem in sources}
-    assert (ran["accurate"].returncode, ran["accurate"].stdout) == (0, "ok\n")
-    assert ran["defect"].returncode == 1
-    assert ran["defect"].stdout.startswith("FAIL: relative error ")
+    for stem in ("accurate", "axis_angle_accurate"):
+        assert (ran[stem].returncode, ran[stem].stdout) == (0, "ok\n"), stem
+    for stem in ("defect", "axis_angle_defect"):
+        assert ran[stem].returncode == 1, stem
+        assert ran[stem].stdout.startswith("FAIL: relative error "), stem
     assert "above 8.88" in ran["defect"].stdout
 
 
@@ -502,9 +742,11 @@ def test_the_reports_java_regression_test_fails_on_the_defect_and_passes_where_r
 # The second target: Apache Commons Geometry's QuaternionRotation (Geometry.java)
 
 GEOMETRY = java_targets.GEOMETRY
-GEOMETRY_OFFERED = ({("SO3", o) for o in ("from_quaternion", "compose", "inverse", "act")}
+GEOMETRY_OFFERED = ({("SO3", o) for o in ("from_quaternion", "compose", "inverse", "act",
+                                            "from_axis_angle")}
                     | {("S3", o) for o in ("compose", "inverse", "act", "adjoint",
-                                           "interpolate")})
+                                           "interpolate", "from_axis_angle", "to_axis_angle")}
+                    | FROM_EULER)
 GEOMETRY_JARS = ("commons-geometry-euclidean-1.0.jar", "commons-geometry-core-1.0.jar",
                  "commons-numbers-core-1.0.jar", "commons-numbers-arrays-1.0.jar",
                  "commons-numbers-angle-1.0.jar", "commons-numbers-quaternion-1.0.jar")
@@ -706,6 +948,61 @@ def test_geometry_slerp_takes_the_shorter_arc_so_it_is_interpolate_not_slerp(geo
     assert _relerr(got, _reference("S3", "slerp", inputs))[0] > 0.1
 
 
+def test_geometry_axis_angle_turns_vectors_by_the_angle_in_positive_polar_form(geometry):
+    """fromAxisAngle: a quarter turn about +z takes +x to +y, is (√½, 0, 0, √½), and the axis is
+    normalised (length 2 gives the same); beyond π its quaternion is the w ≥ 0 representative
+    (−q of the catalogue's (cos θ/2, sin θ/2 u), compared with the closer of ±q, as the
+    harness does); getAxis/getAngle of ±q give (u, θ) with θ ∈ [0, π]."""
+    h = np.sqrt(0.5)
+    z = np.array([[0.0, 0.0, 1.0], [0.0, 0.0, 2.0]])
+    quarter = np.full((2, 1), np.pi / 2)
+    angles = np.array([[-7.0], [0.3], [3.0], [5.0]])
+    axes = np.repeat(U, len(angles), axis=0)
+    R, q, aa, got, Rs = _calls(
+        GEOMETRY, ("SO3", "from_axis_angle", z, quarter), ("S3", "from_axis_angle", z, quarter),
+        ("S3", "to_axis_angle", [[h, 0.0, 0.0, h], [-h, 0.0, 0.0, -h]]),
+        ("S3", "from_axis_angle", axes, angles), ("SO3", "from_axis_angle", axes, angles))
+    for m in R.reshape(2, 3, 3):
+        assert abs(m[1, 0] - 1) < 2 * EPS and abs(m[0, 1] + 1) < 2 * EPS
+    assert np.abs(q - [h, 0.0, 0.0, h]).max() < 2 * EPS
+    assert np.abs(aa - [0.0, 0.0, 1.0, np.pi / 2]).max() < 2 * EPS
+    want = _reference("S3", "from_axis_angle", [axes, angles])
+    assert np.all(got[:, 0] >= 0) and np.any(want[:, 0] < 0)
+    sign = np.where(want[:, 0] < 0, -1.0, 1.0)[:, None]
+    assert np.all(_relerr(got, sign * want) < 4 * EPS)
+    assert np.all(_relerr(Rs, _reference("SO3", "from_axis_angle", [axes, angles])) < 4 * EPS)
+
+
+def test_finding_geometry_get_angle_is_2_acos_w_which_loses_small_angles(geometry):
+    """getAngle() is 2 acos(w): near w = 1 acos amplifies w's rounding (w = cos(θ/2) holds
+    θ²/8 in its last bits), so a rotation by θ = 1e-5 comes back ~1e-11 off (1.9e3 eps of
+    [u, θ]) and one by 1e-9, whose w rounds to 1, has angle 0 (the reference's θ is 1e-9);
+    at θ = 0.5 it is accurate."""
+    thetas = np.array([[1e-9], [1e-5], [0.5]])
+    q = _reference("S3", "exp", [thetas * U])
+    want = _reference("S3", "to_axis_angle", [q])
+    assert want[:, 3] == pytest.approx(thetas[:, 0], rel=1e-15)
+    got = _gcall("S3", "to_axis_angle", q)
+    errs = dict(zip(thetas[:, 0], _relerr(got, want) / EPS))
+    assert got[0, 3] == 0.0 and q[0, 0] == 1.0
+    assert errs[0.5] < 4, errs
+    assert 1e3 < errs[1e-5] < 1e4, errs
+    assert errs[1e-9] == pytest.approx(1e-9 / EPS, rel=1e-6), errs
+
+
+def test_geometry_a_zero_axis_is_refused_naming_why(geometry):
+    """fromAxisAngle normalises the axis (Vector3D.normalize), which throws
+    IllegalArgumentException for a zero norm; the call's error names it."""
+    status, replies, _ = session(geometry.path, call(1, "S3", "from_axis_angle", "float64",
+                                                     [np.zeros((1, 3)), np.array([[0.5]])]))
+    assert status == 0
+    (error, _), = replies[1:]
+    assert (error["type"], error["kind"]) == ("error", "exception")
+    assert error["message"].startswith("S3.from_axis_angle raised "
+                                       "java.lang.IllegalArgumentException: ")
+    assert "norm" in error["message"]
+
+
 # ----------------------------------------------------------------------------------------------
 # Reproducers of commons-geometry
 
@@ -770,6 +1067,13 @@ def test_geometry_snippets_reproduce_the_drivers_outputs_bit_for_bit(geometry, t
         "so3_compose": ("SO3", "compose", [R, R.reshape(3, 3).T.reshape(1, 9).copy()]),
         "so3_inverse": ("SO3", "inverse", [R]),
         "so3_act": ("SO3", "act", [R, np.array([[1.0, 2.0, -3.0]])]),
+        "s3_from_axis_angle": ("S3", "from_axis_angle", [U, np.array([[5.0]])]),
+        "so3_from_axis_angle": ("SO3", "from_axis_angle", [U, np.array([[-2.5]])]),
+        "s3_to_axis_angle": ("S3", "to_axis_angle", [-q]),
+        "s3_to_axis_angle_finding": ("S3", "to_axis_angle",
+                                     [_reference("S3", "exp", [1e-5 * U])]),
+        "so3_from_euler_yxy": ("SO3", "from_euler_yxy", [ANGLES[1:2]]),
+        "so3_from_euler_xzy": ("SO3", "from_euler_xzy", [ANGLES[2:]]),
     }
     sources, expected = {}, {}
     with WorkerClient.for_target(GEOMETRY) as client:
@@ -815,12 +1119,34 @@ def test_geometry_regression_test_fails_on_the_slerp_defect_and_passes_where_rig
     assert ran["defect"].stdout.startswith("FAIL: relative error ")
 
 
-def test_gate_fails_commons_geometry_only_on_s3_interpolate_under_0_063_apart(geometry):
-    """The quick gate on every S³ op commons-geometry offers: only interpolate fails, in the
-    regimes whose ends are within the Linear branch's reach (small, medium under 0.063 rad)
-    and near 2π (nearly antipodal ends: the end negated, then again less than 0.063 apart)."""
+def test_gate_fails_commons_geometry_only_on_s3_interpolate_and_to_axis_angle(geometry):
+    """The quick gate on every S³ op commons-geometry offers and SO(3) from_axis_angle:
+    interpolate fails in the regimes whose ends are within the Linear branch's reach (small,
+    medium under 0.063 rad) and near 2π (nearly antipodal ends: the end negated, then again
+    less than 0.063 apart); to_axis_angle fails where 2 acos(w) loses the angle (tiny, small,
+    medium); from_axis_angle passes."""
     run_ = runner.run(GEOMETRY, budget="quick", groups=["S3"], dtypes=["float64"],
                       progress=False)
     verdict = gate.judge(run_.results, bounds.Bounds(default=4))
     failed = {(c.case, c.regime) for c in verdict.failures}
-    assert failed == {("S3.interpolate.float64", r) for r in ("small", "medium", "near_2pi")}
+    assert failed == ({("S3.interpolate.float64", r) for r in ("small", "medium", "near_2pi")}
+                      | {("S3.to_axis_angle.float64", r) for r in ("tiny", "small", "medium")})
+    run_ = runner.run(GEOMETRY, budget="quick", groups=["SO3"], ops=["from_axis_angle"],
+                      progress=False)
+    assert gate.judge(run_.results, bounds.Bounds(default=4)).failures == []
+
+
+def test_geometry_from_euler_is_the_relative_intrinsic_sequence_and_passes_the_gate(geometry):
+    """fromAxisAngleSequence(createRelative(AxisSequence.ABC, a1, a2, a3)).toMatrix() is
+    R_A(a1) R_B(a2) R_C(a3) (RELATIVE: "intrinsic rotations", q1 q2 q3): the reference's
+    from_euler_abc to a few eps for all 12 sequences, and the quick gate passes from_euler_zyx
+    and from_euler_zxz in every regime (outside the canonical ranges too)."""
+    with WorkerClient.for_target(GEOMETRY) as client:
+        for seq in SEQUENCES:
+            want = _reference("SO3", f"from_euler_{seq}", [ANGLES])
+            got = client.call("SO3", f"from_euler_{seq}", [ANGLES]).output
+            assert np.all(_relerr(got, want) < 4 * EPS), seq
+    run_ = runner.run(GEOMETRY, budget="quick", ops=["from_euler_zyx", "from_euler_zxz"],
+                      progress=False)
+    verdict = gate.judge(run_.results, bounds.Bounds(default=4))
+    assert verdict.failures == [] and len(verdict.checks) == 10

@@ -22,10 +22,11 @@ import numpy as np
 import pytest
 from driver_checks import call, frame, session
 
+from reference import euler
 from reference import ops as catalogue
 from reference.conventions import Convention
 from reference.precise import evaluate
-from verify import bounds, gate, runner
+from verify import bounds, gate, metrics, runner
 from verify.drivers import drivers
 from verify.drivers.rust_targets import ops_of, snippet
 from verify.targets.libs.conformance import check_conventions
@@ -39,21 +40,29 @@ CONVENTIONS = {
     "sophus-rs": Convention(tangent_order="phi_rho", quaternion_order="wxyz",
                             rotation_form="quaternion"),
     "nalgebra": Convention(quaternion_order="xyzw", sim3_matrix="sR_t_1",
-                           rotation_form="quaternion"),
+                           rotation_form="quaternion", euler_lock="first_zero"),
     "glam": Convention(quaternion_order="xyzw"),
 }
+SEQUENCES = ("xyz", "xzy", "yxz", "yzx", "zxy", "zyx", "xyx", "xzx", "yxy", "yzy", "zxz", "zyz")
 _COMMON = ("exp", "log", "jl", "jr", "jl_inv", "jr_inv", "adjoint", "compose", "inverse", "act")
 OFFERED = {
     "sophus-rs": {(g, o) for g in ("SO2", "SE2", "SO3", "SE3") for o in _COMMON}
     | {("SO3", "to_quaternion"), ("SO3", "from_quaternion"), ("SE3", "V"), ("SE3", "V_inv"),
        ("S3", "log"), ("S3", "adjoint"), ("S3", "act")},
-    "nalgebra": {("SO2", o) for o in ("exp", "log", "compose", "inverse", "act")}
+    "nalgebra": {("SO2", o) for o in ("exp", "log", "compose", "inverse", "act", "interpolate")}
     | {(g, o) for g in ("SE2", "SE3", "Sim3") for o in ("compose", "inverse", "act")}
     | {("SO3", o) for o in ("exp", "log", "compose", "inverse", "act", "to_quaternion",
-                            "from_quaternion")}
-    | {("S3", o) for o in ("exp", "log", "compose", "inverse", "act")},
-    "glam": {("S3", o) for o in ("exp", "log", "compose", "inverse", "act")}
-    | {("SO3", o) for o in ("to_quaternion", "from_quaternion", "compose", "inverse", "act")},
+                            "from_quaternion", "interpolate", "from_axis_angle",
+                            "to_axis_angle")}
+    | {("S3", o) for o in ("exp", "log", "compose", "inverse", "act", "interpolate", "slerp",
+                           "from_axis_angle", "to_axis_angle")}
+    | {("SO3", "from_euler_zyx")} | {("SO3", f"to_euler_{s}") for s in SEQUENCES[:6]},
+    "glam": {("S3", o) for o in ("exp", "log", "compose", "inverse", "act", "interpolate",
+                                 "slerp", "from_axis_angle")}
+    | {("SO3", o) for o in ("to_quaternion", "from_quaternion", "compose", "inverse", "act",
+                            "from_axis_angle")}
+    | {("SO3", f"from_euler_{s}") for s in SEQUENCES}
+    | {("SO3", f"to_euler_{s}") for s in SEQUENCES if s not in ("xyx", "yzy", "zxz")},
 }
 DTYPES = {"sophus-rs": ("float64",), "nalgebra": ("float64", "float32"),
           "glam": ("float64", "float32")}
@@ -387,6 +396,170 @@ def test_glam_from_mat3_returns_either_sign_of_w(built):
     assert got[0, 3] < 0 and _relerr(got, -want) < 8 * np.finfo(float).eps
 
 
+def _nearby_quaternions(name, angles, t, dtype="float64"):
+    """q0 and q1 = q0 ⊕ δ (the reference's, rounded) with |δ| = ``angles``, and t."""
+    q0 = _reference("S3", "exp", [np.array([[0.3, -0.5, 0.4]] * len(angles))], name, dtype)
+    delta = np.outer(angles, [2.0, 1.0, -2.0]) / 3.0
+    q1 = _reference("S3", "rplus", [q0, delta], name, dtype)
+    return q0, q1, np.asarray(t, dtype=dtype).reshape(-1, 1)
+
+
+_EPS = np.finfo(float).eps
+
+
+def test_nalgebra_slerp_is_the_shorter_arc_and_extrapolates(built):
+    """UnitQuaternion::slerp negates q1 when q0·q1 < 0: q1 and −q1 give the very same output
+    (the negation is exact), the catalogue's interpolate (the shorter arc); t outside [0, 1]
+    is not clamped. Rotation2::slerp and Rotation3::slerp are SO(2) and SO(3) interpolate.
+    At angles of 1 and 4 (q0·q1 < 0) they are within a few eps of the reference."""
+    t = [0.3, -0.5, 1.5, 0.8]
+    q0, q1, tt = _nearby_quaternions("nalgebra", [1.0, 1.0, 4.0, 4.0], t)
+    want = _reference("S3", "interpolate", [q0, q1, tt], "nalgebra")
+    got = _nalgebra("S3", "interpolate", [q0, q1, tt])
+    assert np.array_equal(_nalgebra("S3", "interpolate", [q0, -q1, tt]), got)
+    assert np.max(np.linalg.norm(got - want, axis=1)) < 8 * _EPS
+    R0, R1 = (_reference("SO3", "from_quaternion", [q], "nalgebra") for q in (q0, q1))
+    want = _reference("SO3", "interpolate", [R0, R1, tt], "nalgebra")
+    got = _nalgebra("SO3", "interpolate", [R0, R1, tt])
+    assert np.max(np.linalg.norm(got - want, axis=1)) < 16 * _EPS
+    theta = np.array([[0.5], [-3.0], [2.0], [3.1]])
+    a, b = (_reference("SO2", "exp", [x], "nalgebra") for x in (theta, -theta[::-1]))
+    want = _reference("SO2", "interpolate", [a, b, tt], "nalgebra")
+    assert np.max(np.abs(_nalgebra("SO2", "interpolate", [a, b, tt]) - want)) < 8 * _EPS
+
+
+@pytest.mark.parametrize("t", [0.5, 2.0, -1.0])
+def test_finding_nalgebra_slerp_returns_q0_where_the_dot_rounds_to_1(built, t):
+    """Unit::try_slerp (base/interpolation.rs) returns `self` as it is when q0·q1 ≥ 1: for
+    quaternions 2e-9 rad apart the dot rounds to 1 and the output is q0, whatever t, off the
+    reference by about |t|·|δ|/2 (a relative error of 5e-10 at t = 0.5, 2e6 eps)."""
+    q0, q1, tt = _nearby_quaternions("nalgebra", [2e-9], [t])
+    want = _reference("S3", "interpolate", [q0, q1, tt], "nalgebra")
+    got = _nalgebra("S3", "interpolate", [q0, q1, tt])
+    assert np.array_equal(got, q0)
+    assert _relerr(got, want) > 0.9 * abs(t) * 1e-9
+
+
+def test_finding_nalgebra_slerp_sine_from_sqrt_1_minus_dot_squared(built):
+    """try_slerp divides by s = √(1 − c·c), c = q0·q1, instead of sin(acos c): c·c near 1 is
+    rounded to half an ulp (1.1e-16 / 2) and 1 − c·c ≈ Ω² (Ω the half-angle between q0 and
+    q1) keeps that as a relative error ulp/(2Ω²) (once (1 − c)² is past half an ulp), so s is
+    off by about 1e-9 relative near Ω = 1e-4: about 5e6 eps at |δ| = 2e-4, though the arc is
+    perfectly conditioned (Eigen's and glam's slerp are within an eps there). Rotation3::slerp,
+    which goes through UnitQuaternion, inherits it."""
+    q0, q1, tt = _nearby_quaternions("nalgebra", [2e-4, 2e-4], [0.5, 0.3])
+    want = _reference("S3", "interpolate", [q0, q1, tt], "nalgebra")
+    got = _nalgebra("S3", "interpolate", [q0, q1, tt])
+    errs = np.linalg.norm(got - want, axis=1) / _EPS
+    assert np.all(errs > 1e6)
+    glam = _glam("S3", "interpolate", [q0, q1, tt])
+    assert np.max(np.linalg.norm(glam - want, axis=1)) < 4 * _EPS
+    R0, R1 = (_reference("SO3", "from_quaternion", [q], "nalgebra") for q in (q0, q1))
+    want = _reference("SO3", "interpolate", [R0, R1, tt], "nalgebra")
+    got = _nalgebra("SO3", "interpolate", [R0, R1, tt])
+    assert np.all(np.linalg.norm(got - want, axis=1) / np.sqrt(3) > 1e5 * _EPS)
+
+
+def test_finding_nalgebra_unit_vector_slerp_near_antipodal_quaternions(built):
+    """Unit<Vector4>::slerp of the coordinates is Shoemake's slerp along the arc as given
+    (−q1 gives the long arc, within an eps or two at angles 1 and 4), with
+    Ω = acos(c), c = q0·q1. Near q1 = −q0 that angle is off by δc/sin Ω (δc ≈ eps/2, the
+    dot's rounding) and the weights, of order 1/sin Ω, cancel: a relative error of about
+    eps/sin²Ω, 1e11 eps 1e-6 from the antipode, where the arc is well conditioned. Where the dot
+    rounds to −1 (2e-9 from it) try_slerp gives None and slerp returns q0 itself ("TODO: the
+    result is wrong when self and rhs are collinear with opposite direction"): an O(1) error;
+    as it does where the dot rounds to +1."""
+    q0, q1, tt = _nearby_quaternions("nalgebra", [1.0, 4.0], [0.3, 1.5])
+    for other in (q1, -q1):
+        want = _reference("S3", "slerp", [q0, other, tt], "nalgebra")
+        got = _nalgebra("S3", "slerp", [q0, other, tt])
+        assert np.max(np.linalg.norm(got - want, axis=1)) < 4 * _EPS
+    q0, q1, tt = _nearby_quaternions("nalgebra", [2e-6, 2e-9, 2e-9], [0.3, 0.3, 0.3])
+    q1[:2] = -q1[:2]
+    want = _reference("S3", "slerp", [q0, q1, tt], "nalgebra")
+    got = _nalgebra("S3", "slerp", [q0, q1, tt])
+    errs = np.linalg.norm(got - want, axis=1)
+    assert errs[0] > 1e9 * _EPS
+    assert np.array_equal(got[1:], q0[1:]) and errs[1] > 0.5 and errs[2] > 0.2e-9
+
+
+@pytest.mark.parametrize("dtype, v", [("float64", 1e-170), ("float32", 1e-24)])
+def test_finding_nalgebra_quaternion_axis_angle_is_none_for_tiny_vector_parts(built, dtype, v):
+    """UnitQuaternion::axis_angle normalises v with a norm that squares it: below about 1.5e-162
+    (f64) or 2.6e-23 (f32) the squares underflow, the axis is None ("the angle is zero", written
+    [1, 0, 0, 0]), though θ = 2‖v‖ and the axis (1, −1, 0)/√2 are representable."""
+    q = np.array([[v, -v, 0.0, 1.0]], dtype=dtype)
+    want = _reference("S3", "to_axis_angle", [q], "nalgebra", dtype)
+    assert want[0, 3] > 0 and abs(want[0, 0] - np.sqrt(0.5)) < 1e-6
+    assert _nalgebra("S3", "to_axis_angle", [q], dtype).tolist() == [[1.0, 0.0, 0.0, 0.0]]
+
+
+def test_finding_nalgebra_rotation3_axis_angle_half_turn_small_and_near_pi(built):
+    """Rotation3::axis_angle: the axis from R − Rᵀ is None at a half-turn (R − Rᵀ = 0), which
+    the driver writes as "the angle is zero" as documented, so a rotation by π about z comes out
+    as no rotation; below θ ≈ 2e-8 the axis is right but acos((tr R − 1)/2) gives θ = 0; near π
+    the axis from R − Rᵀ ≈ 2 sin θ·u loses half the digits at θ = π − 1e-9."""
+    R = np.array([[-1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 1.0]])
+    want = _reference("SO3", "to_axis_angle", [R], "nalgebra")
+    assert abs(abs(want[0, 2]) - 1) < 1e-15 and abs(want[0, 3] - np.pi) < 1e-15
+    assert _nalgebra("SO3", "to_axis_angle", [R]).tolist() == [[1.0, 0.0, 0.0, 0.0]]
+    R = _reference("SO3", "exp", [np.array([[0.0, 0.0, 1e-9]])], "nalgebra")
+    want = _reference("SO3", "to_axis_angle", [R], "nalgebra")
+    got = _nalgebra("SO3", "to_axis_angle", [R])
+    assert want[0, 3] > 0.9e-9 and got[0, 3] == 0 and np.allclose(got[0, :3], want[0, :3])
+    axis = np.array([1.0, 2.0, 3.0]) / np.sqrt(14.0)
+    R = _reference("SO3", "exp", [(np.pi - 1e-9) * axis[None, :]], "nalgebra")
+    want = _reference("SO3", "to_axis_angle", [R], "nalgebra")
+    assert _relerr(_nalgebra("SO3", "to_axis_angle", [R]), want) > 1e-9
+
+
+@pytest.mark.parametrize("name", ["nalgebra", "glam"])
+def test_from_axis_angle_takes_the_unit_axis_as_it_comes(built, name):
+    """Rotation3/UnitQuaternion::from_axis_angle (nalgebra, the axis through
+    Unit::new_unchecked) and glam's Mat3/Quat::from_axis_angle do not normalise the axis:
+    on unit axes (to rounding), for angles of any sign and size, they are within a few eps."""
+    axes = np.array([[1.0, 2.0, -2.0], [0.0, 0.6, 0.8], [-0.48, 0.6, 0.64]]) / [[3.0], [1], [1]]
+    angles = np.array([[0.7], [-4.0], [1e3]])
+    for group in ("SO3", "S3"):
+        want = _reference(group, "from_axis_angle", [axes, angles], name)
+        with WorkerClient.for_target(name) as client:
+            got = client.call(group, "from_axis_angle", [axes, angles], "float64").output
+        if group == "S3":  # ±q: the same rotation
+            got = got * np.sign(np.sum(got * want, axis=1, keepdims=True))
+        assert np.max(np.linalg.norm(got - want, axis=1)) < 16 * _EPS
+
+
+def test_glam_slerp_takes_the_shorter_arc_and_slerp_long_the_arc_as_given(built):
+    """Quat::slerp negates `end` when the dot is < 0 (S3.interpolate: q1 and −q1 give the same
+    rotation path); slerp_long does not (S3.slerp, Shoemake's along the arc as given, so −q1
+    gives the long arc), both to a few eps at angles 2.5 and 4 and t in and outside [0, 1]."""
+    q0, q1, tt = _nearby_quaternions("glam", [2.5, 4.0, 4.0], [0.3, 1.5, -0.4])
+    for other in (q1, -q1):
+        for op in ("interpolate", "slerp"):
+            want = _reference("S3", op, [q0, other, tt], "glam")
+            got = _glam("S3", op, [q0, other, tt])
+            assert np.max(np.linalg.norm(got - want, axis=1)) < 4 * _EPS, (op, other)
+    long = _reference("S3", "slerp", [q0, -q1, tt], "glam")
+    short = _reference("S3", "interpolate", [q0, -q1, tt], "glam")
+    assert np.min(np.abs(np.sum(long * short, axis=1))) < 0.99  # different rotations
+
+
+@pytest.mark.parametrize("dtype, angle", [("float64", 2e-9), ("float32", 1e-4)])
+def test_finding_glam_slerp_long_lerps_nearly_antipodal_quaternions(built, dtype, angle):
+    """slerp_long falls back to the normalised lerp where |dot| > 1 − EPSILON ("to avoid divide
+    by zero"), which also takes q1 ≈ −q0: there (1 − s) q0 + s q1 ≈ (1 − 2s) q0 is q0 or −q0,
+    while the arc as given is half a turn long, well defined and well conditioned enough that
+    s = 0.25 and 0.7 are off by O(1) (0.77 and 0.91 relative)."""
+    q0, q1, tt = _nearby_quaternions("glam", [angle, angle], [0.25, 0.7], dtype)
+    q1 = -q1
+    assert np.all(np.sum(q0.astype(float) * q1, axis=1) < -1 + np.finfo(dtype).eps)
+    want = _reference("S3", "slerp", [q0, q1, tt], "glam", dtype).astype(float)
+    got = _glam("S3", "slerp", [q0, q1, tt], dtype).astype(float)
+    errs = np.linalg.norm(got - want, axis=1)
+    assert np.all(errs > 0.7)
+    assert np.max(np.abs(np.abs(np.sum(got * q0, axis=1)) - 1)) < 1e-3  # ±q0
+
+
 def _sophus(group, op, x):
     x = np.atleast_2d(np.asarray(x, dtype=float))
     with WorkerClient.for_target("sophus-rs") as client:
@@ -475,6 +648,115 @@ def test_gate_fails_glam_s3_log_below_1e_8_and_past_w_0_and_passes_it_elsewhere(
 
 
 # ----------------------------------------------------------------------------------------------
+# Euler angles
+
+def _euler_rotations(name, seq, rows, dtype="float64"):
+    """R_i(α) R_j(β) R_k(γ) of each (α, β, γ) row, the reference's, rounded; rows whose β is a
+    lock of the sequence put exactly on it (its lock entries 0 and ±1), as the sampler's
+    at_lock points are."""
+    s = euler.sequence(seq)
+    angles = np.array(rows, dtype=dtype)
+    R = _reference("SO3", f"from_euler_{seq}", [angles], name, dtype)
+    zeros, (a, b) = euler.lock_entries(s)
+    for r, row in enumerate(rows):
+        if row[1] in s.locks:
+            for i, j in zeros:
+                R[r, 3 * i + j] = 0
+            R[r, 3 * a + b] = np.sign(R[r, 3 * a + b])
+    return R
+
+
+def _euler_errors(name, seq, R, dtype="float64"):
+    """(output, rebuild error in eps) of the target's to_euler_<seq> at R, against the
+    reference's decomposition of R."""
+    with WorkerClient.for_target(name) as client:
+        res = client.call("SO3", f"to_euler_{seq}", [R], dtype)
+    assert res.ok, res.failure
+    ref = evaluate("SO3", f"to_euler_{seq}", [R], CONVENTIONS[name], dtype=dtype)
+    return res.output, metrics.rebuild_errors(f"to_euler_{seq}", res.output, ref.hi, ref.lo,
+                                              dtype)
+
+
+def test_finding_nalgebra_euler_angles_takes_pitch_as_the_asin_of_r20(built):
+    """Rotation3::euler_angles (to_euler_zyx, written (yaw, pitch, roll)) takes pitch =
+    −asin(R20) while |R20| < 1: near the lock asin loses half the digits (1e5 eps at 1e-7 from
+    it), where the reference's atan2 of R20 and a hypot does not. Exactly at the lock (R20 =
+    ±1) its branch is right, yaw = 0 (the catalogue's α: euler_lock = first_zero), and away
+    from it, it is within a few eps."""
+    h = np.pi / 2
+    got, err = _euler_errors("nalgebra", "zyx", _euler_rotations(
+        "nalgebra", "zyx", [[0.7, h - 1e-7, -0.4], [0.7, -h + 1e-7, -0.4], [0.7, h, -0.4],
+                            [0.7, -h, -0.4], [0.7, 1.0, -0.4], [-2.5, -0.3, 3.0]]))
+    assert err[0] > 1e4 and err[1] > 1e4
+    assert err[2:].max() < 4
+    assert got[2, 0] == 0 and got[3, 0] == 0
+
+
+# the lock of each sequence at which euler_angles_ordered's gimbal-lock branch is wrong
+_FLIPPED = {"xyz": 1, "yzx": 1, "zxy": 1, "xzy": -1, "yxz": -1}
+
+
+@pytest.mark.parametrize("seq", sorted(_FLIPPED))
+def test_finding_nalgebra_euler_angles_ordered_gimbal_lock_branch_and_1e_6_cutoff(built, seq):
+    """Rotation3::euler_angles_ordered (the five other Tait–Bryan sequences): exactly at one
+    of the two locks (β = +π/2 for xyz, yzx, zxy; −π/2 for xzy, yxz) its gimbal-lock branch
+    returns α = 0 with γ of the wrong sign (R_x(α + γ) R_y(π/2) taken as R_y(π/2) R_z(−(α + γ))
+    for xyz), another rotation: 0.6 rad off here (2.7e15 eps), the "sign flip at lock" its users
+    report; at the other lock it is right. It declares the lock where acos of the matrix entry
+    is within 1e-6 of 0 or π, so at 1e-7 from the good lock it returns that lock's answer, 1e-7
+    rad (1e8 eps) off; at 1e-5 it does not, but acos near ±1 still costs thousands of eps."""
+    bad = _FLIPPED[seq] * np.pi / 2
+    good = -bad
+    inward = -np.sign(good)
+    got, err = _euler_errors("nalgebra", seq, _euler_rotations(
+        "nalgebra", seq, [[0.7, bad, -0.4], [0.7, good, -0.4], [0.7, good + inward * 1e-7, -0.4],
+                          [0.7, good + inward * 1e-5, -0.4], [0.7, 1.0, -0.4]]))
+    assert err[0] > 1e14
+    assert err[1] < 2 and got[1, 0] == 0
+    assert err[2] > 1e7 and got[2, 0] == 0
+    assert 1e2 < err[3] < 1e5 and got[3, 0] != 0
+    assert err[4] < 4
+
+
+@pytest.mark.parametrize("dtype, near, far", [("float64", 3e-15, 1e-14),
+                                              ("float32", 1.5e-6, 6e-6)])
+@pytest.mark.parametrize("seq", ["xyz", "zyz", "xzx"])
+def test_finding_glam_to_euler_takes_the_lock_where_cos_beta_is_below_16_epsilon(built, dtype,
+                                                                                  near, far,
+                                                                                  seq):
+    """Mat3::to_euler takes the gimbal-lock branch (γ = 0, α from the other two entries) where
+    cos β (sin β for proper sequences) is at most 16·EPSILON: at β that close to the lock the
+    rotation it returns is off by about the distance, over 8 eps here; a few times farther it
+    is within 2 eps. (The reference's decomposition is exact to its rounding there.)"""
+    s = euler.sequence(seq)
+    lock = s.locks[0]
+    inward = 1.0 if lock == 0 else -1.0
+    rows = [[0.7, lock + inward * near, 1.0], [0.7, lock + inward * far, 1.0]]
+    got, err = _euler_errors("glam", seq, _euler_rotations("glam", seq, rows, dtype), dtype)
+    assert got[0, 2] == 0 and err[0] > 8
+    assert got[1, 2] != 0 and err[1] < 2
+
+
+def test_gate_on_the_euler_ops_fails_nalgebra_and_glam_near_the_lock_only(built, cache):
+    """The quick gate: nalgebra's to_euler_zyx and glam's to_euler_xyz fail near_lock (asin;
+    the 16 eps cut-off), pass generic and at_lock; both libraries' from_euler pass everywhere
+    within 2 eps."""
+    for name, ops in (("nalgebra", ["to_euler_zyx", "from_euler_zyx"]),
+                      ("glam", ["to_euler_xyz", "from_euler_zxz"])):
+        run_ = runner.run(name, budget="quick", groups=["SO3"], ops=ops, dtypes=["float64"],
+                          n=48, cache_dir=cache, progress=False)
+        verdict = gate.judge(run_.results, bounds.Bounds(default=2))
+        failed = {(c.case.split(".")[1], c.regime) for c in verdict.failures}
+        passed = {(c.case.split(".")[1], c.regime) for c in verdict.checks
+                  if c.passed and c.kind == "bound"}
+        to, fro = ops
+        assert (to, "near_lock") in failed
+        assert {(to, "generic"), (to, "at_lock")} <= passed - failed
+        assert not {f for f in failed if f[0] == fro}
+        assert {(fro, r) for r in ("generic", "near_lock", "at_lock", "outside_range")} <= passed
+
+
+# ----------------------------------------------------------------------------------------------
 # Reproducers
 
 def test_snippet_has_one_exact_literal_per_input_value():
@@ -550,6 +832,54 @@ def test_snippets_reproduce_the_drivers_outputs_bit_for_bit(built, tmp_path):
                             [np.array([[0.5, 0.5, -0.5, 0.5]], "float32"),
                              np.array([[1.5, -2.25, 3.0]], "float32")]),
         "glam_so3_compose": ("glam", "SO3", "compose", "float64", [_glam_R(1.0), _glam_R(2.5)]),
+        # the findings on interpolation and axis-angle, and the other new ops in both dtypes
+        "nalgebra_s3_interpolate": ("nalgebra", "S3", "interpolate", "float64",
+                                    list(_nearby_quaternions("nalgebra", [2e-4], [0.3]))),
+        "nalgebra_s3_slerp": ("nalgebra", "S3", "slerp", "float64",
+                              [q if k != 1 else -q for k, q in
+                               enumerate(_nearby_quaternions("nalgebra", [2e-6], [0.3]))]),
+        "nalgebra_so3_interpolate_f32": (
+            "nalgebra", "SO3", "interpolate", "float32",
+            [_reference("SO3", "exp", [np.array([[0.1, 0.2, -0.3]])], "nalgebra", "float32"),
+             _reference("SO3", "exp", [np.array([[-1.0, 0.5, 2.0]])], "nalgebra", "float32"),
+             np.array([[1.25]], "float32")]),
+        "nalgebra_so2_interpolate": ("nalgebra", "SO2", "interpolate", "float64",
+                                     [_reference("SO2", "exp", [np.array([[3.0]])], "nalgebra"),
+                                      _reference("SO2", "exp", [np.array([[-3.0]])], "nalgebra"),
+                                      np.array([[0.5]])]),
+        "nalgebra_so3_to_axis_angle": ("nalgebra", "SO3", "to_axis_angle", "float64",
+                                       [np.array([[-1.0, 0, 0, 0, -1, 0, 0, 0, 1]])]),
+        "nalgebra_s3_to_axis_angle_f32": ("nalgebra", "S3", "to_axis_angle", "float32",
+                                          [np.array([[0.48, -0.6, 0.0, -0.64]], "float32")]),
+        "nalgebra_so3_from_axis_angle_f32": ("nalgebra", "SO3", "from_axis_angle", "float32",
+                                             [np.array([[0.0, 0.6, 0.8]], "float32"),
+                                              np.array([[-4.0]], "float32")]),
+        "glam_s3_slerp": ("glam", "S3", "slerp", "float64",
+                          [q if k != 1 else -q for k, q in
+                           enumerate(_nearby_quaternions("glam", [2e-9], [0.25]))]),
+        "glam_s3_interpolate_f32": ("glam", "S3", "interpolate", "float32",
+                                    list(_nearby_quaternions("glam", [2.5], [1.5], "float32"))),
+        "glam_s3_from_axis_angle": ("glam", "S3", "from_axis_angle", "float64",
+                                    [np.array([[0.0, 0.6, 0.8]]), np.array([[7.0]])]),
+        "glam_so3_from_axis_angle_f32": ("glam", "SO3", "from_axis_angle", "float32",
+                                         [np.array([[-0.48, 0.6, 0.64]], "float32"),
+                                          np.array([[2.0]], "float32")]),
+        # the Euler findings and the Euler ops in both dtypes
+        "nalgebra_to_euler_zyx": ("nalgebra", "SO3", "to_euler_zyx", "float64",
+                                  [_euler_rotations("nalgebra", "zyx",
+                                                    [[0.7, np.pi / 2 - 1e-7, -0.4]])]),
+        "nalgebra_to_euler_xyz_f32": ("nalgebra", "SO3", "to_euler_xyz", "float32",
+                                      [_euler_rotations("nalgebra", "xyz",
+                                                        [[0.7, np.pi / 2, -0.4]], "float32")]),
+        "nalgebra_from_euler_zyx_f32": ("nalgebra", "SO3", "from_euler_zyx", "float32",
+                                        [np.array([[2.5, -1.2, 7.0]], "float32")]),
+        "glam_to_euler_zyz": ("glam", "SO3", "to_euler_zyz", "float64",
+                              [_euler_rotations("glam", "zyz", [[0.7, 3e-15, 1.0]])]),
+        "glam_to_euler_yxz_f32": ("glam", "SO3", "to_euler_yxz", "float32",
+                                  [_euler_rotations("glam", "yxz", [[-2.0, 0.5, 3.0]],
+                                                    "float32")]),
+        "glam_from_euler_xzx_f32": ("glam", "SO3", "from_euler_xzx", "float32",
+                                    [np.array([[2.5, np.pi - 1e-3, -7.0]], "float32")]),
     }
     sources, expected = {}, {}
     for stem, (name, group, op, dtype, inputs) in cases.items():

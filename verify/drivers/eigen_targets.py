@@ -6,6 +6,13 @@ accuracy beside the plain build) and ``eigen-broken`` (``-O2 -DLIEVERIFY_BROKEN`
 its compiler, flags and Eigen version to ``verify/drivers/build/<name>.json`` when built; ``build``
 holds them (or the declared flags while the driver is not built).
 
+Euler angles (SO3.from_euler_<seq> / to_euler_<seq>, all 12 sequences): ``R.eulerAngles(a0,
+a1, a2)``, documented as intrinsic (``mat == AngleAxisf(ea[0], UnitZ()) * AngleAxisf(ea[1],
+UnitX()) * AngleAxisf(ea[2], UnitZ())`` for (2, 0, 2)) with "the returned angles ... in the
+ranges [0:pi]x[-pi:pi]x[-pi:pi]" (``euler_range = first_in_0_pi``) and, having no lock branch,
+α = atan2(+0, +0) = 0 exactly at the lock (``euler_lock = first_zero``; a −0 there gives π for
+the odd sequences); from_euler is that documented AngleAxis product.
+
 ``snippet`` turns a worst input into a C++ program that calls Eigen exactly as the driver does.
 """
 
@@ -89,10 +96,44 @@ _OPS: dict[tuple[str, str], tuple[tuple[int, ...], int, str]] = {
     ("S3", "act"): ((4, 3), 3, "put_vec3(quat(in[0]) * vec3(in[1]), out);"),
     ("S3", "interpolate"): ((4, 4, 1), 4,
                             "put_quat(quat(in[0]).slerp(in[2][0], quat(in[1])), out);"),
+    ("SO3", "from_axis_angle"): ((3, 1), 9,
+                                 "put_mat3(Eigen::AngleAxis<T>(in[1][0], vec3(in[0]))"
+                                 ".toRotationMatrix(), out);"),
+    ("SO3", "to_axis_angle"): ((9,), 4, "Eigen::AngleAxis<T> aa(mat3(in[0]));\n"
+                               "put_vec3(aa.axis(), out);\n"
+                               "out[3] = aa.angle();  // [axis, angle]"),
+    ("S3", "from_axis_angle"): ((3, 1), 4,
+                                "put_quat(Eigen::Quaternion<T>(Eigen::AngleAxis<T>(in[1][0], "
+                                "vec3(in[0]))), out);"),
+    ("S3", "to_axis_angle"): ((4,), 4, "Eigen::AngleAxis<T> aa(quat(in[0]));\n"
+                              "put_vec3(aa.axis(), out);\n"
+                              "out[3] = aa.angle();  // [axis, angle]"),
     ("SE3", "compose"): ((16, 16), 16, "put_isometry(isometry(in[0]) * isometry(in[1]), out);"),
     ("SE3", "inverse"): ((16,), 16, "put_isometry(isometry(in[0]).inverse(), out);"),
     ("SE3", "act"): ((16, 3), 3, "put_vec3(isometry(in[0]) * vec3(in[1]), out);"),
 }
+
+
+def _euler_ops() -> dict[tuple[str, str], tuple[tuple[int, ...], int, str]]:
+    """SO3.from_euler_<seq> / to_euler_<seq> as driver.cpp's so3_from_euler / so3_to_euler
+    instantiate them for the axes (a0, a1, a2) of <seq>."""
+    from reference import euler
+
+    table = {}
+    for name in euler.SEQUENCES:
+        a = [euler.AXES.index(c) for c in name]
+        table[("SO3", f"from_euler_{name}")] = (
+            (3,), 9, "Mat3 m;  // eulerAngles' documented product of AngleAxis\n"
+            f"m = Eigen::AngleAxis<T>(in[0][0], Vec3::Unit({a[0]})) *\n"
+            f"    Eigen::AngleAxis<T>(in[0][1], Vec3::Unit({a[1]})) *\n"
+            f"    Eigen::AngleAxis<T>(in[0][2], Vec3::Unit({a[2]}));\n"
+            "put_mat3(m, out);")
+        table[("SO3", f"to_euler_{name}")] = (
+            (9,), 3, f"put_vec3(mat3(in[0]).eulerAngles({a[0]}, {a[1]}, {a[2]}), out);")
+    return table
+
+
+_OPS.update(_euler_ops())
 
 _BROKEN_LOG = (
     "// eigen-broken's deliberate bug: theta / (2 sin theta) * (R - R^T)^vee, exact near 0,\n"
@@ -134,11 +175,13 @@ def checked_op(ops: dict, driver: str, group: str, op: str, dtype: str, inputs_h
 
 
 def cpp_program(head: list[str], helpers: str, group: str, dtype: str, sizes, output: int,
-                body: str, inputs_hex, templates: str = "") -> str:
+                body: str, inputs_hex, templates: str = "",
+                attributes: str = "noinline") -> str:
     """A C++17 reproducer: ``head`` (comment and #include lines), ``templates`` (code that
-    does not use T), ``using T``, ``helpers``, the op's ``body`` in a noinline
-    ``kernel(in, out)``, and a ``main`` that reads the exact inputs through volatile (so the
-    call cannot be folded) and prints each output entry in hex."""
+    does not use T), ``using T``, ``helpers``, the op's ``body`` in a ``kernel(in, out)``
+    declared with the GNU ``attributes`` (noinline; the Eigen driver's kernels are flattened
+    too), and a ``main`` that reads the exact inputs through volatile (so the call cannot be
+    folded) and prints each output entry in hex."""
     ctype = "double" if dtype == "float64" else "float"
     lines = [
         *head,
@@ -148,7 +191,7 @@ def cpp_program(head: list[str], helpers: str, group: str, dtype: str, sizes, ou
         *helpers.splitlines(),
         "",
         f"// {group}: in[k] points at input k, out at the {output} output values",
-        "__attribute__((noinline)) void kernel(const T* const* in, T* out) {",
+        f"__attribute__(({attributes})) void kernel(const T* const* in, T* out) {{",
         *("    " + ln for ln in body.splitlines()),
         "}",
         "",
@@ -187,4 +230,4 @@ def snippet(target_name: str, group: str, op: str, dtype: str, inputs_hex) -> st
             "#include <Eigen/Geometry>", "#include <cmath>", "#include <cstdio>",
             "#include <limits>"]
     return cpp_program(head, _HELPERS, f"{group}.{op}", dtype, sizes, output, body,
-                       inputs_hex)
+                       inputs_hex, attributes="noinline, flatten")  # as driver.cpp's kernels

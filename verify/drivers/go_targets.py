@@ -78,6 +78,11 @@ OPS: dict[tuple[str, str], tuple[list[tuple[str, str]], str, str]] = {
         [("q", "quat")], "matrix(r3.Rotation(q).Mat())",
         "spatial/r3/mat_unsafe.go Rotation.Mat: R(q) (for a unit q), the adjoint of S³ on "
         "rotation vectors"),
+    ("S3", "from_axis_angle"): (
+        [("u", "vec"), ("theta", "scalar")],
+        "number(quat.Number(r3.NewRotation(theta, u)))",
+        "spatial/r3/rotation.go NewRotation(alpha, axis): 1 at alpha = 0, else (cos α/2, "
+        "sin α/2 · axis/|axis|), renormalised where its norm is not exactly 1"),
     ("SO3", "from_quaternion"): (
         [("q", "quat")], "matrix(r3.Rotation(q).Mat())",
         "spatial/r3/mat_unsafe.go Rotation.Mat: R(q), acting on column vectors"),
@@ -95,12 +100,13 @@ OPS: dict[tuple[str, str], tuple[list[tuple[str, str]], str, str]] = {
         "spatial/r3/mat.go Mat.MulVec: M·v"),
 }
 
-_SIZES = {"quat": 4, "vec": 3, "mat": 9}
+_SIZES = {"quat": 4, "vec": 3, "mat": 9, "scalar": 1}
 _DECLARE = {
     "quat": "quat.Number{{Real: {0}In[0], Imag: {0}In[1], Jmag: {0}In[2], Kmag: {0}In[3]}}"
             "  // (w, x, y, z)",
     "vec": "r3.Vec{{X: {0}In[0], Y: {0}In[1], Z: {0}In[2]}}",
     "mat": "r3.NewMat({0}In[:])  // row-major",
+    "scalar": "{0}In[0]",
 }
 
 

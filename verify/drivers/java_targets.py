@@ -32,11 +32,40 @@ constructor's threshold is 1e-10 (``THRESHOLD``), the value of the example in Ro
 Javadoc; for a rotation rounded to float64 the correction's squared Frobenius norm is ~1e-32,
 so one step of the correction is taken for any threshold above that.
 
-Not offered (no catalogue op they map onto without the driver's own arithmetic; they wait for
-the axis–angle ops): ``new Rotation(Vector3D axis, double angle, RotationConvention)``,
-``getAxis(RotationConvention)``, ``getAngle()`` (S³/SO(3) exp and log would need the driver to
-take φ's norm and direction, or multiply the angle into the axis). Commons Math 3.6.1 has no
-quaternion exp or log (``complex.Quaternion`` has none), nor SE(3).
+Axis–angle (``RotationConvention.java``: VECTOR_OPERATOR "the rotation moves vectors with respect
+to a fixed reference frame", a 90° rotation about Z takes PLUS_I to PLUS_J, "the vector rotates
+counterclockwise": the catalogue's Exp(θu); FRAME_TRANSFORM is the same call with −θ):
+SO(3) and S³ from_axis_angle are ``new Rotation(Vector3D axis, double angle, VECTOR_OPERATOR)``
+(``Rotation.java``: halfAngle = −θ/2 for VECTOR_OPERATOR, coeff = sin(halfAngle) /
+axis.getNorm(), so the axis is normalised and a zero norm raises), ``getMatrix()`` / the
+quaternion with its vector part negated as everywhere; SO(3) and S³ to_axis_angle are
+``getAxis(VECTOR_OPERATOR)`` and ``getAngle()`` of the matrix constructor's rotation / of
+``new Rotation(q0, −q1, −q2, −q3, true)``: ``getAngle`` is "between 0 and π" (2 asin(‖v‖) where
+|q0| > 0.1, else 2 acos(|q0|)) and ``getAxis`` takes the sign that goes with it (q0 < 0 flips
+it), so (u, θ) is the w ≥ 0 representative's, the catalogue's [u, θ]; where
+q1² + q2² + q3² is exactly 0 (underflowing below |v| ≈ 1.5e-162) the axis is +x.
+
+Euler angles (``EULER_ORDERS``: all 12 RotationOrders, XYZ … ZYZ): SO(3) from_euler_<seq> is
+``new Rotation(RotationOrder.<SEQ>, VECTOR_OPERATOR, α, β, γ).getMatrix()``: "order of rotations
+to compose, from left to right (i.e. we will use r1.compose(r2.compose(r3, convention),
+convention))", and ``compose(r, VECTOR_OPERATOR)`` applies r first, so the matrix is R1·R2·R3,
+the catalogue's intrinsic ``<seq>`` with the angles as given (the conformance check confirms
+it; FRAME_TRANSFORM is not offered: one mapping per op). SO(3) to_euler_<seq> is
+``getAngles(RotationOrder.<SEQ>, VECTOR_OPERATOR)`` of the matrix constructor's rotation (the
+only way from a matrix to a Rotation, as for to_quaternion): its Javadoc's choices are "the
+second angle is between -π/2 and π/2" (Cardan, by asin) or "between 0 and π" (Euler, by acos),
+the others atan2's, the catalogue's ``principal`` ranges. Where the sine (cosine) of the second
+angle it reads is beyond ±0.9999999999 (``SINGULARITY``: β within ~1.4e-5 of the lock, and
+for a proper sequence near the identity too) it throws ``CardanEulerSingularityException``;
+the kernel catches that exception only, for that point, and returns NaN for it, so the rest of
+the batch is measured and the point fails as ``nan`` (the error names no other reason). The
+lock choice (``euler_lock``, declared at its default, ``third_zero``) is never put to the
+test: the library gives no angles at the lock.
+
+Not offered: S³/SO(3) exp and log by way of the axis–angle calls (the driver would take φ's
+norm and direction, or multiply the angle into the axis); ``getAxis()`` / ``new Rotation(axis,
+angle)`` without a convention (deprecated aliases of VECTOR_OPERATOR's). Commons Math 3.6.1 has
+no quaternion exp, log or slerp (``complex.Quaternion`` has none), nor SE(3).
 
 ``commons-geometry`` serves ``org.apache.commons.geometry.euclidean.threed.rotation.
 QuaternionRotation`` (kernels and op table in ``Geometry.java``): S³ compose (``multiply``),
@@ -51,12 +80,30 @@ first (``QuaternionRotation.of(w, x, y, z)``), so quaternions pass as they are
 (``GEOMETRY_SENSE``); ``of`` normalises and takes the w ≥ 0 representative ("positive polar
 form", ``Quaternion.positivePolarForm``), as does every QuaternionRotation returned, so an S³
 output may be −q of the catalogue's (compared with the closer of ±q, flagged ``SIGN_FLIP``).
-Not offered: exp (``fromAxisAngle(axis, angle)`` takes an axis and an angle: the driver would
-split φ), log (``getAxis()`` and ``getAngle()``: the driver would multiply them), SO(3)
-to_quaternion (the matrix → quaternion conversion, ``orthogonalRotationMatrixToQuaternion``, is
-private; ``createBasisRotation`` reaches it only from two Gram–Schmidt-orthonormalised basis
-vectors, another function of a matrix that is not exactly orthogonal), S³ slerp along the arc
-as given (none), SO(3) interpolate (none), and no rplus / rminus (no exp or log).
+S³ from_axis_angle is ``QuaternionRotation.fromAxisAngle(axis, angle)`` (its Javadoc: "Rotation
+direction follows the right-hand rule"; ``axis.normalize()``, which throws for a zero norm, then
+cos(θ/2), sin(θ/2) u, then ``of``: in positive polar form, so again compared with ±q), SO(3)
+from_axis_angle its ``toMatrix()``; S³ to_axis_angle is ``getAxis()`` (the vector part
+normalised, +x where it cannot be) and ``getAngle()`` (``2 * Math.acos(quat.getW())``, "in the
+range [0, pi]" as w ≥ 0), the catalogue's [u, θ] of the w ≥ 0 representative.
+SO(3) from_euler_<seq> (the 12 ``AxisSequence`` of the same names) is
+``QuaternionRotation.fromAxisAngleSequence(AxisAngleSequence.createRelative(axes, α, β, γ))``
+and its ``toMatrix()``: ``AxisReferenceFrame.RELATIVE`` is "intrinsic rotations" (its Javadoc),
+the product q1·q2·q3 of the three ``fromAxisAngle`` quaternions, so the catalogue's ``<seq>``
+with the angles as given; our element is the matrix ``toMatrix()`` computes from that
+product's quaternion (one documented path: there is no Euler-to-matrix call). ABSOLUTE (the
+extrinsic spelling, q3·q2·q1) is not offered: one mapping per op, the intrinsic one.
+Not offered: to_euler (``toAxisAngleSequence`` starts from a QuaternionRotation, and a matrix
+reaches one only through the private matrix conversion, as for to_quaternion below; its
+``getAngles`` would show a lock cut-off, ``AXIS_ANGLE_SINGULARITY_THRESHOLD`` = 0.9999999999,
+past which it returns ±π/2 (0, π) and the third angle 0), exp (``fromAxisAngle(axis, angle)``
+takes an axis and an angle: the driver would split φ), log (``getAxis()`` and ``getAngle()``:
+the driver would multiply them), SO(3)
+to_quaternion and to_axis_angle (the matrix → quaternion conversion,
+``orthogonalRotationMatrixToQuaternion``, is private; ``createBasisRotation`` reaches it only
+from two Gram–Schmidt-orthonormalised basis vectors, another function of a matrix that is not
+exactly orthogonal), S³ slerp along the arc as given (none), SO(3) interpolate (none), and no
+rplus / rminus (no exp or log).
 
 ``build`` is what ``make drivers`` recorded (the JVM and the library version) in
 ``verify/drivers/build/<target>.json``. ``snippet`` turns a worst input into a Java program
@@ -111,6 +158,100 @@ SLERP_LINEAR_DOT = 0.9995
 product of the ends (after the sign flip) it interpolates linearly and normalises, i.e. for
 ends less than 2 acos(0.9995) ≈ 0.0632 rad of rotation apart."""
 
+AXIS_ANGLE_CONVENTION = "VECTOR_OPERATOR"
+"""The RotationConvention the commons-math axis–angle kernels pass: "the rotation moves vectors
+with respect to a fixed reference frame … the vector rotates counterclockwise"
+(``RotationConvention.java``), i.e. Exp(θu); FRAME_TRANSFORM would be Exp(−θu)."""
+
+CONVENTIONS = {
+    # (target, group, op): the library call, its arguments, what it does with the axis and the
+    # angle, and the lines of the library's source (commons-math3 3.6.1 /
+    # commons-geometry-euclidean 1.0) they are read from
+    (NAME, "SO3", "from_axis_angle"): {
+        "call": "new Rotation(axis, angle, VECTOR_OPERATOR).getMatrix()",
+        "arguments": "axis, angle", "normalises_axis": True, "refuses": "a zero axis",
+        "source": (("Rotation.java", "double halfAngle = convention == "
+                    "RotationConvention.VECTOR_OPERATOR ? -0.5 * angle : +0.5 * angle;"),
+                   ("Rotation.java", "double coeff = FastMath.sin(halfAngle) / norm;"))},
+    (NAME, "S3", "from_axis_angle"): {
+        "call": "new Rotation(axis, angle, VECTOR_OPERATOR).getQ0..getQ3, conjugated",
+        "arguments": "axis, angle", "normalises_axis": True, "refuses": "a zero axis",
+        "source": (("Rotation.java", "q1 = coeff * axis.getX();"),)},
+    (NAME, "SO3", "to_axis_angle"): {
+        "call": "new Rotation(m, 1e-10).getAxis(VECTOR_OPERATOR), getAngle()",
+        "angle_range": "[0, π]", "zero_axis": "+x where q1² + q2² + q3² == 0",
+        "source": (("Rotation.java", "* @return angle of the rotation (between 0 and &pi;)"),
+                   ("Rotation.java", "if (squaredSine == 0) {"))},
+    (NAME, "S3", "to_axis_angle"): {
+        "call": "new Rotation(q0, -q1, -q2, -q3, true).getAxis(VECTOR_OPERATOR), getAngle()",
+        "angle_range": "[0, π]", "zero_axis": "+x where q1² + q2² + q3² == 0",
+        "source": (("Rotation.java", "if (q0 < 0) {"),
+                   ("Rotation.java", "return 2 * FastMath.asin(FastMath.sqrt(q1 * q1 + q2 * q2 "
+                    "+ q3 * q3));"))},
+    (GEOMETRY, "S3", "from_axis_angle"): {
+        "call": "QuaternionRotation.fromAxisAngle(axis, angle)", "arguments": "axis, angle",
+        "normalises_axis": True, "refuses": "a zero or non-finite axis, a non-finite angle",
+        "output": "positive polar form (w ≥ 0)",
+        "source": (("QuaternionRotation.java", "final Vector3D normAxis = axis.normalize();"),
+                   ("QuaternionRotation.java", "return of(w, x, y, z);"))},
+    (GEOMETRY, "SO3", "from_axis_angle"): {
+        "call": "QuaternionRotation.fromAxisAngle(axis, angle).toMatrix()",
+        "arguments": "axis, angle", "normalises_axis": True,
+        "source": (("QuaternionRotation.java", "* Rotation direction follows the right-hand "
+                    "rule, meaning that if one"),)},
+    (GEOMETRY, "S3", "to_axis_angle"): {
+        "call": "QuaternionRotation.of(w, x, y, z).getAxis(), getAngle()",
+        "angle_range": "[0, π]", "zero_axis": "+x where the vector part cannot be normalised",
+        "source": (("QuaternionRotation.java", "return 2 * Math.acos(quat.getW());"),
+                   ("QuaternionRotation.java", "Vector3D.Unit.PLUS_X;"))},
+}
+"""What each axis–angle call of the Java targets assumes, as data, with the source lines it is
+read from (``kernel`` comments in Driver.java / Geometry.java say the same; the tests check each
+call is the one the driver's hello names, and its behaviour)."""
+
+EULER_ORDERS = ("xyz", "xzy", "yxz", "yzx", "zxy", "zyx", "xyx", "xzx", "yxy", "yzy", "zxz",
+                "zyz")
+"""The sequences both targets serve, by RotationOrder / AxisSequence of the same name."""
+
+SINGULARITY = 0.9999999999
+"""getAngles throws CardanEulerSingularityException where the sine (Cardan) or cosine (Euler)
+of the second angle, as it reads it, is beyond ±this: β within ~1.4e-5 of the lock."""
+
+_CARDAN = ("xyz", "xzy", "yxz", "yzx", "zxy", "zyx")
+for _seq in EULER_ORDERS:
+    _order = _seq.upper()
+    _cardan = _seq in _CARDAN
+    CONVENTIONS[(NAME, "SO3", f"from_euler_{_seq}")] = {
+        "call": f"new Rotation(RotationOrder.{_order}, VECTOR_OPERATOR, a1, a2, a3).getMatrix()",
+        "sequence": f"intrinsic {_seq}: R = R1 R2 R3 (VECTOR_OPERATOR)", "angles": "as given",
+        "source": (("Rotation.java", "* @param order order of rotations to compose, from left "
+                    "to right"),
+                   ("Rotation.java", "Rotation composed = r1.compose(r2.compose(r3, "
+                    "convention), convention);"),
+                   ("RotationConvention.java", "* to a fixed reference frame."))}
+    CONVENTIONS[(NAME, "SO3", f"to_euler_{_seq}")] = {
+        "call": f"new Rotation(m, 1e-10).getAngles(RotationOrder.{_order}, VECTOR_OPERATOR)",
+        "angles": "as given", "euler_range": "principal",
+        "euler_lock": "never returned: CardanEulerSingularityException (NaN from the driver)",
+        "singularity": f"|{'sin' if _cardan else 'cos'} β| > {SINGULARITY!r}",
+        "source": (("Rotation.java", "} else { // last possibility is ZYZ" if _seq == "zyz"
+                    else f"if (order == RotationOrder.{_order}) {{" if _seq == "xyz"
+                    else f"}} else if (order == RotationOrder.{_order}) {{"),
+                   ("Rotation.java", "*   second angle is between -&pi;/2 and &pi;/2 (i.e its "
+                    "cosine is" if _cardan else "*   second angle is between 0 and &pi; (i.e its "
+                    "sine is positive).</li>"),
+                   ("Rotation.java", f"throw new CardanEulerSingularityException("
+                    f"{'true' if _cardan else 'false'});"))}
+    CONVENTIONS[(GEOMETRY, "SO3", f"from_euler_{_seq}")] = {
+        "call": f"QuaternionRotation.fromAxisAngleSequence(createRelative(AxisSequence."
+                f"{_order}, a1, a2, a3)).toMatrix()",
+        "sequence": f"intrinsic {_seq} (AxisReferenceFrame.RELATIVE): q1 q2 q3",
+        "angles": "as given",
+        "source": (("AxisReferenceFrame.java", "* with this type of reference frame are called "
+                    "<em>intrinsic rotations</em>."),
+                   ("QuaternionRotation.java", "return q1.multiply(q2).multiply(q3);"))}
+del _seq, _order, _cardan
+
 THRESHOLD = 1.0e-10
 """The matrix constructor's convergence threshold (Rotation's Javadoc example)."""
 
@@ -118,15 +259,22 @@ DESCRIPTION = ("Apache Commons Math 3.6.1 (Java), float64: geometry.euclidean.th
                "SO3 to_quaternion (new Rotation(double[][], 1e-10)), from_quaternion and S3 "
                "adjoint (getMatrix()), S3 compose (applyTo(Rotation)), inverse (revert()), act "
                "(applyTo(Vector3D)); SO3 compose/inverse/act (linear.Array2DRowRealMatrix "
-               "multiply/transpose/operate)")
+               "multiply/transpose/operate); SO3/S3 from_axis_angle (new Rotation(axis, angle, "
+               "VECTOR_OPERATOR)), to_axis_angle (getAxis(VECTOR_OPERATOR), getAngle()); SO3 "
+               "from_euler / to_euler for the 12 RotationOrders (new Rotation(order, "
+               "VECTOR_OPERATOR, a1, a2, a3).getMatrix(), getAngles(order, VECTOR_OPERATOR), "
+               "NaN where it throws CardanEulerSingularityException)")
 
 GEOMETRY_DESCRIPTION = (
     "Apache Commons Geometry 1.0 (Java), float64: euclidean.threed.rotation.QuaternionRotation "
     "S3 compose (multiply), inverse (inverse()), act (apply(Vector3D)), adjoint and SO3 "
-    "from_quaternion (toMatrix()), interpolate (slerp(end).apply(t), the shorter arc); SO3 "
-    "compose/inverse/act (AffineTransformMatrix3D multiply/linearTranspose/applyVector)")
+    "from_quaternion (toMatrix()), interpolate (slerp(end).apply(t), the shorter arc), S3/SO3 "
+    "from_axis_angle (fromAxisAngle(axis, angle), toMatrix()), S3 to_axis_angle (getAxis(), "
+    "getAngle()); SO3 compose/inverse/act (AffineTransformMatrix3D multiply/linearTranspose/"
+    "applyVector); SO3 from_euler for the 12 AxisSequences (fromAxisAngleSequence of the "
+    "RELATIVE sequence, toMatrix())")
 
-_OP = re.compile(r'op\("(\w+)", "(\w+)", [^;]*?in -> (k_\w+)\(', re.S)
+_OP = re.compile(r'op\("(\w+)", "(\w+)", [^;]*?in -> (k_\w+)\(([^()]*)\)', re.S)
 
 
 def _path(target_name: str) -> Path:
@@ -165,7 +313,11 @@ def _build(name: str) -> dict:
 _TARGETS = {
     NAME: {"source": SOURCE, "property": "commons-math3.version",
            "library": "Apache Commons Math", "jars": ("commons-math3-{v}.jar",),
-           "imports": ("org.apache.commons.math3.geometry.euclidean.threed.Rotation",
+           "imports": ("org.apache.commons.math3.geometry.euclidean.threed."
+                       "CardanEulerSingularityException",
+                       "org.apache.commons.math3.geometry.euclidean.threed.Rotation",
+                       "org.apache.commons.math3.geometry.euclidean.threed.RotationConvention",
+                       "org.apache.commons.math3.geometry.euclidean.threed.RotationOrder",
                        "org.apache.commons.math3.geometry.euclidean.threed.Vector3D",
                        "org.apache.commons.math3.linear.Array2DRowRealMatrix"),
            "note": ["Quaternions (w, x, y, z) are",
@@ -180,6 +332,10 @@ _TARGETS = {
                "imports": ("org.apache.commons.geometry.euclidean.threed."
                            "AffineTransformMatrix3D",
                            "org.apache.commons.geometry.euclidean.threed.Vector3D",
+                           "org.apache.commons.geometry.euclidean.threed.rotation."
+                           "AxisAngleSequence",
+                           "org.apache.commons.geometry.euclidean.threed.rotation."
+                           "AxisSequence",
                            "org.apache.commons.geometry.euclidean.threed.rotation."
                            "QuaternionRotation",
                            "org.apache.commons.numbers.quaternion.Quaternion"),
@@ -197,7 +353,15 @@ def _table(target_name: str = NAME) -> dict[tuple[str, str], str]:
     Geometry.java for commons-geometry) serving it (its comment says which library call); read
     when asked, so that an installation without the driver's source (a wheel) still imports
     this module."""
-    return {(g, o): k for g, o, k in _OP.findall(_source(target_name))}
+    return {(g, o): k for g, o, k, _ in _OP.findall(_source(target_name))}
+
+
+def _arguments(target_name: str = NAME) -> dict[tuple[str, str], str]:
+    """(group, op) → the arguments the op table passes its kernel, as Java text with the
+    inputs named ``in0``, ``in1``, … (the Euler kernels take the order as a constant too:
+    ``in0, RotationOrder.XYZ``)."""
+    return {(g, o): re.sub(r"in\[(\d+)\]", r"in\1", args)
+            for g, o, _, args in _OP.findall(_source(target_name))}
 
 
 def ops_of(target_name: str) -> list[tuple[str, str]]:
@@ -259,16 +423,14 @@ def snippet(target_name: str, group: str, op: str, dtype: str,
         "",
         "  public static void main(String[] args) {",
     ]
-    names = []
     for k, (size, values) in enumerate(zip(sizes, inputs_hex)):
         if len(values) != size:
             raise ValueError(f"{group}.{op} input {k} has {len(values)} values, "
                              f"expected {size}")
         items = "".join(f"        {_literal(str(v))},\n" for v in values)
         lines.append(f"    double[] in{k} = {{\n{items}    }};")
-        names.append(f"in{k}")
     lines += [
-        f"    double[] out = {kernel}({', '.join(names)});",
+        f"    double[] out = {kernel}({_arguments(target_name)[(group, op)]});",
         "    for (double v : out) {",
         '      System.out.println(v + "  " + String.format("0x%016x", '
         "Double.doubleToRawLongBits(v)));",

@@ -5,14 +5,27 @@ SE(2), SO(3), SE(3) (exp, log, the left Jacobians and their inverses, J_r(τ) as
 compose, inverse, act, V and V⁻¹, quaternion conversions) and the S³ operations its Rotation3
 maps exactly (log, act, adjoint); the crate has no Sim(3). ``nalgebra`` serves nalgebra 0.35.0 in
 f32 and f64: Rotation2/Rotation3/UnitQuaternion exp and log through ``from_scaled_axis`` and
-``scaled_axis``, the quaternion conversions, products, inverses, actions, and Isometry2/3 and
-Similarity3 compose, inverse and act. ``glam`` serves glam 0.34.4 in f32 (``Quat``, ``Mat3``:
-its SSE2 code on x86_64) and f64 (``DQuat``, ``DMat3``): the S³ exp and log through
-``from_scaled_axis`` and ``to_scaled_axis``, ``mul_quat``, ``inverse``, ``mul_vec3``, and the
-SO(3) conversions ``Quat::from_mat3`` and ``Mat3::from_quat``, and SO(3) compose, inverse and
-act on the matrices (``mul_mat3``, ``transpose``: the group's inverse formula, ``mul_vec3``);
-glam has no matrix Exp or Log and no rigid motions with an Exp, so nothing else maps onto the
-catalogue.
+``scaled_axis``, the quaternion conversions, products, inverses, actions, SO(2)/SO(3)/S³
+interpolate (``slerp``: the shorter arc), S³ slerp (``Unit<Vector4>::slerp`` of the
+quaternions' coordinates: the arc as given), SO(3)/S³ from_axis_angle (``from_axis_angle`` on
+``Unit::new_unchecked`` of the axis) and to_axis_angle (``axis_angle()``, its documented
+``None``, "the angle is zero", written [1, 0, 0, 0]), and Isometry2/3 and Similarity3 compose,
+inverse and act, and Euler angles: SO3.from_euler_zyx / to_euler_zyx through
+``Rotation3::from_euler_angles(roll, pitch, yaw)`` / ``euler_angles()`` (the angles reversed),
+to_euler of the five other Tait–Bryan sequences through ``euler_angles_ordered`` of the reversed
+axes with ``extrinsic = true`` (the angles reversed; at the lock α = 0 in both, so
+``euler_lock = first_zero``; its proper sequences panic on an assertion and are not offered).
+``glam`` serves glam 0.34.4 in f32 (``Quat``, ``Mat3``: its SSE2 code on x86_64)
+and f64 (``DQuat``, ``DMat3``): the S³ exp and log through ``from_scaled_axis`` and
+``to_scaled_axis``, ``mul_quat``, ``inverse``, ``mul_vec3``, interpolate (``slerp``, the
+shorter arc), slerp (``slerp_long``, the arc as given) and from_axis_angle
+(``Quat::from_axis_angle``), the SO(3) conversions ``Quat::from_mat3`` and ``Mat3::from_quat``,
+``Mat3::from_axis_angle``, SO(3) compose, inverse and act on the matrices (``mul_mat3``,
+``transpose``: the group's inverse formula, ``mul_vec3``), and ``Mat3::from_euler`` (all 12
+sequences) / ``Mat3::to_euler`` (not xyx, yzy, zxz, where its β is in [−π, 0]) with the
+intrinsic ``EulerRot`` of each sequence; glam has no matrix Exp or Log and no
+rigid motions with an Exp, and its ``to_axis_angle`` takes no w ≥ 0 representative (θ up to
+2π), so nothing else maps onto the catalogue.
 
 Conventions, declared in each driver's handshake: sophus-rs uses tangents [ω, υ] (rotation first,
 ``phi_rho``), quaternions (w, x, y, z) and SE(3) elements as its parameters [q, t]
@@ -47,11 +60,14 @@ DESCRIPTIONS = {
     "sophus-rs": "sophus_lie 0.15.0 (sophus-rs), f64: SO(2), SE(2), SO(3), SE(3), S3 log/act/"
                  "adjoint; SO(3) elements through Rotation3F64::try_from_mat",
     "nalgebra": "nalgebra 0.35.0, f32 and f64: Rotation2/Rotation3/UnitQuaternion "
-                "from_scaled_axis / scaled_axis, quaternion conversions, Isometry2/Isometry3/"
-                "Similarity3 compose, inverse, act",
+                "from_scaled_axis / scaled_axis, quaternion conversions, slerp, "
+                "from_axis_angle / axis_angle, Isometry2/Isometry3/Similarity3 compose, "
+                "inverse, act; Euler angles from_euler_angles / euler_angles (zyx), "
+                "euler_angles_ordered (the other Tait-Bryan sequences)",
     "glam": "glam 0.34.4, f32 (Quat, Mat3; SSE2) and f64 (DQuat, DMat3): S3 from_scaled_axis / "
-            "to_scaled_axis, mul_quat, inverse, mul_vec3; Quat::from_mat3, Mat3::from_quat; "
-            "Mat3 mul_mat3 / transpose / mul_vec3",
+            "to_scaled_axis, mul_quat, inverse, mul_vec3, slerp / slerp_long, from_axis_angle; "
+            "Quat::from_mat3, Mat3::from_quat, Mat3::from_axis_angle; "
+            "Mat3 mul_mat3 / transpose / mul_vec3; Mat3::from_euler / to_euler",
 }
 
 # What a cargo.toml for a reproducer depends on (the driver's pins).
@@ -147,6 +163,15 @@ _N_SIM3 = ("let {0} = Similarity3::from_parts(\n"
            "    UnitQuaternion::new_unchecked(Quaternion::new({0}_in[3], {0}_in[0], {0}_in[1], "
            "{0}_in[2])),\n    {0}_in[7],\n);  // [q (x, y, z, w), t, s]: [sR t; 0 1]")
 
+_N_T = "let {0} = {0}_in[0];"
+_N_UNIT = ("let {0} = Unit::new_unchecked(Vector3::new({0}_in[0], {0}_in[1], {0}_in[2]));"
+           "  // as it comes")
+# axis_angle(): None ("Returns None if the angle is zero") written as [1, 0, 0, 0]
+_N_AXIS_ANGLE = ("match {0}.axis_angle() {{\n"
+                 "    Some((u, theta)) => vec![u.x, u.y, u.z, theta],\n"
+                 "    None => vec![1.0, 0.0, 0.0, 0.0],\n"
+                 "}}")
+
 _ISO_OUT = ("{{ let g = {0}; let (q, t) = (g.rotation.coords, g.translation.vector);\n"
             "    vec![q[0], q[1], q[2], q[3], t[0], t[1], t[2]] }}")
 _SIM_OUT = ("{{ let g = {0}; let (q, t) = (g.isometry.rotation.coords, "
@@ -160,6 +185,8 @@ _NALGEBRA_OPS: dict[tuple[str, str], tuple[list[tuple[str, str, int]], str]] = {
     ("SO2", "compose"): ([("a", _N_ROT2, 0), ("b", _N_ROT2, 0)], "row_major((a * b).matrix())"),
     ("SO2", "inverse"): ([("r", _N_ROT2, 0)], "row_major(r.inverse().matrix())"),
     ("SO2", "act"): ([("r", _N_ROT2, 0), ("p", _N_PT2, 0)], "row_major(&(r * p).coords)"),
+    ("SO2", "interpolate"): ([("a", _N_ROT2, 0), ("b", _N_ROT2, 0), ("t", _N_T, 0)],
+                             "row_major(a.slerp(&b, t).matrix())"),
     ("SE2", "compose"): ([("x", _N_ISO2, 0), ("y", _N_ISO2, 0)],
                          "row_major(&(x * y).to_homogeneous())"),
     ("SE2", "inverse"): ([("x", _N_ISO2, 0)], "row_major(&x.inverse().to_homogeneous())"),
@@ -176,8 +203,23 @@ _NALGEBRA_OPS: dict[tuple[str, str], tuple[list[tuple[str, str, int]], str]] = {
                                "  // (x, y, z, w)"),
     ("SO3", "from_quaternion"): ([("q", _N_QUAT, 0)],
                                  "row_major(q.to_rotation_matrix().matrix())"),
+    ("SO3", "interpolate"): ([("a", _N_ROT3, 0), ("b", _N_ROT3, 0), ("t", _N_T, 0)],
+                             "row_major(a.slerp(&b, t).matrix())"),
+    ("SO3", "from_axis_angle"): ([("axis", _N_UNIT, 0), ("angle", _N_T, 0)],
+                                 "row_major(Rotation3::from_axis_angle(&axis, angle).matrix())"),
+    ("SO3", "to_axis_angle"): ([("r", _N_ROT3, 0)], _N_AXIS_ANGLE.format("r")),
     ("S3", "exp"): ([("phi", _N_VEC3, 0)],
                     "row_major(&UnitQuaternion::from_scaled_axis(phi).coords)  // (x, y, z, w)"),
+    ("S3", "interpolate"): ([("a", _N_QUAT, 0), ("b", _N_QUAT, 0), ("t", _N_T, 0)],
+                            "row_major(&a.slerp(&b, t).coords)  // (x, y, z, w)"),
+    ("S3", "slerp"): ([("a", _N_QUAT, 0), ("b", _N_QUAT, 0), ("t", _N_T, 0)],
+                      "{ let v = Unit::new_unchecked(a.coords)"
+                      ".slerp(&Unit::new_unchecked(b.coords), t);\n"
+                      "    vec![v[0], v[1], v[2], v[3]] }  // Unit<Vector4>::slerp, (x, y, z, w)"),
+    ("S3", "from_axis_angle"): ([("axis", _N_UNIT, 0), ("angle", _N_T, 0)],
+                                "row_major(&UnitQuaternion::from_axis_angle(&axis, angle).coords)"
+                                "  // (x, y, z, w)"),
+    ("S3", "to_axis_angle"): ([("q", _N_QUAT, 0)], _N_AXIS_ANGLE.format("q")),
     ("S3", "log"): ([("q", _N_QUAT, 0)], "row_major(&q.scaled_axis())"),
     ("S3", "compose"): ([("a", _N_QUAT, 0), ("b", _N_QUAT, 0)], "row_major(&(a * b).coords)"),
     ("S3", "inverse"): ([("q", _N_QUAT, 0)], "row_major(&q.inverse().coords)"),
@@ -191,6 +233,36 @@ _NALGEBRA_OPS: dict[tuple[str, str], tuple[list[tuple[str, str, int]], str]] = {
     ("Sim3", "act"): ([("x", _N_SIM3, 0), ("p", _N_PT3, 0)],
                       "row_major(&x.transform_point(&p).coords)"),
 }
+
+_N_EULER = "let {0} = {0}_in;  // (alpha, beta, gamma)"
+
+
+def _nalgebra_euler() -> dict[tuple[str, str], tuple[list[tuple[str, str, int]], str]]:
+    """nalgebra's Euler angles as the driver calls them: ``from_euler_angles(roll, pitch,
+    yaw)`` and ``euler_angles()`` for zyx (the angles reversed), ``euler_angles_ordered`` of the
+    reversed axes with ``extrinsic = true`` (the angles reversed) for the other Tait–Bryan
+    sequences."""
+    from reference import euler
+
+    table = {
+        ("SO3", "from_euler_zyx"): ([("e", _N_EULER, 0)],
+                                    "row_major(Rotation3::from_euler_angles(e[2], e[1], e[0])"
+                                    ".matrix())  // (roll, pitch, yaw) = (gamma, beta, alpha)"),
+        ("SO3", "to_euler_zyx"): ([("r", _N_ROT3, 0)],
+                                  "{ let (roll, pitch, yaw) = r.euler_angles();\n"
+                                  "    vec![yaw, pitch, roll] }  // (alpha, beta, gamma)"),
+    }
+    for name in ("xyz", "xzy", "yxz", "yzx", "zxy"):
+        i, j, k = (euler.AXES.index(c) for c in name)
+        table[("SO3", f"to_euler_{name}")] = (
+            [("r", _N_ROT3, 0)],
+            "{ let e = |k: usize| Unit::new_unchecked(Vector3::ith(k, 1.0));\n"
+            f"    let (a, _observable) = r.euler_angles_ordered([e({k}), e({j}), e({i})], true);\n"
+            "    vec![a[2], a[1], a[0]] }  // extrinsic (c, b, a) reversed: (alpha, beta, gamma)")
+    return table
+
+
+_NALGEBRA_OPS.update(_nalgebra_euler())
 
 _G_QUAT = "let {0} = Q::from_xyzw({0}_in[0], {0}_in[1], {0}_in[2], {0}_in[3]);  // (x, y, z, w)"
 _G_VEC3 = "let {0} = V::new({0}_in[0], {0}_in[1], {0}_in[2]);"
@@ -207,6 +279,15 @@ _GLAM_OPS: dict[tuple[str, str], tuple[list[tuple[str, str, int]], str]] = {
                         "a.mul_quat(b).to_array().to_vec()  // (x, y, z, w)"),
     ("S3", "inverse"): ([("q", _G_QUAT, 0)], "q.inverse().to_array().to_vec()  // (x, y, z, w)"),
     ("S3", "act"): ([("q", _G_QUAT, 0), ("p", _G_VEC3, 0)], "vec3(q.mul_vec3(p))"),
+    ("S3", "interpolate"): ([("a", _G_QUAT, 0), ("b", _G_QUAT, 0), ("t", _N_T, 0)],
+                            "a.slerp(b, t).to_array().to_vec()  // (x, y, z, w)"),
+    ("S3", "slerp"): ([("a", _G_QUAT, 0), ("b", _G_QUAT, 0), ("t", _N_T, 0)],
+                      "a.slerp_long(b, t).to_array().to_vec()  // (x, y, z, w)"),
+    ("S3", "from_axis_angle"): ([("axis", _G_VEC3, 0), ("angle", _N_T, 0)],
+                                "Q::from_axis_angle(axis, angle).to_array().to_vec()"
+                                "  // (x, y, z, w)"),
+    ("SO3", "from_axis_angle"): ([("axis", _G_VEC3, 0), ("angle", _N_T, 0)],
+                                 "row_major(&M::from_axis_angle(axis, angle))"),
     ("SO3", "to_quaternion"): ([("r", _G_MAT3, 0)],
                                "Q::from_mat3(&r).to_array().to_vec()  // (x, y, z, w)"),
     ("SO3", "from_quaternion"): ([("q", _G_QUAT, 0)], "row_major(&M::from_quat(q))"),
@@ -214,6 +295,26 @@ _GLAM_OPS: dict[tuple[str, str], tuple[list[tuple[str, str, int]], str]] = {
     ("SO3", "inverse"): ([("r", _G_MAT3, 0)], "row_major(&r.transpose())"),
     ("SO3", "act"): ([("r", _G_MAT3, 0), ("p", _G_VEC3, 0)], "vec3(r.mul_vec3(p))"),
 }
+
+
+def _glam_euler() -> dict[tuple[str, str], tuple[list[tuple[str, str, int]], str]]:
+    """``Mat3::from_euler`` / ``Mat3::to_euler`` with the intrinsic ``EulerRot`` of each
+    sequence (to_euler not for xyx, yzy, zxz: its β is in [−π, 0] there)."""
+    from reference import euler
+
+    table = {}
+    for name in euler.SEQUENCES:
+        rot = f"EulerRot::{name.upper()}"
+        table[("SO3", f"from_euler_{name}")] = (
+            [("e", _N_EULER, 0)], f"row_major(&M::from_euler({rot}, e[0], e[1], e[2]))")
+        if name not in ("xyx", "yzy", "zxz"):
+            table[("SO3", f"to_euler_{name}")] = (
+                [("r", _G_MAT3, 0)], f"{{ let (a, b, c) = r.to_euler({rot});\n"
+                "    vec![a, b, c] }  // (alpha, beta, gamma)")
+    return table
+
+
+_GLAM_OPS.update(_glam_euler())
 
 _OPS = {"sophus-rs": _sophus_ops(), "nalgebra": _NALGEBRA_OPS, "glam": _GLAM_OPS}
 
@@ -234,7 +335,8 @@ _PRELUDE = {
         "#![allow(unused_imports)]",
         "use nalgebra::{",
         "    Isometry3, IsometryMatrix2, Matrix2, Matrix3, Point2, Point3, Quaternion, Rotation2,",
-        "    Rotation3, SMatrix, Similarity3, Translation2, Translation3, UnitQuaternion, Vector3,",
+        "    Rotation3, SMatrix, Similarity3, Translation2, Translation3, Unit, UnitQuaternion,",
+        "    Vector3,",
         "};",
         "",
         "type T = {ctype};",
@@ -246,6 +348,7 @@ _PRELUDE = {
     "glam": [
         "#![allow(unused_imports)]",
         "use glam::{{ctypes}};",
+        "use glam::EulerRot;",
         "",
         "type T = {ctype};",
         "type Q = {Q};",

@@ -27,6 +27,13 @@
 #define LIEVERIFY_FLAGS "unknown"
 #endif
 
+// Every kernel is flattened (all of Eigen's code it calls inlined into it), so that the code
+// the compiler generates for one op does not depend on which other kernels share this file
+// (an Eigen function called from several kernels may otherwise stay out of line in some and
+// not in others, and under -ffast-math that changes the results); the reproducers
+// (eigen_targets.snippet) declare their kernel the same way.
+#define LIEVERIFY_KERNEL __attribute__((flatten))
+
 namespace {
 
 template <class T> using Vec3 = Eigen::Matrix<T, 3, 1>;
@@ -68,14 +75,14 @@ template <class T> void put_isometry(const Eigen::Transform<T, 3, Eigen::Isometr
 // SO(3) Exp: AngleAxis needs (angle, unit axis); from the rotation vector φ that is
 // (φ.norm(), φ.normalized()). normalized() returns φ itself when its squared norm is 0, so
 // φ = 0 gives the identity with no special case. This arithmetic is part of what is measured.
-template <class T> void so3_exp(const T* const* in, T* out) {
+template <class T> LIEVERIFY_KERNEL void so3_exp(const T* const* in, T* out) {
     Vec3<T> phi = vec3(in[0]);
     put_mat3<T>(Eigen::AngleAxis<T>(phi.norm(), phi.normalized()).toRotationMatrix(), out);
 }
 
 // SO(3) Log: AngleAxis(R) (Eigen goes through Quaternion(R), then 2·atan2(‖v‖, |w|)), and
 // φ = angle · axis.
-template <class T> void so3_log(const T* const* in, T* out) {
+template <class T> LIEVERIFY_KERNEL void so3_log(const T* const* in, T* out) {
     Eigen::AngleAxis<T> aa(mat3(in[0]));
 #ifndef LIEVERIFY_BROKEN
     put_vec3<T>(aa.angle() * aa.axis(), out);
@@ -94,40 +101,40 @@ template <class T> void so3_log(const T* const* in, T* out) {
 
 // SO(3) → quaternion: Quaternion(R) (Shoemake's method). Eigen may return w < 0; the op is
 // defined with w ≥ 0, so such a q is negated (sign flips only: q and −q are one rotation).
-template <class T> void so3_to_quaternion(const T* const* in, T* out) {
+template <class T> LIEVERIFY_KERNEL void so3_to_quaternion(const T* const* in, T* out) {
     Eigen::Quaternion<T> q(mat3(in[0]));
     if (q.w() < T(0)) q.coeffs() = -q.coeffs();
     put_quat<T>(q, out);
 }
 
-template <class T> void so3_from_quaternion(const T* const* in, T* out) {
+template <class T> LIEVERIFY_KERNEL void so3_from_quaternion(const T* const* in, T* out) {
     put_mat3<T>(quat(in[0]).toRotationMatrix(), out);
 }
 
-template <class T> void so3_compose(const T* const* in, T* out) {
+template <class T> LIEVERIFY_KERNEL void so3_compose(const T* const* in, T* out) {
     put_mat3<T>(mat3(in[0]) * mat3(in[1]), out);
 }
 
-template <class T> void so3_inverse(const T* const* in, T* out) {
+template <class T> LIEVERIFY_KERNEL void so3_inverse(const T* const* in, T* out) {
     put_mat3<T>(mat3(in[0]).transpose(), out);
 }
 
-template <class T> void so3_act(const T* const* in, T* out) {
+template <class T> LIEVERIFY_KERNEL void so3_act(const T* const* in, T* out) {
     put_vec3<T>(mat3(in[0]) * vec3(in[1]), out);
 }
 
 // S³: Quaternion products; the inverse of a unit quaternion is its conjugate (Eigen's
 // inverse() also divides by the squared norm; its documentation recommends conjugate() for
 // normalised quaternions); q * v is Quaternion::_transformVector.
-template <class T> void s3_compose(const T* const* in, T* out) {
+template <class T> LIEVERIFY_KERNEL void s3_compose(const T* const* in, T* out) {
     put_quat<T>(quat(in[0]) * quat(in[1]), out);
 }
 
-template <class T> void s3_inverse(const T* const* in, T* out) {
+template <class T> LIEVERIFY_KERNEL void s3_inverse(const T* const* in, T* out) {
     put_quat<T>(quat(in[0]).conjugate(), out);
 }
 
-template <class T> void s3_act(const T* const* in, T* out) {
+template <class T> LIEVERIFY_KERNEL void s3_act(const T* const* in, T* out) {
     put_vec3<T>(quat(in[0]) * vec3(in[1]), out);
 }
 
@@ -137,21 +144,75 @@ template <class T> void s3_act(const T* const* in, T* out) {
 // Where |q0·q1| ≥ 1 − NumTraits<T>::epsilon() it takes the weights 1 − t, t (linear
 // interpolation, not normalised), else sin((1 − t)Ω)/sin Ω, sin(tΩ)/sin Ω with Ω = acos|q0·q1|.
 // Its documentation says t in [0; 1] but nothing checks it; the formula extrapolates outside.
-template <class T> void s3_interpolate(const T* const* in, T* out) {
+template <class T> LIEVERIFY_KERNEL void s3_interpolate(const T* const* in, T* out) {
     put_quat<T>(quat(in[0]).slerp(in[2][0], quat(in[1])), out);
 }
 
+// Axis–angle. AngleAxis(angle, axis) takes "an axis which must be normalized" and stores it as
+// given (AngleAxis.h); the sampler's axes are unit to rounding and go in as they are.
+// toRotationMatrix() is Rodrigues' formula on them (SO3.from_axis_angle); Quaternion(aa) is
+// (cos(angle/2), sin(angle/2) axis) (Quaternion.h, operator=(const AngleAxisType&):
+// S3.from_axis_angle). AngleAxis(q) (operator=(const QuaternionBase&)) gives angle =
+// 2 atan2(‖v‖, |w|) ∈ [0, π] ("the computed angle is in the [0,pi] range") and axis v/‖v‖
+// negated when w < 0, the w ≥ 0 representative; ‖v‖ is norm(), stableNorm() below epsilon(),
+// and at ‖v‖ = 0 it is (eₓ, 0) (S3.to_axis_angle). AngleAxis(R) is AngleAxis(Quaternion(R))
+// (SO3.to_axis_angle). The output is [axis(), angle()].
+template <class T> LIEVERIFY_KERNEL void so3_from_axis_angle(const T* const* in, T* out) {
+    put_mat3<T>(Eigen::AngleAxis<T>(in[1][0], vec3(in[0])).toRotationMatrix(), out);
+}
+
+template <class T> LIEVERIFY_KERNEL void s3_from_axis_angle(const T* const* in, T* out) {
+    put_quat<T>(Eigen::Quaternion<T>(Eigen::AngleAxis<T>(in[1][0], vec3(in[0]))), out);
+}
+
+template <class T> void put_axis_angle(const Eigen::AngleAxis<T>& aa, T* out) {
+    put_vec3<T>(aa.axis(), out);
+    out[3] = aa.angle();
+}
+
+template <class T> LIEVERIFY_KERNEL void so3_to_axis_angle(const T* const* in, T* out) {
+    put_axis_angle<T>(Eigen::AngleAxis<T>(mat3(in[0])), out);
+}
+
+template <class T> LIEVERIFY_KERNEL void s3_to_axis_angle(const T* const* in, T* out) {
+    put_axis_angle<T>(Eigen::AngleAxis<T>(quat(in[0])), out);
+}
+
 // SE(3) as Isometry3: product, inverse() (Isometry mode: transposed rotation), X * p.
-template <class T> void se3_compose(const T* const* in, T* out) {
+template <class T> LIEVERIFY_KERNEL void se3_compose(const T* const* in, T* out) {
     put_isometry<T>(isometry(in[0]) * isometry(in[1]), out);
 }
 
-template <class T> void se3_inverse(const T* const* in, T* out) {
+template <class T> LIEVERIFY_KERNEL void se3_inverse(const T* const* in, T* out) {
     put_isometry<T>(isometry(in[0]).inverse(), out);
 }
 
-template <class T> void se3_act(const T* const* in, T* out) {
+template <class T> LIEVERIFY_KERNEL void se3_act(const T* const* in, T* out) {
     put_vec3<T>(isometry(in[0]) * vec3(in[1]), out);
+}
+
+// Euler angles. R.eulerAngles(a0, a1, a2) (EulerAngles.h) returns (α, β, γ) with "mat ==
+// AngleAxisf(ea[0], Vector3f::UnitZ()) * AngleAxisf(ea[1], Vector3f::UnitX()) *
+// AngleAxisf(ea[2], Vector3f::UnitZ())" for (2, 0, 2): R = R_a0(α) R_a1(β) R_a2(γ), the
+// catalogue's intrinsic sequence a0 a1 a2 with the angles in its order (SO3.to_euler_<seq>),
+// "in the ranges [0:pi]x[-pi:pi]x[-pi:pi]" (euler_range = first_in_0_pi). It has no lock
+// branch: α = atan2 of two entries (R_jk, R_kk for Tait–Bryan, R_ji, R_ki for proper), folded
+// into [0, π] by ±π, then γ from α; exactly at the lock those entries are ±0, so α is 0 or π
+// by their signs: 0 where they are +0, as the sampler's exact lock has them (euler_lock =
+// first_zero), π for atan2(+0, −0). from_euler is that documented product of AngleAxis
+// (a Quaternion product, assigned to the matrix through toRotationMatrix()).
+template <class T, int A0, int A1, int A2>
+LIEVERIFY_KERNEL void so3_to_euler(const T* const* in, T* out) {
+    put_vec3<T>(mat3(in[0]).eulerAngles(A0, A1, A2), out);
+}
+
+template <class T, int A0, int A1, int A2>
+LIEVERIFY_KERNEL void so3_from_euler(const T* const* in, T* out) {
+    Mat3<T> m;
+    m = Eigen::AngleAxis<T>(in[0][0], Vec3<T>::Unit(A0)) *
+        Eigen::AngleAxis<T>(in[0][1], Vec3<T>::Unit(A1)) *
+        Eigen::AngleAxis<T>(in[0][2], Vec3<T>::Unit(A2));
+    put_mat3<T>(m, out);
 }
 
 lvwp::Op op(const char* group, const char* name, std::vector<int> inputs, int output,
@@ -161,6 +222,13 @@ lvwp::Op op(const char* group, const char* name, std::vector<int> inputs, int ou
 
 #define LIEVERIFY_OP(group, name, kernel, inputs, output) \
     op(group, name, inputs, output, &kernel<double>, &kernel<float>)
+
+// SO3.from_euler_<seq> and to_euler_<seq> for the axes (a0, a1, a2) of <seq>.
+#define LIEVERIFY_EULER(seq, a0, a1, a2)                                                   \
+    op("SO3", "from_euler_" seq, {3}, 9, &so3_from_euler<double, a0, a1, a2>,            \
+       &so3_from_euler<float, a0, a1, a2>),                                                 \
+        op("SO3", "to_euler_" seq, {9}, 3, &so3_to_euler<double, a0, a1, a2>,            \
+           &so3_to_euler<float, a0, a1, a2>)
 
 using lvwp::compiler;
 
@@ -174,13 +242,23 @@ lvwp::Target eigen_target() {
     t.name = LIEVERIFY_NAME;
     t.version = eigen_version();
     t.quaternion_order = "xyzw";  // Eigen's coeffs() order
+    // eulerAngles: "The returned angles are in the ranges [0:pi]x[-pi:pi]x[-pi:pi]"
+    // (EulerAngles.h); no lock branch: at the lock α = atan2(+0, +0) = 0 (π if an entry is −0).
+    t.euler_range = "first_in_0_pi";
+    t.euler_lock = "first_zero";
     t.description =
         std::string("Eigen ") + eigen_version() + " (" + compiler() + ", " + LIEVERIFY_FLAGS +
         "): SO3 exp = AngleAxis(phi.norm(), phi.normalized()).toRotationMatrix(), log = "
         "AngleAxis(R) -> angle()*axis() (the norm, normalisation and product are part of what "
         "is measured), to_quaternion = Quaternion(R) negated when w < 0, from_quaternion = "
         "toRotationMatrix(), compose/inverse/act = Matrix3 product/transpose/R*p; S3 Quaternion "
-        "product, conjugate(), q*v, interpolate = q0.slerp(t, q1) (the shorter arc); SE3 "
+        "product, conjugate(), q*v, interpolate = q0.slerp(t, q1) (the shorter arc); SO3/S3 "
+        "from_axis_angle = AngleAxis(angle, axis).toRotationMatrix() / Quaternion(AngleAxis(angle, "
+        "axis)) (the axis as given), to_axis_angle = [axis(), angle()] of AngleAxis(R) / "
+        "AngleAxis(q) (angle in [0, pi], the w >= 0 representative); SO3 to_euler_<seq> = "
+        "R.eulerAngles(a0, a1, a2) (intrinsic, ranges [0:pi]x[-pi:pi]x[-pi:pi], no lock "
+        "branch), from_euler_<seq> = AngleAxis(a, e_a0) * AngleAxis(b, e_a1) * AngleAxis(c, "
+        "e_a2) assigned to a Matrix3 (eulerAngles' documented identity), all 12 sequences; SE3 "
         "Isometry3 product, inverse(), X*p. Quaternions xyzw "
         "(coeffs()), matrices row-major."
 #ifdef LIEVERIFY_BROKEN
@@ -195,10 +273,20 @@ lvwp::Target eigen_target() {
         LIEVERIFY_OP("SO3", "compose", so3_compose, (std::vector<int>{9, 9}), 9),
         LIEVERIFY_OP("SO3", "inverse", so3_inverse, {9}, 9),
         LIEVERIFY_OP("SO3", "act", so3_act, (std::vector<int>{9, 3}), 3),
+        LIEVERIFY_OP("SO3", "from_axis_angle", so3_from_axis_angle, (std::vector<int>{3, 1}), 9),
+        LIEVERIFY_OP("SO3", "to_axis_angle", so3_to_axis_angle, {9}, 4),
+        LIEVERIFY_EULER("xyz", 0, 1, 2), LIEVERIFY_EULER("xzy", 0, 2, 1),
+        LIEVERIFY_EULER("yxz", 1, 0, 2), LIEVERIFY_EULER("yzx", 1, 2, 0),
+        LIEVERIFY_EULER("zxy", 2, 0, 1), LIEVERIFY_EULER("zyx", 2, 1, 0),
+        LIEVERIFY_EULER("xyx", 0, 1, 0), LIEVERIFY_EULER("xzx", 0, 2, 0),
+        LIEVERIFY_EULER("yxy", 1, 0, 1), LIEVERIFY_EULER("yzy", 1, 2, 1),
+        LIEVERIFY_EULER("zxz", 2, 0, 2), LIEVERIFY_EULER("zyz", 2, 1, 2),
         LIEVERIFY_OP("S3", "compose", s3_compose, (std::vector<int>{4, 4}), 4),
         LIEVERIFY_OP("S3", "inverse", s3_inverse, {4}, 4),
         LIEVERIFY_OP("S3", "act", s3_act, (std::vector<int>{4, 3}), 3),
         LIEVERIFY_OP("S3", "interpolate", s3_interpolate, (std::vector<int>{4, 4, 1}), 4),
+        LIEVERIFY_OP("S3", "from_axis_angle", s3_from_axis_angle, (std::vector<int>{3, 1}), 4),
+        LIEVERIFY_OP("S3", "to_axis_angle", s3_to_axis_angle, {4}, 4),
         LIEVERIFY_OP("SE3", "compose", se3_compose, (std::vector<int>{16, 16}), 16),
         LIEVERIFY_OP("SE3", "inverse", se3_inverse, {16}, 16),
         LIEVERIFY_OP("SE3", "act", se3_act, (std::vector<int>{16, 3}), 3),

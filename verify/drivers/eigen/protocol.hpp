@@ -388,6 +388,8 @@ struct Target {
     std::string name, version, description;
     std::string tangent_order = "phi_rho", quaternion_order = "wxyz",
                 sim3_matrix = "R_t_sinv", rotation_form = "matrix";
+    // Read only by the Euler-angle ops; sent in the hello only when not the default.
+    std::string euler_range = "principal", euler_lock = "third_zero";
     std::vector<Op> ops;
     Json worker = Json::object();  // free information for the hello's "worker" (language, ...)
 
@@ -412,6 +414,8 @@ inline Json hello(const Target& t) {
         .add("quaternion_order", Json::of(t.quaternion_order))
         .add("sim3_matrix", Json::of(t.sim3_matrix))
         .add("rotation_form", Json::of(t.rotation_form));
+    if (t.euler_range != "principal") convention.add("euler_range", Json::of(t.euler_range));
+    if (t.euler_lock != "third_zero") convention.add("euler_lock", Json::of(t.euler_lock));
     Json dtypes = Json::array();
     for (const auto& d : t.dtypes()) dtypes.push(Json::of(d));
     Json ops = Json::array();

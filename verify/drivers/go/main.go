@@ -99,6 +99,11 @@ func s3Act(in [][]float64, out []float64) error {
 	return nil
 }
 
+func s3FromAxisAngle(in [][]float64, out []float64) error {
+	putNumber(quat.Number(r3.NewRotation(in[1][0], vec(in[0]))), out)
+	return nil
+}
+
 func rotationMat(in [][]float64, out []float64) error {
 	putMat(r3.Rotation(number(in[0])).Mat(), out)
 	return nil
@@ -130,6 +135,7 @@ var ops = []op{
 	{"S3", "inverse", []int{4}, 4, "quat.Inv(q)", s3Inverse},
 	{"S3", "act", []int{4, 3}, 3, "r3.Rotation(q).Rotate(p)", s3Act},
 	{"S3", "adjoint", []int{4}, 9, "r3.Rotation(q).Mat()", rotationMat},
+	{"S3", "from_axis_angle", []int{3, 1}, 4, "r3.NewRotation(θ, u)", s3FromAxisAngle},
 	{"SO3", "from_quaternion", []int{4}, 9, "r3.Rotation(q).Mat()", rotationMat},
 	{"SO3", "compose", []int{9, 9}, 9, "(*r3.Mat).Mul(a, b)", so3Compose},
 	{"SO3", "inverse", []int{9}, 9, "(*r3.Mat).CloneFrom(a.T())", so3Inverse},
@@ -175,7 +181,8 @@ func gonumTarget() *target {
 		description: "gonum " + version + " (gonum.org/v1/gonum), float64: num/quat Exp, Log, " +
 			"Mul, Inv as S3 exp, log, compose, inverse (Exp of (0, φ/2), 2 × the vector part " +
 			"of Log); spatial/r3 Rotation Rotate and Mat (S3 act and adjoint, SO3 " +
-			"from_quaternion); r3.Mat Mul, T, MulVec (SO3 compose, inverse, act)",
+			"from_quaternion); r3.NewRotation (S3 from_axis_angle); r3.Mat Mul, T, MulVec (SO3 " +
+			"compose, inverse, act)",
 		// wxyz: quat.Number is {Real, Imag, Jmag, Kmag} and r3.Rotation is a quat.Number.
 		// The other fields do not apply (no SE(3), no Sim(3)): the defaults.
 		convention: map[string]string{"tangent_order": "phi_rho", "quaternion_order": "wxyz",

@@ -90,6 +90,32 @@ function k_glm_so3_act(m, p, out) {
   vec3.transformMat3(out, p, m);
 }
 
+// S³ interpolate: quat.slerp(out, a, b, t) (quat.js). It negates b where the dot product
+// a·b < 0, i.e. takes the shorter arc: the catalogue's interpolate (principal Log), not its
+// slerp. Where 1 − a·b ≤ glMatrix.EPSILON (1e-6) it interpolates linearly, without
+// normalising. t is not clamped (its documentation says "in the range [0-1]"; the code
+// extrapolates outside it).
+function k_glm_s3_interpolate(a, b, t, out) {
+  quat.slerp(out, a, b, t[0]);
+}
+
+// S³ from_axis_angle: quat.setAxisAngle(out, axis, rad): (sin(rad/2) axis, cos(rad/2)), the
+// axis used as given (not normalised: the library assumes a unit axis).
+function k_glm_s3_from_axis_angle(axis, angle, out) {
+  quat.setAxisAngle(out, axis, angle[0]);
+}
+
+// SO(3) from_axis_angle: mat4.fromRotation(out, rad, axis) (it normalises the axis, by
+// 1 / sqrt(x² + y² + z²), and returns null, leaving out as it was, when that length is below
+// glMatrix.EPSILON: raised), its upper 3×3 block by mat3.fromMat4 (copies).
+function k_glm_so3_from_axis_angle(axis, angle, out) {
+  const m = mat4.create();
+  if (mat4.fromRotation(m, angle[0], axis) === null) {
+    throw new Error('mat4.fromRotation returned null (axis length below glMatrix.EPSILON)');
+  }
+  mat3.fromMat4(out, m);
+}
+
 // SE(3) as mat4 (column-major 4×4): mat4.multiply; mat4.invert, the general inverse by
 // cofactors (it returns null, leaving `out` as it was, for a zero determinant: that is raised);
 // vec3.transformMat4, which divides by w = m[3]x + m[7]y + m[11]z + m[15], exactly 1 here.
@@ -162,11 +188,124 @@ function k_three_s3_act(q, p, out) {
     .toArray(out);
 }
 
+// S³ interpolate: Quaternion.slerpQuaternions(qa, qb, t), i.e. copy(qa).slerp(qb, t). slerp
+// negates qb where the dot product is negative (the shorter arc: the catalogue's interpolate,
+// not its slerp) and, where the dot product is 0.9995 or more, lerps and normalises. t is not
+// clamped ("A value outside the range [0,1] will extrapolate", slerp's documentation).
+function k_three_s3_interpolate(a, b, t, out) {
+  new THREE.Quaternion().slerpQuaternions(new THREE.Quaternion().fromArray(a),
+                                          new THREE.Quaternion().fromArray(b), t[0])
+    .toArray(out);
+}
+
+// S³ from_axis_angle: Quaternion.setFromAxisAngle(axis, angle) ("@param {Vector3} axis - The
+// normalized axis": used as given, not normalised).
+function k_three_s3_from_axis_angle(axis, angle, out) {
+  new THREE.Quaternion().setFromAxisAngle(new THREE.Vector3().fromArray(axis), angle[0])
+    .toArray(out);
+}
+
+// SO(3) from_axis_angle: Matrix4.makeRotationAxis(axis, angle) ("The normalized rotation
+// axis": used as given; t = 1 − cos θ, entries t·x·y ± s·z), its upper 3×3 block.
+function k_three_so3_from_axis_angle(axis, angle, out) {
+  const R = new THREE.Matrix4().makeRotationAxis(new THREE.Vector3().fromArray(axis), angle[0]);
+  new THREE.Matrix3().setFromMatrix4(R).toArray(out);
+}
+
+// SO(3) to_axis_angle: Vector4.setAxisAngleFromRotationMatrix of the Matrix4 embedding (it
+// reads the upper 3×3): x, y, z the axis, w = acos((trace − 1)/2) ∈ [0, π]; with the library's
+// own thresholds (0.01 on the skew part, 0.1 from the identity: angle 0, axis (1, 0, 0); else
+// the angle π and an axis from the diagonal).
+function k_three_so3_to_axis_angle(m, out) {
+  const R = new THREE.Matrix4().setFromMatrix3(new THREE.Matrix3().fromArray(m));
+  new THREE.Vector4().setAxisAngleFromRotationMatrix(R).toArray(out);
+}
+
+// SO(3) from_euler_<seq> / to_euler_<seq> for three's six orders: Euler(x, y, z, order) holds
+// the angle about each axis by the axis's name, and order 'ABC' is R = R_A · R_B · R_C
+// (Matrix4.makeRotationFromEuler: for 'XYZ' te[8] = m13 = sin y; Euler.setFromRotationMatrix's
+// 'XYZ' branch: y = asin(clamp(m13)), x = atan2(−m23, m33), z = atan2(−m12, m11)), the
+// catalogue's intrinsic `abc` with (α, β, γ) the angles about a, b, c: the kernels only move
+// the three angles between the sequence's order and Euler's (x, y, z) slots. from_euler's
+// matrix is the Matrix4's upper 3×3 block (Matrix3.setFromMatrix4 copies it); to_euler takes
+// the Matrix4 embedding (setFromMatrix3: copies, zeros and a one). setFromRotationMatrix
+// clamps the asin argument to [−1, 1] and, where |sin β| ≥ 0.9999999, takes the lock branch
+// (the third angle 0, the first from the other two entries): the outputs are in the
+// principal ranges, the third angle 0 at the lock.
+
+function k_three_so3_from_euler_xyz(a, out) {
+  const R = new THREE.Matrix4().makeRotationFromEuler(new THREE.Euler(a[0], a[1], a[2], 'XYZ'));
+  new THREE.Matrix3().setFromMatrix4(R).toArray(out);
+}
+
+function k_three_so3_from_euler_yxz(a, out) {
+  const R = new THREE.Matrix4().makeRotationFromEuler(new THREE.Euler(a[1], a[0], a[2], 'YXZ'));
+  new THREE.Matrix3().setFromMatrix4(R).toArray(out);
+}
+
+function k_three_so3_from_euler_zxy(a, out) {
+  const R = new THREE.Matrix4().makeRotationFromEuler(new THREE.Euler(a[1], a[2], a[0], 'ZXY'));
+  new THREE.Matrix3().setFromMatrix4(R).toArray(out);
+}
+
+function k_three_so3_from_euler_zyx(a, out) {
+  const R = new THREE.Matrix4().makeRotationFromEuler(new THREE.Euler(a[2], a[1], a[0], 'ZYX'));
+  new THREE.Matrix3().setFromMatrix4(R).toArray(out);
+}
+
+function k_three_so3_from_euler_yzx(a, out) {
+  const R = new THREE.Matrix4().makeRotationFromEuler(new THREE.Euler(a[2], a[0], a[1], 'YZX'));
+  new THREE.Matrix3().setFromMatrix4(R).toArray(out);
+}
+
+function k_three_so3_from_euler_xzy(a, out) {
+  const R = new THREE.Matrix4().makeRotationFromEuler(new THREE.Euler(a[0], a[2], a[1], 'XZY'));
+  new THREE.Matrix3().setFromMatrix4(R).toArray(out);
+}
+
+function k_three_so3_to_euler_xyz(m, out) {
+  const R = new THREE.Matrix4().setFromMatrix3(new THREE.Matrix3().fromArray(m));
+  const e = new THREE.Euler().setFromRotationMatrix(R, 'XYZ');
+  out[0] = e.x; out[1] = e.y; out[2] = e.z;
+}
+
+function k_three_so3_to_euler_yxz(m, out) {
+  const R = new THREE.Matrix4().setFromMatrix3(new THREE.Matrix3().fromArray(m));
+  const e = new THREE.Euler().setFromRotationMatrix(R, 'YXZ');
+  out[0] = e.y; out[1] = e.x; out[2] = e.z;
+}
+
+function k_three_so3_to_euler_zxy(m, out) {
+  const R = new THREE.Matrix4().setFromMatrix3(new THREE.Matrix3().fromArray(m));
+  const e = new THREE.Euler().setFromRotationMatrix(R, 'ZXY');
+  out[0] = e.z; out[1] = e.x; out[2] = e.y;
+}
+
+function k_three_so3_to_euler_zyx(m, out) {
+  const R = new THREE.Matrix4().setFromMatrix3(new THREE.Matrix3().fromArray(m));
+  const e = new THREE.Euler().setFromRotationMatrix(R, 'ZYX');
+  out[0] = e.z; out[1] = e.y; out[2] = e.x;
+}
+
+function k_three_so3_to_euler_yzx(m, out) {
+  const R = new THREE.Matrix4().setFromMatrix3(new THREE.Matrix3().fromArray(m));
+  const e = new THREE.Euler().setFromRotationMatrix(R, 'YZX');
+  out[0] = e.y; out[1] = e.z; out[2] = e.x;
+}
+
+function k_three_so3_to_euler_xzy(m, out) {
+  const R = new THREE.Matrix4().setFromMatrix3(new THREE.Matrix3().fromArray(m));
+  const e = new THREE.Euler().setFromRotationMatrix(R, 'XZY');
+  out[0] = e.x; out[1] = e.z; out[2] = e.y;
+}
+
 // Value kinds: how many floats, and where the harness's entry k goes in the library's storage
 // (null: nowhere else). Matrices: row-major index → column-major index, a transpose (its own
 // inverse, so the same table moves outputs back).
 const transpose = (d) => Array.from({ length: d * d }, (_, k) => (k % d) * d + Math.floor(k / d));
-const KIND = { vec3: [3, null], quat: [4, null], mat3: [9, transpose(3)], mat4: [16, transpose(4)] };
+const KIND = { vec3: [3, null], quat: [4, null], mat3: [9, transpose(3)], mat4: [16, transpose(4)],
+               scalar: [1, null], axis: [3, null], angle: [1, null], axis_angle: [4, null],
+               euler: [3, null] };
 
 const op = (group, name, inputs, output, kernel) => ({ group, name, inputs, output, kernel });
 
@@ -181,7 +320,9 @@ const TARGETS = {
       'quat.invert, act = vec3.transformQuat; SO3 to_quaternion = quat.fromMat3 negated where ' +
       'w < 0, from_quaternion = mat3.fromQuat, compose = mat3.multiply, inverse = ' +
       'mat3.transpose, act = vec3.transformMat3; SE3 compose = mat4.multiply, inverse = ' +
-      'mat4.invert, act = vec3.transformMat4. Quaternions xyzw, mat3/mat4 column-major.',
+      'mat4.invert, act = vec3.transformMat4; S3 interpolate = quat.slerp (the shorter arc), ' +
+      'S3 from_axis_angle = quat.setAxisAngle, SO3 from_axis_angle = mat4.fromRotation ' +
+      '(upper 3x3). Quaternions xyzw, mat3/mat4 column-major.',
     load: async () => {
       ({ glMatrix, mat3, mat4, quat, vec3 } = await import('gl-matrix'));
     },
@@ -203,6 +344,9 @@ const TARGETS = {
       op('SE3', 'compose', ['mat4', 'mat4'], 'mat4', k_glm_se3_compose),
       op('SE3', 'inverse', ['mat4'], 'mat4', k_glm_se3_inverse),
       op('SE3', 'act', ['mat4', 'vec3'], 'vec3', k_glm_se3_act),
+      op('S3', 'interpolate', ['quat', 'quat', 'scalar'], 'quat', k_glm_s3_interpolate),
+      op('S3', 'from_axis_angle', ['axis', 'angle'], 'quat', k_glm_s3_from_axis_angle),
+      op('SO3', 'from_axis_angle', ['axis', 'angle'], 'mat3', k_glm_so3_from_axis_angle),
     ],
   },
   three: {
@@ -214,8 +358,18 @@ const TARGETS = {
       'from_quaternion = Matrix4.makeRotationFromQuaternion (upper 3x3), compose/inverse/act = ' +
       'Matrix3.multiply/transpose, Vector3.applyMatrix3; S3 compose = Quaternion.multiply, ' +
       'inverse = Quaternion.invert (the conjugate), act = Vector3.applyQuaternion; SE3 ' +
-      'compose/inverse/act = Matrix4.multiply/invert, Vector3.applyMatrix4. Quaternions ' +
-      'xyzw, Matrix3/Matrix4.elements column-major.',
+      'compose/inverse/act = Matrix4.multiply/invert, Vector3.applyMatrix4; S3 interpolate = ' +
+      'Quaternion.slerpQuaternions (the shorter arc), S3 from_axis_angle = ' +
+      'Quaternion.setFromAxisAngle, SO3 from_axis_angle = Matrix4.makeRotationAxis (upper ' +
+      '3x3), SO3 to_axis_angle = Vector4.setAxisAngleFromRotationMatrix; SO3 from_euler_<seq> = ' +
+      'Matrix4.makeRotationFromEuler(new Euler(x, y, z, order)) (upper 3x3), to_euler_<seq> = ' +
+      'Euler.setFromRotationMatrix(m, order), for the orders XYZ YXZ ZXY ZYX YZX XZY (order ' +
+      "'ABC' = R_A R_B R_C, the catalogue's intrinsic abc; the angles moved between the " +
+      "sequence's order and Euler's x, y, z). Quaternions xyzw, Matrix3/Matrix4.elements " +
+      'column-major.',
+    // to_euler's outputs: asin in [-pi/2, pi/2], atan2 in [-pi, pi]; the third angle 0 at the
+    // lock (Euler.setFromRotationMatrix's lock branches)
+    euler: { euler_range: 'principal', euler_lock: 'third_zero' },
     load: async () => {
       THREE = await import('three');
     },
@@ -232,6 +386,22 @@ const TARGETS = {
       op('S3', 'compose', ['quat', 'quat'], 'quat', k_three_s3_compose),
       op('S3', 'inverse', ['quat'], 'quat', k_three_s3_inverse),
       op('S3', 'act', ['quat', 'vec3'], 'vec3', k_three_s3_act),
+      op('S3', 'interpolate', ['quat', 'quat', 'scalar'], 'quat', k_three_s3_interpolate),
+      op('S3', 'from_axis_angle', ['axis', 'angle'], 'quat', k_three_s3_from_axis_angle),
+      op('SO3', 'from_axis_angle', ['axis', 'angle'], 'mat3', k_three_so3_from_axis_angle),
+      op('SO3', 'to_axis_angle', ['mat3'], 'axis_angle', k_three_so3_to_axis_angle),
+      op('SO3', 'from_euler_xyz', ['euler'], 'mat3', k_three_so3_from_euler_xyz),
+      op('SO3', 'from_euler_yxz', ['euler'], 'mat3', k_three_so3_from_euler_yxz),
+      op('SO3', 'from_euler_zxy', ['euler'], 'mat3', k_three_so3_from_euler_zxy),
+      op('SO3', 'from_euler_zyx', ['euler'], 'mat3', k_three_so3_from_euler_zyx),
+      op('SO3', 'from_euler_yzx', ['euler'], 'mat3', k_three_so3_from_euler_yzx),
+      op('SO3', 'from_euler_xzy', ['euler'], 'mat3', k_three_so3_from_euler_xzy),
+      op('SO3', 'to_euler_xyz', ['mat3'], 'euler', k_three_so3_to_euler_xyz),
+      op('SO3', 'to_euler_yxz', ['mat3'], 'euler', k_three_so3_to_euler_yxz),
+      op('SO3', 'to_euler_zxy', ['mat3'], 'euler', k_three_so3_to_euler_zxy),
+      op('SO3', 'to_euler_zyx', ['mat3'], 'euler', k_three_so3_to_euler_zyx),
+      op('SO3', 'to_euler_yzx', ['mat3'], 'euler', k_three_so3_to_euler_yzx),
+      op('SO3', 'to_euler_xzy', ['mat3'], 'euler', k_three_so3_to_euler_xzy),
     ],
   },
 };
@@ -610,7 +780,7 @@ function hello(target) {
       version: target.version,
       description: target.description,
       convention: { tangent_order: 'phi_rho', quaternion_order: 'xyzw', sim3_matrix: 'R_t_sinv',
-                    rotation_form: 'matrix' },
+                    rotation_form: 'matrix', ...(target.euler || {}) },
       dtypes: target.dtypes,
       ops: target.ops.map((o) => ({ group: o.group, op: o.name,
                                     inputs: o.inputs.map((k) => KIND[k][0]),

@@ -526,8 +526,9 @@ pub struct Target {
     pub name: &'static str,
     pub version: String,
     pub description: String,
-    /// tangent_order, quaternion_order, sim3_matrix, rotation_form (reference/conventions.py)
-    pub convention: [(&'static str, &'static str); 4],
+    /// tangent_order, quaternion_order, sim3_matrix, rotation_form, and where the Euler-angle
+    /// ops are offered euler_range and euler_lock (reference/conventions.py)
+    pub convention: &'static [(&'static str, &'static str)],
     pub dtypes: &'static [&'static str],
     pub ops: Vec<Op>,
     /// the crates under test with their locked versions, e.g. "nalgebra 0.35.0"

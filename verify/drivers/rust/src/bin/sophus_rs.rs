@@ -352,7 +352,7 @@ fn main() {
             Rotation3F64::from_params (w >= 0 representative). No Sim(3) in the crate. \
             A point the crate refuses (try_from_mat None, a panic) is NaN."
             .to_string(),
-        convention: [
+        convention: &[
             ("tangent_order", "phi_rho"),
             ("quaternion_order", "wxyz"),
             ("sim3_matrix", "R_t_sinv"),

@@ -24,7 +24,10 @@ import java.util.LinkedHashMap;
 import java.util.List;
 import java.util.Map;
 
+import org.apache.commons.math3.geometry.euclidean.threed.CardanEulerSingularityException;
 import org.apache.commons.math3.geometry.euclidean.threed.Rotation;
+import org.apache.commons.math3.geometry.euclidean.threed.RotationConvention;
+import org.apache.commons.math3.geometry.euclidean.threed.RotationOrder;
 import org.apache.commons.math3.geometry.euclidean.threed.Vector3D;
 import org.apache.commons.math3.linear.Array2DRowRealMatrix;
 
@@ -138,6 +141,77 @@ public final class Driver {
     return new double[] {v.getX(), v.getY(), v.getZ()};
   }
 
+  // SO(3) from_axis_angle: new Rotation(axis, angle, VECTOR_OPERATOR) (it divides sin(−θ/2) by
+  // axis.getNorm(), so the axis is normalised, and raises for a zero norm), getMatrix().
+  // VECTOR_OPERATOR: the rotation turns vectors by θ about the axis (RotationConvention's
+  // Javadoc: a quarter turn about +z takes +x to +y), the catalogue's Exp(θ u/‖u‖).
+  static double[] k_so3_from_axis_angle(double[] u, double[] angle) {
+    Rotation r = new Rotation(new Vector3D(u[0], u[1], u[2]), angle[0],
+                              RotationConvention.VECTOR_OPERATOR);
+    double[][] m = r.getMatrix();
+    return new double[] {m[0][0], m[0][1], m[0][2], m[1][0], m[1][1], m[1][2],
+                         m[2][0], m[2][1], m[2][2]};
+  }
+
+  // S³ from_axis_angle: the same constructor, whose quaternion is (cos(θ/2), −sin(θ/2) u/‖u‖),
+  // the conjugate of Hamilton's: the vector part negated.
+  static double[] k_s3_from_axis_angle(double[] u, double[] angle) {
+    Rotation r = new Rotation(new Vector3D(u[0], u[1], u[2]), angle[0],
+                              RotationConvention.VECTOR_OPERATOR);
+    return new double[] {r.getQ0(), -r.getQ1(), -r.getQ2(), -r.getQ3()};
+  }
+
+  // SO(3) to_axis_angle: the matrix constructor (as for to_quaternion), then
+  // getAxis(VECTOR_OPERATOR) (the vector part over its norm, its sign chosen for q0 ≥ 0; +x
+  // where the vector part is exactly 0) and getAngle() ("between 0 and π": 2 asin(‖v‖) where
+  // |q0| > 0.1, else 2 acos(|q0|)).
+  static double[] k_so3_to_axis_angle(double[] m) {
+    Rotation r = new Rotation(new double[][] {{m[0], m[1], m[2]}, {m[3], m[4], m[5]},
+                                              {m[6], m[7], m[8]}}, 1.0e-10);
+    Vector3D u = r.getAxis(RotationConvention.VECTOR_OPERATOR);
+    return new double[] {u.getX(), u.getY(), u.getZ(), r.getAngle()};
+  }
+
+  // S³ to_axis_angle: getAxis(VECTOR_OPERATOR) and getAngle() of the rotation of the conjugate
+  // of q, built with needsNormalization = true (as for act). getAxis takes the sign that makes
+  // the angle ≤ π, so q and −q give the same (u, θ): the w ≥ 0 representative's.
+  static double[] k_s3_to_axis_angle(double[] q) {
+    Rotation r = new Rotation(q[0], -q[1], -q[2], -q[3], true);
+    Vector3D u = r.getAxis(RotationConvention.VECTOR_OPERATOR);
+    return new double[] {u.getX(), u.getY(), u.getZ(), r.getAngle()};
+  }
+
+
+  // SO(3) from_euler_<seq>: new Rotation(order, VECTOR_OPERATOR, α, β, γ) ("order of rotations
+  // to compose, from left to right (i.e. we will use r1.compose(r2.compose(r3, convention),
+  // convention))"; compose(r, VECTOR_OPERATOR) applies r first, then the instance, so the
+  // matrix is R1 · R2 · R3 with each R_i = new Rotation(axis_i, α_i, VECTOR_OPERATOR), the
+  // catalogue's Exp(α_i e_i)): the catalogue's intrinsic sequence with the angles as given,
+  // RotationOrder.XYZ for `xyz` and so on; the matrix by getMatrix() of its quaternion.
+  static double[] k_so3_from_euler(double[] a, RotationOrder order) {
+    double[][] m = new Rotation(order, RotationConvention.VECTOR_OPERATOR, a[0], a[1], a[2])
+        .getMatrix();
+    return new double[] {m[0][0], m[0][1], m[0][2], m[1][0], m[1][1], m[1][2],
+                         m[2][0], m[2][1], m[2][2]};
+  }
+
+  // SO(3) to_euler_<seq>: getAngles(order, VECTOR_OPERATOR) of the matrix constructor's rotation
+  // (as for to_quaternion): atan2 / asin (Cardan) or acos (Euler) of the rotated axes' entries,
+  // "the second angle is between -π/2 and π/2" (Cardan) or "between 0 and π" (Euler), the
+  // others atan2's [−π, π]. Within 1e-10 of the lock (the sine, cosine of the second angle
+  // beyond ±0.9999999999) it throws CardanEulerSingularityException: for that point, and that
+  // point only, the output is NaN (the library gives no angles; the other points of the batch
+  // are still measured).
+  static double[] k_so3_to_euler(double[] m, RotationOrder order) {
+    Rotation r = new Rotation(new double[][] {{m[0], m[1], m[2]}, {m[3], m[4], m[5]},
+                                              {m[6], m[7], m[8]}}, 1.0e-10);
+    try {
+      return r.getAngles(order, RotationConvention.VECTOR_OPERATOR);
+    } catch (CardanEulerSingularityException e) {
+      return new double[] {Double.NaN, Double.NaN, Double.NaN};
+    }
+  }
+
   // -------------------------------------------------------------------------------------------
   // The op table
 
@@ -153,6 +227,7 @@ public final class Driver {
 
   static final int[] QUAT = {4};
   static final int[] MAT = {9};
+  static final int[] EULER = {3};
   static final List<Op> OPS = List.of(
       op("SO3", "to_quaternion", MAT, 4, "new Rotation(m, 1e-10).getQ0..getQ3, conjugated",
          in -> k_so3_to_quaternion(in[0])),
@@ -171,7 +246,91 @@ public final class Driver {
       op("S3", "act", new int[] {4, 3}, 3, "new Rotation(q0, -q1, -q2, -q3, true).applyTo(p)",
          in -> k_s3_act(in[0], in[1])),
       op("S3", "adjoint", QUAT, 9, "new Rotation(q0, -q1, -q2, -q3, true).getMatrix()",
-         in -> k_so3_from_quaternion(in[0])));
+         in -> k_so3_from_quaternion(in[0])),
+      op("SO3", "from_axis_angle", new int[] {3, 1}, 9,
+         "new Rotation(axis, angle, VECTOR_OPERATOR).getMatrix()",
+         in -> k_so3_from_axis_angle(in[0], in[1])),
+      op("S3", "from_axis_angle", new int[] {3, 1}, 4,
+         "new Rotation(axis, angle, VECTOR_OPERATOR).getQ0..getQ3, conjugated",
+         in -> k_s3_from_axis_angle(in[0], in[1])),
+      op("SO3", "to_axis_angle", MAT, 4,
+         "new Rotation(m, 1e-10).getAxis(VECTOR_OPERATOR), getAngle()",
+         in -> k_so3_to_axis_angle(in[0])),
+      op("S3", "to_axis_angle", QUAT, 4,
+         "new Rotation(q0, -q1, -q2, -q3, true).getAxis(VECTOR_OPERATOR), getAngle()",
+         in -> k_s3_to_axis_angle(in[0])),
+      op("SO3", "from_euler_xyz", EULER, 9,
+         "new Rotation(RotationOrder.XYZ, VECTOR_OPERATOR, a1, a2, a3).getMatrix()",
+         in -> k_so3_from_euler(in[0], RotationOrder.XYZ)),
+      op("SO3", "from_euler_xzy", EULER, 9,
+         "new Rotation(RotationOrder.XZY, VECTOR_OPERATOR, a1, a2, a3).getMatrix()",
+         in -> k_so3_from_euler(in[0], RotationOrder.XZY)),
+      op("SO3", "from_euler_yxz", EULER, 9,
+         "new Rotation(RotationOrder.YXZ, VECTOR_OPERATOR, a1, a2, a3).getMatrix()",
+         in -> k_so3_from_euler(in[0], RotationOrder.YXZ)),
+      op("SO3", "from_euler_yzx", EULER, 9,
+         "new Rotation(RotationOrder.YZX, VECTOR_OPERATOR, a1, a2, a3).getMatrix()",
+         in -> k_so3_from_euler(in[0], RotationOrder.YZX)),
+      op("SO3", "from_euler_zxy", EULER, 9,
+         "new Rotation(RotationOrder.ZXY, VECTOR_OPERATOR, a1, a2, a3).getMatrix()",
+         in -> k_so3_from_euler(in[0], RotationOrder.ZXY)),
+      op("SO3", "from_euler_zyx", EULER, 9,
+         "new Rotation(RotationOrder.ZYX, VECTOR_OPERATOR, a1, a2, a3).getMatrix()",
+         in -> k_so3_from_euler(in[0], RotationOrder.ZYX)),
+      op("SO3", "from_euler_xyx", EULER, 9,
+         "new Rotation(RotationOrder.XYX, VECTOR_OPERATOR, a1, a2, a3).getMatrix()",
+         in -> k_so3_from_euler(in[0], RotationOrder.XYX)),
+      op("SO3", "from_euler_xzx", EULER, 9,
+         "new Rotation(RotationOrder.XZX, VECTOR_OPERATOR, a1, a2, a3).getMatrix()",
+         in -> k_so3_from_euler(in[0], RotationOrder.XZX)),
+      op("SO3", "from_euler_yxy", EULER, 9,
+         "new Rotation(RotationOrder.YXY, VECTOR_OPERATOR, a1, a2, a3).getMatrix()",
+         in -> k_so3_from_euler(in[0], RotationOrder.YXY)),
+      op("SO3", "from_euler_yzy", EULER, 9,
+         "new Rotation(RotationOrder.YZY, VECTOR_OPERATOR, a1, a2, a3).getMatrix()",
+         in -> k_so3_from_euler(in[0], RotationOrder.YZY)),
+      op("SO3", "from_euler_zxz", EULER, 9,
+         "new Rotation(RotationOrder.ZXZ, VECTOR_OPERATOR, a1, a2, a3).getMatrix()",
+         in -> k_so3_from_euler(in[0], RotationOrder.ZXZ)),
+      op("SO3", "from_euler_zyz", EULER, 9,
+         "new Rotation(RotationOrder.ZYZ, VECTOR_OPERATOR, a1, a2, a3).getMatrix()",
+         in -> k_so3_from_euler(in[0], RotationOrder.ZYZ)),
+      op("SO3", "to_euler_xyz", MAT, 3,
+         "new Rotation(m, 1e-10).getAngles(RotationOrder.XYZ, VECTOR_OPERATOR)",
+         in -> k_so3_to_euler(in[0], RotationOrder.XYZ)),
+      op("SO3", "to_euler_xzy", MAT, 3,
+         "new Rotation(m, 1e-10).getAngles(RotationOrder.XZY, VECTOR_OPERATOR)",
+         in -> k_so3_to_euler(in[0], RotationOrder.XZY)),
+      op("SO3", "to_euler_yxz", MAT, 3,
+         "new Rotation(m, 1e-10).getAngles(RotationOrder.YXZ, VECTOR_OPERATOR)",
+         in -> k_so3_to_euler(in[0], RotationOrder.YXZ)),
+      op("SO3", "to_euler_yzx", MAT, 3,
+         "new Rotation(m, 1e-10).getAngles(RotationOrder.YZX, VECTOR_OPERATOR)",
+         in -> k_so3_to_euler(in[0], RotationOrder.YZX)),
+      op("SO3", "to_euler_zxy", MAT, 3,
+         "new Rotation(m, 1e-10).getAngles(RotationOrder.ZXY, VECTOR_OPERATOR)",
+         in -> k_so3_to_euler(in[0], RotationOrder.ZXY)),
+      op("SO3", "to_euler_zyx", MAT, 3,
+         "new Rotation(m, 1e-10).getAngles(RotationOrder.ZYX, VECTOR_OPERATOR)",
+         in -> k_so3_to_euler(in[0], RotationOrder.ZYX)),
+      op("SO3", "to_euler_xyx", MAT, 3,
+         "new Rotation(m, 1e-10).getAngles(RotationOrder.XYX, VECTOR_OPERATOR)",
+         in -> k_so3_to_euler(in[0], RotationOrder.XYX)),
+      op("SO3", "to_euler_xzx", MAT, 3,
+         "new Rotation(m, 1e-10).getAngles(RotationOrder.XZX, VECTOR_OPERATOR)",
+         in -> k_so3_to_euler(in[0], RotationOrder.XZX)),
+      op("SO3", "to_euler_yxy", MAT, 3,
+         "new Rotation(m, 1e-10).getAngles(RotationOrder.YXY, VECTOR_OPERATOR)",
+         in -> k_so3_to_euler(in[0], RotationOrder.YXY)),
+      op("SO3", "to_euler_yzy", MAT, 3,
+         "new Rotation(m, 1e-10).getAngles(RotationOrder.YZY, VECTOR_OPERATOR)",
+         in -> k_so3_to_euler(in[0], RotationOrder.YZY)),
+      op("SO3", "to_euler_zxz", MAT, 3,
+         "new Rotation(m, 1e-10).getAngles(RotationOrder.ZXZ, VECTOR_OPERATOR)",
+         in -> k_so3_to_euler(in[0], RotationOrder.ZXZ)),
+      op("SO3", "to_euler_zyz", MAT, 3,
+         "new Rotation(m, 1e-10).getAngles(RotationOrder.ZYZ, VECTOR_OPERATOR)",
+         in -> k_so3_to_euler(in[0], RotationOrder.ZYZ)));
 
   static final String DESCRIPTION =
       "Apache Commons Math %s (Java %s), float64: org.apache.commons.math3.geometry.euclidean."
@@ -180,7 +339,13 @@ public final class Driver {
       + "true), S3 compose = applyTo(Rotation), inverse = -revert(), act = applyTo(Vector3D); "
       + "Rotation's quaternion is the conjugate of Hamilton's (vector parts negated on the way "
       + "in and out). SO3 compose/inverse/act = linear.Array2DRowRealMatrix multiply/transpose/"
-      + "operate.";
+      + "operate. SO3/S3 from_axis_angle = new Rotation(axis, angle, VECTOR_OPERATOR) "
+      + "(getMatrix(), the quaternion), to_axis_angle = getAxis(VECTOR_OPERATOR), getAngle() of "
+      + "the matrix / quaternion constructor's rotation. SO3 from_euler_<seq> = new Rotation("
+      + "RotationOrder, VECTOR_OPERATOR, a1, a2, a3).getMatrix() (R1 R2 R3, the intrinsic "
+      + "sequence), to_euler_<seq> = getAngles(RotationOrder, VECTOR_OPERATOR) of the matrix "
+      + "constructor's rotation, NaN for a point where it throws "
+      + "CardanEulerSingularityException, for the 12 orders XYZ .. ZYZ.";
 
   // -------------------------------------------------------------------------------------------
   // JSON: integers must be told from other numbers (9 from 9.0), so headers are parsed here.
@@ -802,8 +967,12 @@ public final class Driver {
     t.put("version", quote(target.version()));
     t.put("description", quote(String.format(target.description(), target.version(),
                                                   System.getProperty("java.version"))));
+    // euler_range principal: getAngles' second angle in [-π/2, π/2] (asin, Cardan) or [0, π]
+    // (acos, Euler), the others atan2's; euler_lock third_zero is the default and is never put
+    // to the test: getAngles throws near and at the lock (those points are NaN).
     t.put("convention", "{\"tangent_order\": \"phi_rho\", \"quaternion_order\": \"wxyz\", "
-               + "\"sim3_matrix\": \"R_t_sinv\", \"rotation_form\": \"matrix\"}");
+               + "\"sim3_matrix\": \"R_t_sinv\", \"rotation_form\": \"matrix\", "
+               + "\"euler_range\": \"principal\", \"euler_lock\": \"third_zero\"}");
     t.put("dtypes", "[\"float64\"]");
     t.put("ops", ops.toString());
     Map<String, String> worker = new LinkedHashMap<>();

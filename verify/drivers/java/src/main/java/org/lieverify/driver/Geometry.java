@@ -6,6 +6,8 @@ import java.util.List;
 
 import org.apache.commons.geometry.euclidean.threed.AffineTransformMatrix3D;
 import org.apache.commons.geometry.euclidean.threed.Vector3D;
+import org.apache.commons.geometry.euclidean.threed.rotation.AxisAngleSequence;
+import org.apache.commons.geometry.euclidean.threed.rotation.AxisSequence;
 import org.apache.commons.geometry.euclidean.threed.rotation.QuaternionRotation;
 import org.apache.commons.numbers.quaternion.Quaternion;
 
@@ -69,6 +71,30 @@ final class Geometry {
     return new double[] {c.getW(), c.getX(), c.getY(), c.getZ()};
   }
 
+  // S³ from_axis_angle: QuaternionRotation.fromAxisAngle(axis, angle) (axis.normalize(), which
+  // raises for a zero or non-finite norm; cos(θ/2), sin(θ/2) u/‖u‖, then of(): normalised again
+  // and in positive polar form, so the output may be −q of the catalogue's).
+  static double[] k_s3_from_axis_angle(double[] u, double[] angle) {
+    Quaternion c = QuaternionRotation.fromAxisAngle(Vector3D.of(u[0], u[1], u[2]), angle[0])
+        .getQuaternion();
+    return new double[] {c.getW(), c.getX(), c.getY(), c.getZ()};
+  }
+
+  // SO(3) from_axis_angle: the same rotation's toMatrix(), its linear part.
+  static double[] k_so3_from_axis_angle(double[] u, double[] angle) {
+    double[] m = QuaternionRotation.fromAxisAngle(Vector3D.of(u[0], u[1], u[2]), angle[0])
+        .toMatrix().toArray();
+    return new double[] {m[0], m[1], m[2], m[4], m[5], m[6], m[8], m[9], m[10]};
+  }
+
+  // S³ to_axis_angle: getAxis() (the vector part normalised; +x where it cannot be) and
+  // getAngle() (2 acos(w), "in the range [0, pi]": w ≥ 0 in positive polar form) of of(q).
+  static double[] k_s3_to_axis_angle(double[] q) {
+    QuaternionRotation r = QuaternionRotation.of(q[0], q[1], q[2], q[3]);
+    Vector3D u = r.getAxis();
+    return new double[] {u.getX(), u.getY(), u.getZ(), r.getAngle()};
+  }
+
   // SO(3) compose, inverse, act: AffineTransformMatrix3D multiply (each entry one
   // Vectors.linearCombination: an extended-precision sum of the three products),
   // linearTranspose() (entries copied), applyVector(Vector3D) (linearCombination again).
@@ -95,6 +121,18 @@ final class Geometry {
     return new double[] {v.getX(), v.getY(), v.getZ()};
   }
 
+
+  // SO(3) from_euler_<seq>: QuaternionRotation.fromAxisAngleSequence of the RELATIVE sequence
+  // (AxisReferenceFrame.RELATIVE: "intrinsic rotations", each axis of the rotated frame; the
+  // product q1 · q2 · q3 of fromAxisAngle(axis_i, α_i), right-handed), AxisSequence.XYZ for
+  // `xyz` and so on, the angles as given; its toMatrix() (the matrix of the product's
+  // quaternion, as for from_quaternion), the linear part.
+  static double[] k_so3_from_euler(double[] a, AxisSequence axes) {
+    double[] m = QuaternionRotation.fromAxisAngleSequence(
+        AxisAngleSequence.createRelative(axes, a[0], a[1], a[2])).toMatrix().toArray();
+    return new double[] {m[0], m[1], m[2], m[4], m[5], m[6], m[8], m[9], m[10]};
+  }
+
   // -------------------------------------------------------------------------------------------
   // The op table
 
@@ -118,15 +156,74 @@ final class Geometry {
       op("S3", "adjoint", QUAT, 9, "QuaternionRotation.of(w, x, y, z).toMatrix()",
          in -> k_so3_from_quaternion(in[0])),
       op("S3", "interpolate", new int[] {4, 4, 1}, 4, "QuaternionRotation.slerp(end).apply(t)",
-         in -> k_s3_interpolate(in[0], in[1], in[2])));
+         in -> k_s3_interpolate(in[0], in[1], in[2])),
+      op("S3", "from_axis_angle", new int[] {3, 1}, 4,
+         "QuaternionRotation.fromAxisAngle(axis, angle)",
+         in -> k_s3_from_axis_angle(in[0], in[1])),
+      op("SO3", "from_axis_angle", new int[] {3, 1}, 9,
+         "QuaternionRotation.fromAxisAngle(axis, angle).toMatrix()",
+         in -> k_so3_from_axis_angle(in[0], in[1])),
+      op("S3", "to_axis_angle", QUAT, 4, "QuaternionRotation.of(w, x, y, z).getAxis(), getAngle()",
+         in -> k_s3_to_axis_angle(in[0])),
+      op("SO3", "from_euler_xyz", new int[] {3}, 9,
+         "QuaternionRotation.fromAxisAngleSequence(createRelative(AxisSequence.XYZ, a1, a2, a3))"
+         + ".toMatrix()",
+         in -> k_so3_from_euler(in[0], AxisSequence.XYZ)),
+      op("SO3", "from_euler_xzy", new int[] {3}, 9,
+         "QuaternionRotation.fromAxisAngleSequence(createRelative(AxisSequence.XZY, a1, a2, a3))"
+         + ".toMatrix()",
+         in -> k_so3_from_euler(in[0], AxisSequence.XZY)),
+      op("SO3", "from_euler_yxz", new int[] {3}, 9,
+         "QuaternionRotation.fromAxisAngleSequence(createRelative(AxisSequence.YXZ, a1, a2, a3))"
+         + ".toMatrix()",
+         in -> k_so3_from_euler(in[0], AxisSequence.YXZ)),
+      op("SO3", "from_euler_yzx", new int[] {3}, 9,
+         "QuaternionRotation.fromAxisAngleSequence(createRelative(AxisSequence.YZX, a1, a2, a3))"
+         + ".toMatrix()",
+         in -> k_so3_from_euler(in[0], AxisSequence.YZX)),
+      op("SO3", "from_euler_zxy", new int[] {3}, 9,
+         "QuaternionRotation.fromAxisAngleSequence(createRelative(AxisSequence.ZXY, a1, a2, a3))"
+         + ".toMatrix()",
+         in -> k_so3_from_euler(in[0], AxisSequence.ZXY)),
+      op("SO3", "from_euler_zyx", new int[] {3}, 9,
+         "QuaternionRotation.fromAxisAngleSequence(createRelative(AxisSequence.ZYX, a1, a2, a3))"
+         + ".toMatrix()",
+         in -> k_so3_from_euler(in[0], AxisSequence.ZYX)),
+      op("SO3", "from_euler_xyx", new int[] {3}, 9,
+         "QuaternionRotation.fromAxisAngleSequence(createRelative(AxisSequence.XYX, a1, a2, a3))"
+         + ".toMatrix()",
+         in -> k_so3_from_euler(in[0], AxisSequence.XYX)),
+      op("SO3", "from_euler_xzx", new int[] {3}, 9,
+         "QuaternionRotation.fromAxisAngleSequence(createRelative(AxisSequence.XZX, a1, a2, a3))"
+         + ".toMatrix()",
+         in -> k_so3_from_euler(in[0], AxisSequence.XZX)),
+      op("SO3", "from_euler_yxy", new int[] {3}, 9,
+         "QuaternionRotation.fromAxisAngleSequence(createRelative(AxisSequence.YXY, a1, a2, a3))"
+         + ".toMatrix()",
+         in -> k_so3_from_euler(in[0], AxisSequence.YXY)),
+      op("SO3", "from_euler_yzy", new int[] {3}, 9,
+         "QuaternionRotation.fromAxisAngleSequence(createRelative(AxisSequence.YZY, a1, a2, a3))"
+         + ".toMatrix()",
+         in -> k_so3_from_euler(in[0], AxisSequence.YZY)),
+      op("SO3", "from_euler_zxz", new int[] {3}, 9,
+         "QuaternionRotation.fromAxisAngleSequence(createRelative(AxisSequence.ZXZ, a1, a2, a3))"
+         + ".toMatrix()",
+         in -> k_so3_from_euler(in[0], AxisSequence.ZXZ)),
+      op("SO3", "from_euler_zyz", new int[] {3}, 9,
+         "QuaternionRotation.fromAxisAngleSequence(createRelative(AxisSequence.ZYZ, a1, a2, a3))"
+         + ".toMatrix()",
+         in -> k_so3_from_euler(in[0], AxisSequence.ZYZ)));
 
   static final String DESCRIPTION =
       "Apache Commons Geometry %s (Java %s), float64: org.apache.commons.geometry.euclidean."
       + "threed.rotation.QuaternionRotation (Hamilton's quaternions, normalised by of(w, x, y, "
       + "z), w >= 0): S3 compose = multiply, inverse = inverse(), act = apply(Vector3D), "
       + "adjoint and SO3 from_quaternion = toMatrix(), interpolate = slerp(end).apply(t) (the "
-      + "shorter arc). SO3 compose/inverse/act = AffineTransformMatrix3D multiply/"
-      + "linearTranspose/applyVector.";
+      + "shorter arc), S3/SO3 from_axis_angle = fromAxisAngle(axis, angle) (toMatrix()), S3 "
+      + "to_axis_angle = getAxis(), getAngle(). SO3 compose/inverse/act = "
+      + "AffineTransformMatrix3D multiply/linearTranspose/applyVector. SO3 from_euler_<seq> = "
+      + "fromAxisAngleSequence(AxisAngleSequence.createRelative(AxisSequence, a1, a2, a3))"
+      + ".toMatrix() (RELATIVE: intrinsic), for the 12 sequences XYZ .. ZYZ.";
 
   static String libraryVersion() {
     String v = QuaternionRotation.class.getPackage().getImplementationVersion();
