@@ -4,6 +4,7 @@ specimens against the thresholds in their code, the record's schema, the bug rep
 import copy
 import json
 import math
+from collections import defaultdict
 from pathlib import Path
 
 import numpy as np
@@ -344,3 +345,26 @@ def test_the_onset_of_a_pair_op_is_measured_along_the_distance_between_the_eleme
     cut = 2 * math.acos(0.9995)
     assert abs(onset["theta_high"] - cut) <= 1e-3 * cut, onset
     assert 1e-6 <= onset["theta"] <= 1e-3, onset
+
+
+def test_euler_and_pair_op_specimens_get_the_diagnosis_of_their_mistake(tmp_path):
+    """bad-euler-asin and bad-euler-lock-cutoff break near and at the lock; ⊖ as
+    Log(Y) − Log(X) is wrong at every distance between the elements: their defects say so,
+    with the exemplary's remedy, and every finding is in one defect."""
+    written = build.make_report(
+        ["bad-euler-asin", "bad-euler-lock-cutoff", "bad-rminus-log-difference"],
+        out=tmp_path, budget="quick", seed=0, groups=["SO3"],
+        ops=["to_euler_zyx", "rminus"], speed=False, draw=False, with_claims=False,
+        timeout=60.0, progress=False, command="lieverify report (test)", log=lambda s: None)
+    rec = written.record
+    _every_finding_once(rec)
+    by = defaultdict(list)
+    for d in rec["defects"]:
+        by[d["target"]].append(d)
+    for name in ("bad-euler-asin", "bad-euler-lock-cutoff"):
+        assert by[name] and all(d["diagnosis"] == "gimbal lock unhandled" for d in by[name])
+        assert all(set(d["regimes"]) <= {"near_lock", "at_lock"} for d in by[name])
+        assert all("hypot" in d["fix"]["text"] for d in by[name])
+    assert {r for d in by["bad-euler-asin"] for r in d["regimes"]} == {"near_lock", "at_lock"}
+    assert by["bad-rminus-log-difference"]
+    assert all(d["diagnosis"] == "not through X⁻¹Y" for d in by["bad-rminus-log-difference"])

@@ -97,9 +97,10 @@ def test_html_anchors_are_unique_and_every_fragment_resolves(small_report):
 
 
 def test_the_committed_record_renders_small_pages_keeping_every_cell(tmp_path):
-    """The committed record's pages: report.md under 200 KB, the HTML text under 2.5 MB (with
-    35 targets and the 109 operations it measured 2.2 MB; the figures add 1.1 MB), and every
-    regime cell and finding on its library's page."""
+    """The committed record's pages: report.md under 300 KB (one entry per defect: with 35
+    targets and the 137 operations, Euler angles included, 258 defects: 230 KB), the HTML
+    text under 3 MB (921 findings, each a row of its library's table: 2.9 MB; the figures add
+    1.1 MB), and every regime cell and finding on its library's page."""
     import json
 
     import pytest
@@ -111,8 +112,8 @@ def test_the_committed_record_renders_small_pages_keeping_every_cell(tmp_path):
         pytest.skip(f"{path}: no committed record")
     rec = json.loads(path.read_text(encoding="utf-8"))
     texts = build.render(rec, base=tmp_path, claims_link="seed-claims.md")
-    assert len(texts["report.md"].encode()) <= 200_000
-    assert len(texts["report.html"].encode()) <= 2_500_000
+    assert len(texts["report.md"].encode()) <= 300_000
+    assert len(texts["report.html"].encode()) <= 3_000_000
     for e in rec["accuracy"]:
         if e["status"] != "measured":
             continue

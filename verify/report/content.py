@@ -16,6 +16,7 @@ from verify.report.findings import THRESHOLD_EPS
 from verify.sampling import regimes as rg
 
 REGIMES = [r.name for r in rg.ANGLE_REGIMES]
+EULER_REGIMES = [r.name for r in rg.EULER_REGIMES]
 
 
 def num(x) -> str:

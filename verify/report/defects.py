@@ -78,8 +78,13 @@ OP_FAMILIES = {"exp": ("exp",), "V": ("exp", "jacobian"), "jl": ("jacobian",),
                "jr": ("jacobian",), "jl_inv": ("jacobian",), "jr_inv": ("jacobian",),
                "V_inv": ("jacobian",), "log": ("log",), "jl_inv_log": ("log", "jacobian"),
                "jr_inv_log": ("log", "jacobian")}
+OP_FAMILIES.update({op: (op.rsplit("_", 1)[0],) for seq in ("xyz", "xzy", "yxz", "yzx", "zxy",
+                                                           "zyx", "xyx", "xzx", "yxy", "yzy",
+                                                           "zxz", "zyz")
+                    for op in (f"from_euler_{seq}", f"to_euler_{seq}")})
 """The code paths an op shares; an op not listed is its own family. J⁻¹(Log X) runs a Log and
-then a Jacobian inverse: it meets both families."""
+then a Jacobian inverse: it meets both families. A library's to_euler (from_euler) of the 12
+sequences is one decomposition relabelled, so one family."""
 
 LOG_OF_ELEMENT = ("log", "jl_inv_log", "jr_inv_log")
 """Ops of an element whose θ is that of the element's principal Log: their direction is the
@@ -122,8 +127,31 @@ DIAGNOSES = {
         "a valid logarithm on another branch than the principal one",
     "crash":
         "the library crashed, raised or returned something of the wrong shape",
+    "not through X⁻¹Y":
+        "⊖ or interpolation computed from X and Y apart (Log(Y) − Log(X), a lerp of the "
+        "logs): right only where X and Y commute, wrong at every distance between them",
+    "gimbal lock unhandled":
+        "Euler angles near or at the lock: β by asin or acos of an entry near ±1 (half the "
+        "digits lost), a lock cut-off that sets γ = 0 too far from the lock, or atan2(0, 0) "
+        "at the exact lock rebuilding another rotation",
+    "Euler ranges or lock choice":
+        "a decomposition that rebuilds the rotation but lies outside the declared canonical "
+        "ranges, or is not the declared choice exactly at the lock",
+    "wrong Euler decomposition":
+        "the angles rebuild another rotation away from the lock (a wrong sequence, order or "
+        "sign of an angle)",
 }
 """The fixed list a defect's diagnosis is drawn from, with what each means."""
+
+EULER_SPANS = {"generic": "β more than 1e-2 from the lock",
+               "near_lock": "β 1e-16 … 1e-2 from the lock",
+               "at_lock": "exactly at the lock", "near_identity": "every angle below 1e-2",
+               "outside_range": "angles beyond the canonical ranges"}
+"""What each Euler regime (``verify.sampling.regimes.EULER_REGIMES``) spans: β's distance to
+the lock, the axis of those regimes."""
+
+EULER_LOCK_REGIMES = ("near_lock", "at_lock")
+"""The Euler regimes where only α ± γ is well determined."""
 
 SATURATED = 1e-3 * 2.0**52
 """eps: an error this large (a thousandth of the value itself, in float64) has lost every digit
@@ -782,6 +810,10 @@ def measure_along_axes(client, f: dict, convention, log=None
 def regime_onset(regimes: Sequence[str]) -> Onset:
     """The onset a record alone gives: the span of the regimes where the findings are."""
     pos = sorted(p for p in (regime_position(r) for r in regimes) if p is not None)
+    euler = [r for r in EULER_SPANS if r in regimes]
+    if not pos and euler:
+        return Onset(None, None, None, "in the sampled regimes " + "; ".join(
+            f"{r} ({EULER_SPANS[r]})" for r in euler) + "; not measured")
     if not pos:
         return Onset(None, None, None, "the case failed as a whole")
     lo = REGIME_SPAN[REGIME_ORDER[pos[0]]][0]
@@ -891,9 +923,21 @@ def angle_share(f: dict, convention) -> float | None:
     return abs(float(np.linalg.norm(got)) - float(np.linalg.norm(want))) / diff
 
 
+def _euler_diagnosis(regimes: Sequence[str], failure: str) -> str:
+    from verify.verdict.defect import WRONG_FAILURES
+
+    if failure in WRONG_FAILURES:
+        return "Euler ranges or lock choice"
+    if set(regimes) <= set(EULER_LOCK_REGIMES) or set(regimes) <= {*EULER_LOCK_REGIMES,
+                                                                     "near_identity"}:
+        return "gimbal lock unhandled"
+    return "wrong Euler decomposition"
+
+
 def diagnose(cls: str, op: str, regimes: Sequence[str], onset: Onset, scaling: Scaling,
              theta: float | None = None, angle: float | None = None,
-             lead: tuple[Onset, Scaling, float] | None = None) -> tuple[str, str]:
+             lead: tuple[Onset, Scaling, float] | None = None,
+             failure: str = "") -> tuple[str, str]:
     """A class of ``DIAGNOSES`` and the evidence for it: ``theta`` the worst input's θ,
     ``angle`` its ``angle_share`` (Log). ``lead``: where θ does not bound the defect but
     another axis does (|λ|: a λ coefficient's own switch), that axis's onset, scaling and the
@@ -934,6 +978,14 @@ def diagnose(cls: str, op: str, regimes: Sequence[str], onset: Onset, scaling: S
         return done("crash")
     if fam == "non-principal":
         return done("non-principal branch")
+    if op.startswith(("to_euler_", "from_euler_")):
+        return done(_euler_diagnosis(regimes, failure))
+    everywhere = onset.side is None and "whole range" in (onset.text or "") or (
+        onset.side == "above" and (onset.theta or 1.0) < 1e-12)
+    if op in OFFSET_OPS and fam == "wrong answer" and everywhere:
+        # wrong at every distance between the two elements, from 1e-12 apart (or less) on:
+        # not a θ-dependent formula of X⁻¹Y but a difference of the two elements' own logs
+        return done("not through X⁻¹Y")
     pos = [regime_position(r) for r in regs]
     if theta is None and pos:
         theta = REGIME_SPAN[REGIME_ORDER[max(pos)]][0]
@@ -1014,6 +1066,19 @@ FORMULAS = {
         "return the principal logarithm: θ ∈ [0, π], the quaternion taken with w ≥ 0",
     "crash":
         "validate the input and evaluate by the same formulas for every θ, without raising",
+    "not through X⁻¹Y":
+        "compute Y ⊖ X as Log(X⁻¹·Y) (interpolate as X·Exp(t·Log(X⁻¹·Y))), never from Log(X) "
+        "and Log(Y) apart",
+    "gimbal lock unhandled":
+        "β = atan2(sin part, hypot of the two cos parts), α from the entries that vanish at the "
+        "lock, γ from the 2×2 block left after undoing α; exactly at the lock γ = 0 "
+        "(verify/exemplary/euler.py)",
+    "Euler ranges or lock choice":
+        "declare the ranges (euler_range) and the lock choice (euler_lock) the library "
+        "documents, or return the canonical ones",
+    "wrong Euler decomposition":
+        "check the sequence's axis order and signs against R = R_i(α) R_j(β) R_k(γ) "
+        "(reference/euler.py) with the conformance check",
 }
 
 
@@ -1186,7 +1251,8 @@ def build_defect(record: dict, findings: Sequence[dict], members: Sequence[int],
     scaling = scaling or fit_scaling([], worst["class"])
     conv = _convention(record, worst["target"])
     diagnosis, evidence = diagnose(worst["class"], worst["op"], regs, onset, scaling,
-                                   reproducer_theta(worst), angle_share(worst, conv), lead)
+                                   reproducer_theta(worst), angle_share(worst, conv), lead,
+                                   failure=(worst.get("reproducer") or {}).get("failure", ""))
     ops = [f["op"] for f in fs]
     fix = fix_text(diagnosis, worst["group"], ops, worst["dtype"])
     cases = list(dict.fromkeys(f["case"] for f in fs))

@@ -257,6 +257,8 @@ def defect_entry(x: dict, links: Links, *, full: bool = False, record: dict | No
     head = d.Heading(4 if not full else 3, x["id"], anchor=ident or defects_mod.anchor(x["id"]))
     lines = [f"**{x['title']}**: `{x['target']}`, {_severity(x)}."]
     items = []
+    # the overview (not ``full``) leaves out the cases and regimes: its title names the ops,
+    # the dtypes and the regimes
     if x.get("diagnosis"):
         items.append(f"diagnosis: **{x['diagnosis']}**")
     on = _onset(x)
@@ -268,10 +270,11 @@ def defect_entry(x: dict, links: Links, *, full: bool = False, record: dict | No
             f" (the exemplary implementation: {num(fix['exemplary_error_eps'])} eps)"
             if fix.get("exemplary_error_eps") is not None else ""))
     cases = x.get("cases") or []
-    items.append("cases: " + ", ".join(f"`{c}`" for c in cases[:8])
-                 + (f" and {len(cases) - 8} more" if len(cases) > 8 else "")
-                 + (f"; regimes {', '.join(x.get('regimes') or [])}" if x.get("regimes")
-                    else ""))
+    if full:
+        items.append("cases: " + ", ".join(f"`{c}`" for c in cases[:8])
+                     + (f" and {len(cases) - 8} more" if len(cases) > 8 else "")
+                     + (f"; regimes {', '.join(x.get('regimes') or [])}" if x.get("regimes")
+                        else ""))
     where = []
     iss = links.issue(x)
     if iss:
@@ -450,7 +453,9 @@ def _findings(record, target, links, level, prefix, compact: bool = False) -> li
 
 def _tables(record, target, level, prefix) -> list:
     out = [d.Heading(level, "Accuracy tables", anchor=f"{prefix}tables" if prefix else ""),
-           d.Para("Per group and dtype: one row per operation, one column per θ regime; each "
+           d.Para("Per group and dtype: one row per operation, one column per θ regime (for the "
+                  "Euler angles, a table of their own: one column per regime of β's distance "
+                  "to the lock); each "
                   "cell is max / p99 / RMS of the normwise error in eps (‼ past "
                   f"{THRESHOLD_EPS:g} eps, κ past it only where conditioning forces it, ✗ "
                   "NaN/inf, crash or non-principal).")]
@@ -459,45 +464,51 @@ def _tables(record, target, level, prefix) -> list:
     for e in record["accuracy"]:
         if e["target"] == target and e["status"] != "skipped":
             entries[(e["group"], e["dtype"])].append(e)
+    tables = []
     for group in catalogue.GROUPS:
         for dt in ("float64", "float32"):
             es = sorted(entries.get((group, dt), []),
                         key=lambda e: op_index.get((e["group"], e["op"]), 999))
-            if not es:
-                continue
-            present = {r["regime"] for e in es for r in e.get("regimes", []) or ()}
-            cols = [r for r in content.REGIMES if r in present]
-            rows, marked = [], []
-            for e in es:
-                cells = [d.Cell(e["op"])]
-                if e["status"] == "failed":
-                    cells.append(d.Cell(f"failed: {_short(e['reason'], 120)}", "fail"))
-                    cells += [d.Cell("")] * (len(cols) - 1)
-                else:
-                    by = {r["regime"]: r for r in e["regimes"]}
-                    for c in cols:
-                        r = by.get(c)
-                        if r is None:
-                            cells.append(d.Cell(""))
-                            continue
-                        mark = content.cell_mark(r)
-                        cells.append(d.Cell(content.cell_text(r), mark))
-                        if mark in ("bad", "fail") and r.get("worst"):
-                            marked.append((e, r))
-                rows.append(tuple(cells))
-            title = f"{group} {dt}"
-            blocks = [d.Heading(level + 1, title,
-                                anchor=f"{prefix}{d.anchor(title)}" if prefix else ""),
-                      d.Table(("op", *cols), tuple(rows), align="l" + "r" * len(cols),
-                              row_data=tuple((("group", group), ("op", f"{group}.{e['op']}"))
-                                             for e in es))]
-            if marked:
-                items = tuple(f"{e['op']} {r['regime']}: {num(r['worst'].get('error_eps'))} "
-                              f"eps at {content._inputs(r['worst']['input'])}"
-                              for e, r in marked)
-                blocks.append(d.Details(f"worst inputs of the {len(marked)} marked cells",
-                                        (d.Items(items),)))
-            out.append(d.Section(tuple(blocks), (("group", group),)))
+            # the Euler ops' columns are β's distance to the lock: a table of their own
+            euler = [e for e in es if "euler" in e["op"]]
+            tables.append((group, f"{group} {dt}", content.REGIMES,
+                           [e for e in es if "euler" not in e["op"]]))
+            tables.append((group, f"{group} {dt}, Euler angles", content.EULER_REGIMES, euler))
+    for group, title, order, es in tables:
+        if not es:
+            continue
+        present = {r["regime"] for e in es for r in e.get("regimes", []) or ()}
+        cols = [r for r in order if r in present]
+        rows, marked = [], []
+        for e in es:
+            cells = [d.Cell(e["op"])]
+            if e["status"] == "failed":
+                cells.append(d.Cell(f"failed: {_short(e['reason'], 120)}", "fail"))
+                cells += [d.Cell("")] * (len(cols) - 1)
+            else:
+                by = {r["regime"]: r for r in e["regimes"]}
+                for c in cols:
+                    r = by.get(c)
+                    if r is None:
+                        cells.append(d.Cell(""))
+                        continue
+                    mark = content.cell_mark(r)
+                    cells.append(d.Cell(content.cell_text(r), mark))
+                    if mark in ("bad", "fail") and r.get("worst"):
+                        marked.append((e, r))
+            rows.append(tuple(cells))
+        blocks = [d.Heading(level + 1, title,
+                            anchor=f"{prefix}{d.anchor(title)}" if prefix else ""),
+                  d.Table(("op", *cols), tuple(rows), align="l" + "r" * len(cols),
+                          row_data=tuple((("group", group), ("op", f"{group}.{e['op']}"))
+                                         for e in es))]
+        if marked:
+            items = tuple(f"{e['op']} {r['regime']}: {num(r['worst'].get('error_eps'))} "
+                          f"eps at {content._inputs(r['worst']['input'])}"
+                          for e, r in marked)
+            blocks.append(d.Details(f"worst inputs of the {len(marked)} marked cells",
+                                    (d.Items(items),)))
+        out.append(d.Section(tuple(blocks), (("group", group),)))
     return out
 
 
