@@ -52,10 +52,22 @@ def norm_hex(values: Iterable) -> list[str]:
     return out
 
 
-def within(new: float, old: float, factor: float = FACTOR) -> bool:
-    """``new`` within ``factor`` of ``old``, either way (both infinite counts; NaN never)."""
+def lost_level(dtype: str) -> float:
+    """The error (in eps of ``dtype``) past which half the digits are gone, 1/√eps (6.7e7 eps
+    in float64, 2.9e3 in float32)."""
+    return 1 / math.sqrt(float(np.finfo(np.dtype(dtype)).eps))
+
+
+def within(new: float, old: float, factor: float = FACTOR, *, dtype: str | None = None) -> bool:
+    """``new`` within ``factor`` of ``old``, either way (both infinite counts; NaN never).
+    With ``dtype``: also where both are at or past ``lost_level`` — a result that has lost half
+    its digits on both machines is the same defect however many more it lost, for past that
+    point the size is rounding noise that the dispatch changes (an angle taken as the atan2
+    of two rounding errors at a gimbal lock: 1.4e16 eps under AVX2, 7.8e13 under AVX-512)."""
     if math.isnan(new) or math.isnan(old):
         return False
+    if dtype is not None and min(new, old) >= lost_level(dtype):
+        return True
     if math.isinf(new) or math.isinf(old):
         return new == old
     if old == 0 or new == 0:
@@ -142,7 +154,7 @@ def judge_output(finding: dict, *, ok: bool, output=None, failure: str = "",
         if new_cls not in ("wrong answer", "within the bound"):
             return Outcome("not reproduced", f"recorded as a wrong answer ({old:.3g} eps), now "
                                              f"{new_cls}")
-        if not within(err, old):
+        if not within(err, old, dtype=finding["dtype"]):
             return Outcome("not reproduced", f"error {err:.3g} eps, recorded {old:.3g} eps: "
                                              f"beyond ×{FACTOR:g}")
         note = "" if new_cls == "wrong answer" else ", within the bound here"
@@ -171,13 +183,13 @@ def judge_remade(committed: dict, remade: dict | None, *, exact: bool,
                                           f"did not fail"))
     if remade is not None:
         new = number(remade.get("max_eps"))
-        if committed["class"] != "wrong answer" or within(new, old):
+        if committed["class"] != "wrong answer" or within(new, old, dtype=committed["dtype"]):
             return Outcome("within the factor", f"max {new:.3g} eps, recorded {old:.3g} eps")
         return Outcome("not reproduced", f"max {new:.3g} eps, recorded {old:.3g} eps: beyond "
                                          f"×{FACTOR:g}")
     if committed["class"] == "wrong answer" and cell is not None:
         new = number((cell.get("normwise") or {}).get("max"))
-        if within(new, old):
+        if within(new, old, dtype=committed["dtype"]):
             return Outcome("within the factor", f"max {new:.3g} eps, recorded {old:.3g} eps, "
                                                 f"within the bound here")
     return Outcome("not reproduced", "no such finding in the remade report")

@@ -394,14 +394,16 @@ def euler_rebuild_eps(name: str, op: str, rows: np.ndarray):
 
 
 def check_euler_without_a_lock_branch(name: str, seq: str, snippet, run_programs,
-                                      nan_near: bool):
+                                      nan_near: bool | None):
     """A to_euler from the quaternion (two atan2 of products that both vanish at the lock, no
     branch there) loses as 1/δ eps at δ from the lock, where the reference's rotation is
     perfectly conditioned (κ 1): at δ = 1e-12 the rebuilt rotation is off by more than 1e10
     eps, at δ = 1e-4 by more than 1e3 eps; exactly at the lock it is off by the whole first
     angle (above 1e15 eps). With an unclamped arcsin (``nan_near``) the pitch is NaN where its
-    argument rounds past 1, as at δ = 1e-15 (pyquaternion) or 1e-8 (jaxlie). The snippets
-    print the same, bit for bit (NaN included)."""
+    argument rounds past 1, as at δ = 1e-15 (pyquaternion) or 1e-8 (jaxlie under AVX2);
+    ``nan_near`` None: whether it rounds past 1 there depends on the machine (a JIT compiling
+    for the host CPU), so NaN is allowed but not required. The snippets print the same, bit for
+    bit (NaN included)."""
     op = f"to_euler_{seq}"
     beta = math.pi / 2
     rows = euler_rows(seq, [[0.7, beta - d, -0.4] for d in (1e-4, 1e-8, 1e-12, 1e-15)])
@@ -414,7 +416,8 @@ def check_euler_without_a_lock_branch(name: str, seq: str, snippet, run_programs
         assert rebuild[2] > 1e10, rebuild  # δ = 1e-12
     assert np.isnan(rebuild[4]) or rebuild[4] > 1e15, rebuild  # at the lock
     nan = np.isnan(got[:, 1])
-    assert nan.any() == nan_near, got
+    if nan_near is not None:
+        assert nan.any() == nan_near, got
     assert not np.isnan(got[0]).any()
     printed = run_programs([snippet("SO3", op, "float64", hex_rows([r])) for r in rows])
     for row, again in zip(got, printed):

@@ -243,7 +243,9 @@ def test_manifold_defects_past_the_condition_number(target):
 def test_as_rpy_radians_loses_as_one_over_the_distance_to_the_lock():
     """``as_rpy_radians`` (of ``SO3.from_matrix(R)``) takes roll and yaw as arctan2 of
     products that both vanish at the lock and the pitch as an unclamped arcsin: 1/δ eps at δ
-    from the lock, NaN where the arcsin argument rounds past 1, the rotation lost at it."""
+    from the lock, NaN where the arcsin argument rounds past 1, the rotation lost at it. XLA
+    compiles for the host CPU: under AVX2 the argument rounds past 1 at δ = 1e-8, under
+    AVX-512 it did not at these points (``nan_near=None``: NaN allowed, not required)."""
     checks.check_euler_without_a_lock_branch(
         "jaxlie", "zyx", jaxlie_lib.snippet,
-        lambda sources: programs_output(sources, timeout=300), nan_near=True)
+        lambda sources: programs_output(sources, timeout=300), nan_near=None)

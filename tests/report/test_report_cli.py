@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 from report_targets import PICKY
 
-from verify import cli, dispatch
+from verify import cli, dispatch, reproduce
 from verify.report import build
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -100,7 +100,9 @@ def test_check_under_another_dispatch_compares_within_the_factor(report_cli, tmp
     assert "ran under another dispatch" in done.stderr
     assert f"findings {len(data['findings'])} bit for bit" in done.stderr or \
         "within ×4" in done.stderr
-    f = next(f for f in data["findings"] if f["class"] == "wrong answer")
+    # one whose error keeps half the digits: past that, ×10 is noise (reproduce.lost_level)
+    f = next(f for f in data["findings"] if f["class"] == "wrong answer"
+             and f["max_eps"] < reproduce.lost_level(f["dtype"]))
     f["max_eps"] *= 10
     (tmp_path / "report.json").write_text(json.dumps(data))
     done = check()

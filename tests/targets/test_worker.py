@@ -87,6 +87,36 @@ def test_results_are_bit_identical_to_in_process_calls(careful_worker):
         assert result.worker_seconds is not None and result.worker_seconds <= result.seconds
 
 
+def test_a_repeated_call_runs_the_op_on_inputs_sent_once(careful_worker):
+    """``repeat``: k runs in one call, each timed, the output that of a single call."""
+    assert careful_worker.offers("repeat")
+    rng = np.random.default_rng(2)
+    xi = rng.normal(size=(300, 6))
+    once = careful_worker.call("SE3", "exp", [xi])
+    again = careful_worker.call("SE3", "exp", [xi], repeat=4)
+    assert once.ok and again.ok, again.failure
+    np.testing.assert_array_equal(again.output, once.output)
+    assert once.times is None
+    assert len(again.times) == 4 and all(t > 0 for t in again.times)
+    assert again.worker_seconds == again.times[-1]
+    for bad in (0, 1001):
+        refused = careful_worker.call("SE3", "exp", [xi], repeat=bad)
+        assert refused.kind == "bad_request" and "'repeat'" in refused.failure
+    _still_works(careful_worker)
+
+
+def test_repeat_only_where_the_worker_offers_it(tmp_path):
+    with WorkerClient(FAKE + ["ok"], timeout=5) as client:
+        assert not client.offers("repeat")
+        with pytest.raises(ValueError, match="does not offer 'repeat'"):
+            client.call("SO3", "exp", [PHI], repeat=3)
+    with WorkerClient(FAKE + ["bad-times"], timeout=5) as client:
+        assert client.offers("repeat")
+        short = client.call("SO3", "exp", [PHI], repeat=3)
+        assert short.kind == "malformed" and "'times'" in short.failure
+        assert client.call("SO3", "exp", [PHI]).ok  # restarted
+
+
 def test_empty_batch_and_unsupported_cases(careful_worker):
     empty = careful_worker.call("SO3", "exp", [np.zeros((0, 3))])
     assert empty.ok and empty.output.shape == (0, 9)
@@ -329,7 +359,9 @@ def test_a_worker_written_in_c_from_the_protocol_alone(tmp_path):
         # what the worker said, and the dispatch signature the client adds (no numpy)
         assert {k: v for k, v in client.worker.items() if k != "dispatch"} == \
             {"language": "c"}
-        assert set(client.worker["dispatch"]) == {"host", "level", "libm"}
+        # (and OpenBLAS's kernel where the environment forces one: OPENBLAS_CORETYPE)
+        forced = {"openblas"} if os.environ.get("OPENBLAS_CORETYPE") else set()
+        assert set(client.worker["dispatch"]) == {"host", "level", "libm"} | forced
         theta = np.array([[0.0], [0.5], [-3.0], [1e-300]])
         result = client.call("SO2", "exp", [theta])
         assert result.ok, result.failure

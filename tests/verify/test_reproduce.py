@@ -52,6 +52,17 @@ def test_under_another_dispatch_the_error_must_stay_within_the_factor(now, how):
         assert f"error {now:.3g} eps" in o.message
 
 
+@pytest.mark.parametrize("now,how", [(1e8, "within the factor"), (3e12, "within the factor"),
+                                     (1e7, "not reproduced")])
+def test_past_half_the_digits_on_both_machines_the_size_is_noise(now, how):
+    """Recorded at 1e10 eps (float64: past 1/√eps = 6.7e7, half the digits gone): another
+    dispatch's 1e8 or 3e12 eps is the same defect, its 1e7 eps (half the digits kept) is not."""
+    assert reproduce.lost_level("float64") == pytest.approx(2.0**26)
+    assert reproduce.lost_level("float32") == pytest.approx(2.0**11.5)
+    o = reproduce.judge_output(_finding(1e10), ok=True, output=_off(now), exact=False)
+    assert o.how == how, o.message
+
+
 def test_a_borderline_finding_under_the_bound_here_says_so():
     o = reproduce.judge_output(_finding(4.5), ok=True, output=_off(3.5), exact=False)
     assert o.how == "within the factor" and "within the bound here" in o.message

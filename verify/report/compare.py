@@ -60,11 +60,11 @@ def _why(a: dict, b: dict) -> str:
     return "; ".join(parts)
 
 
-def _close(a, b) -> bool:
+def _close(a, b, dtype: str) -> bool:
     a, b = reproduce.number(a), reproduce.number(b)
     if math.isnan(a) or math.isnan(b):
         return math.isnan(a) and math.isnan(b)
-    return reproduce.within(b, a) or abs(a - b) <= SLACK
+    return reproduce.within(b, a, dtype=dtype) or abs(a - b) <= SLACK
 
 
 def _cells_within(c: dict, f: dict, where: str) -> list[str]:
@@ -84,7 +84,7 @@ def _cells_within(c: dict, f: dict, where: str) -> list[str]:
         pairs = [(f"normwise {k}", (rc.get("normwise") or {}).get(k),
                   (rf.get("normwise") or {}).get(k)) for k in ("max", "p99", "rms")]
         for name, a, b in pairs:
-            if not _close(a, b):
+            if not _close(a, b, c["dtype"]):
                 out.append(f"{at}: {name} committed {a}, remade {b}: beyond "
                            f"×{reproduce.FACTOR:g} and {SLACK:g} eps")
     return out
@@ -183,7 +183,8 @@ def compare(committed: dict, fresh: dict) -> Comparison:
         cell = regime_cell(cc, f)
         old = (cell or {}).get("normwise", {}).get("max")
         if (not exact.get(f["target"], True) and f["class"] == "wrong answer" and old is not None
-                and reproduce.within(reproduce.number(f.get("max_eps")), float(old))):
+                and reproduce.within(reproduce.number(f.get("max_eps")), float(old),
+                                     dtype=f["dtype"])):
             continue  # past the bound here, within the factor of the committed cell
         out.problems.append(f"finding {f['target']} {f['case']} {f['regime']} ({f['class']}): "
                             f"only in the remade report")
