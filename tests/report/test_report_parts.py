@@ -78,3 +78,38 @@ def test_speed_entry_of_a_case(monkeypatch):
     assert e["batch_n"] == 64 and e["timer"] == "worker"
     assert e["latency_s"] > 0 and e["batch_s"] > 0 and e["copy_s"] > 0
     assert e["points_per_s"] == pytest.approx(64 / e["batch_s"])
+    assert e["batch_spread"] >= 0
+
+
+def test_speed_repeats_in_the_worker_where_it_offers_it(monkeypatch):
+    """A worker that repeats the op itself gets one call per measurement (latency, probe,
+    batch); one that does not gets a call per run, with the same entry."""
+    from verify import runner
+    from verify.worker.client import WorkerClient
+
+    monkeypatch.setattr(timing, "BATCH_N", 64)
+    monkeypatch.setattr(timing, "PROBE_N", 16)
+    run_ = runner.run("careful", budget="quick", groups=["SO3"], ops=["exp"],
+                      dtypes=["float64"], n=8, progress=False)
+    (cr,) = [c for c in run_.cases if c.result.skipped is None]
+    entries, calls = [], []
+    for features in (None, frozenset()):
+        with WorkerClient.for_target("careful") as client:
+            if features is not None:
+                client.features = features
+            real = client.call
+
+            def counted(*args, _real=real, **kwargs):
+                calls.append(kwargs.get("repeat", 1))
+                return _real(*args, **kwargs)
+
+            client.call = counted
+            entries.append(timing.measure_case(client, cr))
+        calls.append(None)
+    with_repeat, without = entries
+    split = calls.index(None)
+    assert calls[:split] == [timing.LATENCY_REPEATS, 1, timing.BATCH_REPEATS]
+    assert calls[split + 1:-1] == [1] * (timing.LATENCY_REPEATS + 1 + timing.BATCH_REPEATS)
+    for e in entries:
+        assert e["timer"] == "worker" and e["batch_n"] == 64 and e["batch_spread"] >= 0
+    assert set(with_repeat) == set(without)

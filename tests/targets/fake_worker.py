@@ -4,7 +4,8 @@ usage: fake_worker.py MODE [STATE_FILE]
 
 MODE: ok, garbage-handshake, wrong-sizes, wrong-version, no-hello, exit, silent,
       garbage-once (garbage instead of the first reply, recorded in STATE_FILE; correct after),
-      wrong-id, short-payload.
+      wrong-id, short-payload, bad-times (offers the optional feature "repeat" and answers
+      a repeated call with one time too few).
 """
 
 import json
@@ -60,7 +61,9 @@ if MODE == "wrong-sizes":
     send({"type": "hello", "protocol": 1, "target": bad})
     time.sleep(60)
 
-send({"type": "hello", "protocol": 1, "target": TARGET, "worker": {"language": "python-fake"}})
+FEATURES = ["repeat"] if MODE == "bad-times" else []
+send({"type": "hello", "protocol": 1, "target": TARGET, "worker": {"language": "python-fake"},
+      "features": FEATURES})
 while True:
     header, payload = receive()
     if header is None or header["type"] == "shutdown":
@@ -73,6 +76,8 @@ while True:
         out.write(b"\x00garbage where a reply should be" * 4)
         out.flush()
         time.sleep(60)
+    if MODE == "bad-times" and "repeat" in header:
+        reply["times"] = [0.001] * (header["repeat"] - 1)
     if MODE == "wrong-id":
         reply["id"] = header["id"] + 100
     if MODE == "short-payload":

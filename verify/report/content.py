@@ -34,6 +34,13 @@ def num(x) -> str:
     return f"{x:.3g}"
 
 
+def _percent(x) -> str:
+    """A relative spread as a percentage ("–" where there is none)."""
+    if not isinstance(x, (int, float)) or math.isnan(x):
+        return "–"
+    return f"{100 * x:.0f} %"
+
+
 def cell_mark(reg: dict) -> str:
     mx = reg["normwise"].get("max")
     if reg["failures"] or reg["non_principal"]:
@@ -257,16 +264,17 @@ def speed_blocks(speed: dict, image: str | None) -> list:
         for e in es:
             if "error" in e:
                 rows.append((d.Cell(f"{e['group']}.{e['op']}"), d.Cell(e["dtype"]),
-                             d.Cell(f"failed: {e['error']}", "fail"), *[d.Cell("")] * 5))
+                             d.Cell(f"failed: {e['error']}", "fail"), *[d.Cell("")] * 6))
                 continue
             rows.append((d.Cell(f"{e['group']}.{e['op']}"), d.Cell(e["dtype"]),
                          d.Cell(num(e["latency_s"] * 1e6)), d.Cell(str(e["batch_n"])),
                          d.Cell(num(e["points_per_s"] / 1e6) if e.get("points_per_s")
                                 else "–"),
+                         d.Cell(_percent(e.get("batch_spread"))),
                          d.Cell(num(e.get("vs_exemplary"))), d.Cell(num(e.get("vs_copy"))),
                          d.Cell(e.get("timer", ""))))
         out.append(d.Heading(2, f"`{t}`"))
-        out.append(d.Table(("op", "dtype", "latency (µs)", "batch n", "Mpoints/s",
+        out.append(d.Table(("op", "dtype", "latency (µs)", "batch n", "Mpoints/s", "spread",
                             "× exemplary", "× copy", "timer"), tuple(rows),
-                           align="llrrrrrl"))
+                           align="llrrrrrrl"))
     return out

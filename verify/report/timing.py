@@ -35,7 +35,10 @@ COPY_REPEATS = 5
 
 METHOD = (f"latency: 1 point per call, median of {LATENCY_REPEATS} calls; throughput: "
           f"{BATCH_N} points per call (fewer, as many as fit in {BATCH_SECONDS:g} s, where a "
-          f"probe says a call would take longer), median of {BATCH_REPEATS} calls; times are the "
+          f"probe says a call would take longer), median of {BATCH_REPEATS} runs (spread: "
+          f"(slowest − fastest) / median); where the worker repeats the op itself (protocol "
+          f"feature `repeat`) the runs of a case are one call on inputs sent once, else one call "
+          f"each; times are the "
           f"target's compute time as its worker reports it; vs_copy: batch time / time of a "
           f"numpy copy of the batch's input and output bytes (median of {COPY_REPEATS}); "
           f"vs_exemplary: time per point / the exemplary implementation's")
@@ -44,6 +47,23 @@ METHOD = (f"latency: 1 point per call, median of {LATENCY_REPEATS} calls; throug
 def _tile(inputs, n: int):
     idx = np.arange(n) % inputs[0].shape[0]
     return [np.ascontiguousarray(a[idx]) for a in inputs]
+
+
+def _times(client, case, inputs, k: int) -> tuple[list[float] | None, str, str | None]:
+    """``k`` timings of the op on ``inputs``: in one call where the worker repeats it itself
+    (``repeat``: the inputs sent once, no round trips between the runs), else ``k`` calls."""
+    if k > 1 and client.offers("repeat"):
+        res = client.call(case.group, case.op, inputs, case.dtype, repeat=k)
+        if not res.ok:
+            return None, "", f"{res.kind}: {(res.failure or '').splitlines()[0][:300]}"
+        return [float(t) for t in res.times], "worker", None
+    out, timer = [], ""
+    for _ in range(k):
+        t, timer, err = _time(client, case, inputs)
+        if t is None:
+            return None, "", err
+        out.append(t)
+    return out, timer, None
 
 
 def _time(client, case, inputs) -> tuple[float | None, str, str | None]:
@@ -75,13 +95,9 @@ def measure_case(client, cr) -> dict:
     """The speed entry of one measured case."""
     case, s = cr.case, cr.samples
     out = {"group": case.group, "op": case.op, "dtype": case.dtype}
-    single = _tile(s.inputs, 1)
-    lat, timer = [], ""
-    for _ in range(LATENCY_REPEATS):
-        t, timer, err = _time(client, case, single)
-        if t is None:
-            return {**out, "error": err}
-        lat.append(t)
+    lat, timer, err = _times(client, case, _tile(s.inputs, 1), LATENCY_REPEATS)
+    if lat is None:
+        return {**out, "error": err}
     t1 = max(statistics.median(lat), 1e-9)
     probe_n = PROBE_N if t1 * PROBE_N <= BATCH_SECONDS else max(1, int(BATCH_SECONDS / t1))
     t_probe, _, err = _time(client, case, _tile(s.inputs, probe_n))
@@ -91,19 +107,16 @@ def measure_case(client, cr) -> dict:
     n = BATCH_N
     if per_point * BATCH_N > BATCH_SECONDS:  # a per-element library: fewer points
         n = min(BATCH_N, max(probe_n, _round2(BATCH_SECONDS / per_point)))
-    batch = _tile(s.inputs, n)
-    times = []
-    for _ in range(BATCH_REPEATS):
-        t, _, err = _time(client, case, batch)
-        if t is None:
-            return {**out, "error": err}
-        times.append(t)
+    times, _, err = _times(client, case, _tile(s.inputs, n), BATCH_REPEATS)
+    if times is None:
+        return {**out, "error": err}
     bt = statistics.median(times)
     itemsize = np.dtype(case.dtype).itemsize
     nbytes = n * (sum(case.input_sizes()) + case.output_size()) * itemsize
     cp = copy_seconds(nbytes)
     return {**out, "timer": timer, "latency_s": statistics.median(lat), "batch_n": n,
-            "batch_s": bt, "points_per_s": n / bt if bt > 0 else None, "copy_s": cp,
+            "batch_s": bt, "batch_spread": (max(times) - min(times)) / bt if bt > 0 else None,
+            "points_per_s": n / bt if bt > 0 else None, "copy_s": cp,
             "vs_copy": bt / cp if cp > 0 else None}
 
 

@@ -37,10 +37,11 @@ from verify.worker.protocol import (
     ITEMSIZE,
     PROTOCOL_VERSION,
     ProtocolError,
+    as_payload,
     encode,
+    encode_parts,
     from_bytes,
     read_message,
-    to_bytes,
 )
 
 REPO_ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -87,6 +88,8 @@ class CallResult:
     failure: str | None
     seconds: float
     worker_seconds: float | None = None
+    times: tuple[float, ...] | None = None
+    """With ``repeat``: each run's seconds as the worker timed them."""
 
     @property
     def ok(self) -> bool:
@@ -97,6 +100,21 @@ class _Failed(Exception):
     def __init__(self, kind: str, message: str, kill: bool) -> None:
         super().__init__(message)
         self.kind, self.kill = kind, kill
+
+
+_F_SETPIPE_SZ = 1031  # Linux fcntl: set a pipe's capacity
+PIPE_BYTES = 1 << 20
+
+
+def _widen_pipe(fd: int) -> None:
+    """Give a pipe 1 MiB of capacity where the system allows it (Linux; the default 64 KiB
+    cost a wake-up of both processes per 64 KiB of a batch), else leave it as it is."""
+    try:
+        import fcntl
+
+        fcntl.fcntl(fd, _F_SETPIPE_SZ, PIPE_BYTES)
+    except (ImportError, OSError):
+        pass
 
 
 class _Process:
@@ -120,6 +138,8 @@ class _Process:
         self._drain.start()
         self._in = self.popen.stdin.fileno()
         self._out = self.popen.stdout.fileno()
+        for fd in (self._in, self._out):
+            _widen_pipe(fd)
         os.set_blocking(self._in, False)
         self._buffer = bytearray()
 
@@ -141,8 +161,15 @@ class _Process:
         text = text[-limit:].strip()
         return text
 
-    def write(self, data: bytes, deadline: float) -> None:
+    def write(self, data, deadline: float) -> None:
+        """Write ``data`` (bytes, or a sequence of buffers written in turn without joining
+        them: a batch's inputs go out of their own arrays)."""
+        for part in ([data] if isinstance(data, (bytes, bytearray, memoryview)) else data):
+            self._write(part, deadline)
+
+    def _write(self, data, deadline: float) -> None:
         view = memoryview(data)
+        view = view.cast("B") if view.nbytes else memoryview(b"")
         while view:
             remaining = deadline - time.monotonic()
             if remaining <= 0:
@@ -156,23 +183,33 @@ class _Process:
                 continue
             view = view[written:]
 
-    def read_exact(self, n: int, deadline: float) -> bytes:
-        while len(self._buffer) < n:
+    def read_exact(self, n: int, deadline: float):
+        """Exactly ``n`` bytes: those already read ahead, then read straight into one buffer
+        (a payload is never assembled from chunks)."""
+        if len(self._buffer) >= n:
+            data = bytes(self._buffer[:n])
+            del self._buffer[:n]
+            return data
+        out = bytearray(n)
+        view = memoryview(out)
+        have = len(self._buffer)
+        view[:have] = self._buffer
+        self._buffer = bytearray()
+        while have < n:
             remaining = deadline - time.monotonic()
             if remaining <= 0:
+                self._buffer = bytearray(view[:have])
                 raise TimeoutError
             ready, _, _ = select.select([self._out], [], [], remaining)
             if not ready:
                 continue
-            chunk = os.read(self._out, max(65536, n - len(self._buffer)))
-            if not chunk:
-                if self._buffer:
-                    raise ProtocolError(f"stream ended after {len(self._buffer)} of {n} bytes")
+            got = os.readv(self._out, [view[have:]])
+            if not got:
+                if have:
+                    raise ProtocolError(f"stream ended after {have} of {n} bytes")
                 raise EOFError
-            self._buffer += chunk
-        data = bytes(self._buffer[:n])
-        del self._buffer[:n]
-        return data
+            have += got
+        return out
 
     def receive(self, deadline: float, max_payload: int | None = None):
         return read_message(lambda n: self.read_exact(n, deadline), max_payload)
@@ -267,6 +304,7 @@ class WorkerClient:
         self._next_id = 0
         self.info: TargetInfo | None = None
         self.worker: dict = {}
+        self.features: frozenset[str] = frozenset()
         self.starts = 0
         self.start()
 
@@ -321,7 +359,7 @@ class WorkerClient:
         process = _Process(self.argv, self._env, self._cwd)
         self.starts += 1
         try:
-            info, worker = self._handshake(process)
+            info, worker, features = self._handshake(process)
         except WorkerStartError:
             process.kill()
             raise
@@ -331,8 +369,12 @@ class WorkerClient:
                                    f"target ({info.name} {info.version}) than before "
                                    f"({self.info.name} {self.info.version})")
         worker = {**worker, "dispatch": dispatch.signature(worker, self._env)}
-        self._process, self.info, self.worker = process, info, worker
+        self._process, self.info, self.worker, self.features = process, info, worker, features
         return info
+
+    def offers(self, feature: str) -> bool:
+        """Whether the worker speaks the optional protocol feature (its hello's ``features``)."""
+        return feature in self.features
 
     def _handshake(self, process: _Process):
         label = self._label()
@@ -363,18 +405,25 @@ class WorkerClient:
         except TargetError as exc:
             raise WorkerStartError(f"{label}: malformed handshake: {exc}") from None
         worker = header.get("worker")
-        return info, worker if isinstance(worker, dict) else {}
+        features = header.get("features")
+        features = frozenset(f for f in features if isinstance(f, str)) \
+            if isinstance(features, list) else frozenset()
+        return info, worker if isinstance(worker, dict) else {}, features
 
     def call(self, group: str, op: str, inputs: Sequence[np.ndarray],
-             dtype: str = "float64") -> CallResult:
-        """Run one batch: ``inputs`` are (n, size) arrays in the op's input order."""
+             dtype: str = "float64", repeat: int = 1) -> CallResult:
+        """Run one batch: ``inputs`` are (n, size) arrays in the op's input order. ``repeat``
+        > 1 (a worker that ``offers("repeat")``): the worker runs the op that many times on the
+        inputs sent once, and ``times`` holds each run's seconds; the output is the last run's."""
         start = time.monotonic()
         info = self.info
         assert info is not None
+        if repeat != 1 and not self.offers("repeat"):
+            raise ValueError(f"{self._label()} does not offer 'repeat'; call it {repeat} times")
 
-        def result(kind, failure=None, output=None, worker_seconds=None, n=-1):
+        def result(kind, failure=None, output=None, worker_seconds=None, n=-1, times=None):
             return CallResult(group, op, dtype, n, output, kind, failure,
-                              time.monotonic() - start, worker_seconds)
+                              time.monotonic() - start, worker_seconds, times)
 
         if (group, op) not in info.ops:
             return result("unsupported", f"{info.name} does not offer {group}.{op}")
@@ -393,9 +442,12 @@ class WorkerClient:
         assert process is not None
         self._next_id += 1
         call_id = self._next_id
-        payload = b"".join(to_bytes(a, dtype) for a in inputs)
-        message = encode({"type": "call", "id": call_id, "group": group, "op": op,
-                          "dtype": dtype, "n": n, "sizes": list(sig.inputs)}, payload)
+        payload = [as_payload(a, dtype) for a in inputs]
+        header = {"type": "call", "id": call_id, "group": group, "op": op, "dtype": dtype,
+                  "n": n, "sizes": list(sig.inputs)}
+        if repeat != 1:
+            header["repeat"] = repeat
+        message = encode_parts(header, payload)
         expected = n * sig.output * ITEMSIZE[dtype]
         deadline = time.monotonic() + self.timeout
         try:
@@ -417,7 +469,16 @@ class WorkerClient:
             if failure.kill:
                 process.kill()
             return result(failure.kind, str(failure), n=n)
-        return result("ok", output=output, worker_seconds=worker_seconds, n=n)
+        times = header.get("times") if repeat != 1 else None
+        if times is not None and not (isinstance(times, list) and len(times) == repeat and all(
+                isinstance(t, (int, float)) and not isinstance(t, bool) and t >= 0
+                for t in times)):
+            process.kill()
+            return result("malformed", f"result field 'times' = {str(times)[:200]}; expected "
+                                       f"{repeat} non-negative seconds; the worker was killed",
+                          n=n)
+        return result("ok", output=output, worker_seconds=worker_seconds, n=n,
+                      times=tuple(times) if times is not None else None)
 
     def _reply(self, header, data, call_id, n, m, dtype):
         kind = header["type"]

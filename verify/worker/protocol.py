@@ -26,10 +26,26 @@ class ProtocolError(Exception):
 
 def encode(header: dict, payload: bytes = b"") -> bytes:
     """One message: ``header`` (``nbytes`` is set here) followed by ``payload``."""
+    return _head(header, len(payload)) + payload
+
+
+def encode_parts(header: dict, parts) -> list:
+    """One message as buffers to write in turn: the prefix and header, then ``parts`` (arrays
+    or bytes, the payload in order) as they are, never joined into one copy."""
+    parts = [_bytes_view(p) for p in parts]
+    return [_head(header, sum(len(p) for p in parts)), *parts]
+
+
+def _bytes_view(part) -> memoryview:
+    view = memoryview(part)
+    return view.cast("B") if view.nbytes else memoryview(b"")
+
+
+def _head(header: dict, nbytes: int) -> bytes:
     header = dict(header)
-    header["nbytes"] = len(payload)
+    header["nbytes"] = nbytes
     text = json.dumps(header, separators=(",", ":"), allow_nan=False).encode("utf-8")
-    return MAGIC + struct.pack("<I", len(text)) + text + payload
+    return MAGIC + struct.pack("<I", len(text)) + text
 
 
 def header_length(prefix: bytes) -> int:
@@ -80,9 +96,10 @@ def read_message(
     return header, payload
 
 
-def to_bytes(array: np.ndarray, dtype: str) -> bytes:
-    """Row-major little-endian bytes of ``array`` in ``dtype``."""
-    return np.ascontiguousarray(array, dtype=DTYPE_CODES[dtype]).tobytes()
+def as_payload(array: np.ndarray, dtype: str) -> np.ndarray:
+    """``array`` as the row-major little-endian ``dtype`` array whose bytes are the payload
+    (the array itself where it already is one: no copy)."""
+    return np.ascontiguousarray(array, dtype=DTYPE_CODES[dtype])
 
 
 def from_bytes(data: bytes, dtype: str, rows: int, cols: int) -> np.ndarray:

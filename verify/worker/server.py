@@ -23,13 +23,16 @@ from verify.worker.protocol import (
     ITEMSIZE,
     PROTOCOL_VERSION,
     ProtocolError,
-    encode,
+    as_payload,
+    encode_parts,
     from_bytes,
     read_message,
-    to_bytes,
 )
 
 EXIT_FATAL = 3
+FEATURES = ("repeat",)
+"""Optional parts of the protocol this worker speaks (PROTOCOL.md, "Optional features")."""
+MAX_REPEAT = 1000
 
 
 def _read_exact(stream: BinaryIO):
@@ -54,8 +57,9 @@ class _Channel:
         sys.stdout.flush()
         os.dup2(2, 1)
 
-    def send(self, header: dict, payload: bytes = b"") -> None:
-        self.outgoing.write(encode(header, payload))
+    def send(self, header: dict, payload=b"") -> None:
+        for part in encode_parts(header, [payload]):
+            self.outgoing.write(part)
         self.outgoing.flush()
 
     def receive(self):
@@ -128,26 +132,39 @@ def _answer(target: Target, header: dict, payload: bytes) -> tuple:
     if isinstance(parsed, dict):
         return parsed, b""
     call_id, group, op, dtype = header["id"], header["group"], header["op"], header["dtype"]
-    start = time.perf_counter()
-    try:
-        result = target.run(group, op, parsed, dtype)
-    except TargetInputError as exc:
-        return _error(call_id, "bad_request", str(exc)), b""
-    except (Exception, SystemExit) as exc:
-        return _error(call_id, "exception", f"{group}.{op} raised {type(exc).__name__}: {exc}",
-                      traceback.format_exc(limit=-20)), b""
-    seconds = time.perf_counter() - start
+    repeat = header.get("repeat", 1)
+    if not isinstance(repeat, int) or isinstance(repeat, bool) or not 1 <= repeat <= MAX_REPEAT:
+        return _error(call_id, "bad_request", f"call field 'repeat' must be an integer in "
+                                              f"1..{MAX_REPEAT}, got {repeat!r}"), b""
+    times = []
+    for k in range(repeat):
+        # each run on its own copy of the inputs (made outside the timing): a library that
+        # writes into its arguments must not change the next run's inputs
+        inputs = parsed if k == repeat - 1 else [a.copy() for a in parsed]
+        start = time.perf_counter()
+        try:
+            result = target.run(group, op, inputs, dtype)
+        except TargetInputError as exc:
+            return _error(call_id, "bad_request", str(exc)), b""
+        except (Exception, SystemExit) as exc:
+            return _error(call_id, "exception", f"{group}.{op} raised {type(exc).__name__}: "
+                                                f"{exc}", traceback.format_exc(limit=-20)), b""
+        times.append(time.perf_counter() - start)
+    seconds = times[-1]
     try:
         array = np.asarray(result)
         if array.dtype.kind not in "fiub" or array.ndim != 2:
             raise TypeError(f"{array.ndim}-d array of dtype {array.dtype}")
-        data = to_bytes(array, dtype)
+        data = as_payload(array, dtype)
     except Exception as exc:
         return _error(call_id, "bad_output", f"{group}.{op} returned {type(result).__name__} "
                                              f"that is not a 2-d float array: {exc}"), b""
     rows, cols = array.shape
-    return ({"type": "result", "id": call_id, "dtype": dtype, "n": rows, "m": cols,
-             "seconds": seconds}, data)
+    reply = {"type": "result", "id": call_id, "dtype": dtype, "n": rows, "m": cols,
+             "seconds": seconds}
+    if "repeat" in header:
+        reply["times"] = times
+    return reply, data
 
 
 def serve(spec: str) -> int:
@@ -162,7 +179,8 @@ def serve(spec: str) -> int:
         channel.send({"type": "fatal", "message": str(exc) or type(exc).__name__})
         return EXIT_FATAL
     channel.send({"type": "hello", "protocol": PROTOCOL_VERSION,
-                  "target": target.info().to_dict(), "worker": _worker_info()})
+                  "target": target.info().to_dict(), "worker": _worker_info(),
+                  "features": list(FEATURES)})
     while True:
         try:
             header, payload = channel.receive()

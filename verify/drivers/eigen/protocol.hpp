@@ -34,6 +34,7 @@
 namespace lvwp {
 
 constexpr int kProtocolVersion = 1;
+constexpr long long kMaxRepeat = 1000;  // the most runs one call may ask for ("repeat")
 constexpr std::uint32_t kMaxHeaderBytes = 1u << 20;
 constexpr int kExitFatal = 3;
 constexpr int kMaxDepth = 256;
@@ -436,6 +437,9 @@ inline Json hello(const Target& t) {
     Json h = Json::object();
     h.add("type", Json::of("hello")).add("protocol", Json::of(kProtocolVersion))
         .add("nbytes", Json::of(0)).add("target", target).add("worker", worker);
+    Json features = Json::array();
+    features.push(Json::of(std::string("repeat")));
+    h.add("features", features);
     return h;
 }
 
@@ -569,10 +573,12 @@ inline Json error_reply(const Json& id, const std::string& kind, const std::stri
     return e;
 }
 
-// Run one op over n points; `payload` holds the inputs, each n × sizes[k], back to back.
+// Run one op over n points, `repeat` times (the protocol's optional feature "repeat"); `payload`
+// holds the inputs, each n × sizes[k], back to back. The seconds of each run go to `times`; the
+// kernels take their inputs const, so every run sees the inputs as sent.
 template <class T>
-double run_kernel(Kernel<T> kernel, const Op& op, std::size_t n, const std::vector<char>& payload,
-                  std::vector<char>& result) {
+void run_kernel(Kernel<T> kernel, const Op& op, std::size_t n, const std::vector<char>& payload,
+                std::vector<char>& result, long long repeat, std::vector<double>& times) {
     std::vector<std::vector<T>> inputs;  // aligned copies of the inputs, bytes unchanged
     std::size_t offset = 0;
     for (int size : op.inputs) {
@@ -583,16 +589,18 @@ double run_kernel(Kernel<T> kernel, const Op& op, std::size_t n, const std::vect
     }
     std::vector<T> out(n * static_cast<std::size_t>(op.output));
     std::vector<const T*> at(inputs.size());
-    auto start = std::chrono::steady_clock::now();
-    for (std::size_t i = 0; i < n; ++i) {
-        for (std::size_t k = 0; k < inputs.size(); ++k)
-            at[k] = inputs[k].data() + i * static_cast<std::size_t>(op.inputs[k]);
-        kernel(at.data(), out.data() + i * static_cast<std::size_t>(op.output));
+    for (long long r = 0; r < repeat; ++r) {
+        auto start = std::chrono::steady_clock::now();
+        for (std::size_t i = 0; i < n; ++i) {
+            for (std::size_t k = 0; k < inputs.size(); ++k)
+                at[k] = inputs[k].data() + i * static_cast<std::size_t>(op.inputs[k]);
+            kernel(at.data(), out.data() + i * static_cast<std::size_t>(op.output));
+        }
+        auto stop = std::chrono::steady_clock::now();
+        times.push_back(std::chrono::duration<double>(stop - start).count());
     }
-    auto stop = std::chrono::steady_clock::now();
     result.resize(out.size() * sizeof(T));
     if (!out.empty()) std::memcpy(result.data(), out.data(), result.size());
-    return std::chrono::duration<double>(stop - start).count();
 }
 
 // The reply to one call: a result header with its payload, or an error header.
@@ -653,10 +661,22 @@ inline Json answer(const Target& t, const Json& call, const std::vector<char>& p
                                std::to_string(n) + " points of sizes " + dump(expected) +
                                " in " + dtype + " need " +
                                (fits ? std::to_string(want) : std::string("more than 2^64")));
-    double seconds;
+    const Json* repeat_field = call.get("repeat");
+    long long repeat = 1;
+    if (repeat_field) {
+        if (!repeat_field->is_nonneg_integer() || repeat_field->integer < 1 ||
+            repeat_field->integer > kMaxRepeat)
+            return error_reply(id, "bad_request",
+                               "call field 'repeat' must be an integer in 1.." +
+                                   std::to_string(kMaxRepeat) + ", got " + dump(*repeat_field));
+        repeat = repeat_field->integer;
+    }
+    std::vector<double> times;
     try {
-        seconds = f64 ? run_kernel<double>(op->f64, *op, n, payload, result)
-                      : run_kernel<float>(op->f32, *op, n, payload, result);
+        if (f64)
+            run_kernel<double>(op->f64, *op, n, payload, result, repeat, times);
+        else
+            run_kernel<float>(op->f32, *op, n, payload, result, repeat, times);
     } catch (const std::bad_alloc&) {
         return error_reply(id, "exception", op->group + "." + op->op +
                                                 " raised std::bad_alloc: out of memory");
@@ -667,7 +687,12 @@ inline Json answer(const Target& t, const Json& call, const std::vector<char>& p
     Json r = Json::object();
     r.add("type", Json::of("result")).add("id", id).add("dtype", Json::of(dtype))
         .add("n", Json::of(static_cast<long long>(n))).add("m", Json::of(op->output))
-        .add("seconds", Json::of(seconds));
+        .add("seconds", Json::of(times.back()));
+    if (repeat_field) {
+        Json all = Json::array();
+        for (double t : times) all.push(Json::of(t));
+        r.add("times", all);
+    }
     return r;
 }
 

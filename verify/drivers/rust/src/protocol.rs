@@ -15,6 +15,8 @@ use std::panic::{self, AssertUnwindSafe};
 use std::time::Instant;
 
 pub const PROTOCOL_VERSION: i64 = 1;
+/// The most runs one call may ask for (the optional feature "repeat").
+pub const MAX_REPEAT: i64 = 1000;
 pub const MAGIC: &[u8; 4] = b"LVWP";
 pub const MAX_HEADER_BYTES: u32 = 1 << 20;
 /// The largest call payload accepted (1 GiB); larger announcements are out of sync.
@@ -588,6 +590,7 @@ impl Target {
                 ]),
             ),
             ("worker", worker),
+            ("features", Json::Array(vec![string("repeat")])),
         ])
     }
 
@@ -692,8 +695,9 @@ fn panic_text(p: &(dyn std::any::Any + Send)) -> String {
 
 /// Run `f` on every point. Inputs are the op's input arrays back to back, each n × size.
 /// A point where the library refuses the input (`Err`) or panics gets NaN outputs (the harness
-/// counts it as a failure) and the first few reasons go to stderr. Returns the output bytes and
-/// the seconds spent in the op.
+/// counts it as a failure) and the first few reasons go to stderr. The op runs `repeat` times
+/// (the protocol's optional feature "repeat"; the inputs are shared slices, so every run sees
+/// them as sent). Returns the output bytes of the last run and the seconds of each run.
 fn run_points<T: Wire>(
     f: PointFn<T>,
     label: &str,
@@ -701,7 +705,8 @@ fn run_points<T: Wire>(
     m: usize,
     n: usize,
     payload: &[u8],
-) -> (Vec<u8>, f64) {
+    repeat: usize,
+) -> (Vec<u8>, Vec<f64>) {
     let values: Vec<T> = payload.chunks_exact(T::ITEMSIZE).map(T::from_le).collect();
     let mut offsets = Vec::with_capacity(sizes.len());
     let mut offset = 0;
@@ -712,26 +717,31 @@ fn run_points<T: Wire>(
     let mut out = vec![T::default(); n * m];
     let mut refused = 0usize;
     let mut args: Vec<&[T]> = Vec::with_capacity(sizes.len());
-    let start = Instant::now();
-    for i in 0..n {
-        args.clear();
-        for (k, &s) in sizes.iter().enumerate() {
-            args.push(&values[offsets[k] + i * s..offsets[k] + (i + 1) * s]);
+    let mut times = Vec::with_capacity(repeat);
+    for run in 0..repeat {
+        let last = run + 1 == repeat;
+        refused = 0;
+        let start = Instant::now();
+        for i in 0..n {
+            args.clear();
+            for (k, &s) in sizes.iter().enumerate() {
+                args.push(&values[offsets[k] + i * s..offsets[k] + (i + 1) * s]);
+            }
+            let row = &mut out[i * m..(i + 1) * m];
+            let outcome = panic::catch_unwind(AssertUnwindSafe(|| f(&args, row)));
+            let why = match outcome {
+                Ok(Ok(())) => continue,
+                Ok(Err(message)) => message,
+                Err(p) => format!("panicked: {}", panic_text(p.as_ref())),
+            };
+            out[i * m..(i + 1) * m].iter_mut().for_each(|v| *v = T::NAN);
+            refused += 1;
+            if last && refused <= 3 {
+                eprintln!("{label}: point {i} refused, output NaN: {why}");
+            }
         }
-        let row = &mut out[i * m..(i + 1) * m];
-        let outcome = panic::catch_unwind(AssertUnwindSafe(|| f(&args, row)));
-        let why = match outcome {
-            Ok(Ok(())) => continue,
-            Ok(Err(message)) => message,
-            Err(p) => format!("panicked: {}", panic_text(p.as_ref())),
-        };
-        out[i * m..(i + 1) * m].iter_mut().for_each(|v| *v = T::NAN);
-        refused += 1;
-        if refused <= 3 {
-            eprintln!("{label}: point {i} refused, output NaN: {why}");
-        }
+        times.push(start.elapsed().as_secs_f64());
     }
-    let seconds = start.elapsed().as_secs_f64();
     if refused > 3 {
         eprintln!("{label}: {refused} of {n} points refused in all");
     }
@@ -739,7 +749,7 @@ fn run_points<T: Wire>(
     for v in out {
         v.put_le(&mut bytes);
     }
-    (bytes, seconds)
+    (bytes, times)
 }
 
 /// The reply to one call: a result or an error header, and its payload.
@@ -835,12 +845,35 @@ pub fn answer(target: &Target, header: &Json, payload: &[u8]) -> (Json, Vec<u8>)
             ),
         );
     }
+    let repeat = match header.get("repeat") {
+        None => 1,
+        Some(r) => match r.as_int() {
+            Some(k) if (1..=MAX_REPEAT).contains(&k) => k as usize,
+            _ => {
+                return bad(
+                    "bad_request",
+                    format!(
+                        "call field 'repeat' must be an integer in 1..{MAX_REPEAT}, got {}",
+                        r.to_text()
+                    ),
+                );
+            }
+        },
+    };
     let label = format!("{group}.{op}");
     let outcome = if dtype == "float64" {
-        run_points(spec.f64, &label, spec.inputs, spec.output, n, payload)
+        run_points(
+            spec.f64,
+            &label,
+            spec.inputs,
+            spec.output,
+            n,
+            payload,
+            repeat,
+        )
     } else {
         match spec.f32 {
-            Some(f) => run_points(f, &label, spec.inputs, spec.output, n, payload),
+            Some(f) => run_points(f, &label, spec.inputs, spec.output, n, payload, repeat),
             None => {
                 return bad(
                     "unsupported",
@@ -849,18 +882,22 @@ pub fn answer(target: &Target, header: &Json, payload: &[u8]) -> (Json, Vec<u8>)
             }
         }
     };
-    let (bytes, seconds) = outcome;
-    (
-        object(vec![
-            ("type", string("result")),
-            ("id", call_id),
-            ("dtype", string(dtype)),
-            ("n", Json::Int(n as i64)),
-            ("m", Json::Int(spec.output as i64)),
-            ("seconds", Json::Float(seconds)),
-        ]),
-        bytes,
-    )
+    let (bytes, times) = outcome;
+    let mut fields = vec![
+        ("type", string("result")),
+        ("id", call_id),
+        ("dtype", string(dtype)),
+        ("n", Json::Int(n as i64)),
+        ("m", Json::Int(spec.output as i64)),
+        ("seconds", Json::Float(*times.last().unwrap_or(&0.0))),
+    ];
+    if header.get("repeat").is_some() {
+        fields.push((
+            "times",
+            Json::Array(times.into_iter().map(Json::Float).collect()),
+        ));
+    }
+    (object(fields), bytes)
 }
 
 extern "C" {
