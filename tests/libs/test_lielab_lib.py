@@ -63,3 +63,31 @@ def test_so3_log_is_accurate_at_a_generic_angle(target):
     R = _element("SO3", [0.3, -0.4, 1.2])
     got = _snippet_output("SO3", "log", [R])
     assert _error_eps("SO3", "log", [R], got) < 16
+
+
+# Euler angles. to_eulerangles_body<ijk> (SO.cpp) takes β = asin (acos) of the lock entry and
+# treats every matrix whose lock entry is within 1e-14 of ±1 as locked ("std::abs(
+# this->point(0,2) - 1.0) < 1e-14", then "return {theta1, theta2, 0.0}"): up to δ ≈ 1.41e-7
+# from the lock (1 − cos δ < 1e-14) the third angle is dropped with a rotation of about δ.
+# Before that, asin/acos of an entry carrying its rounding error loses about eps/δ in β.
+@pytest.mark.parametrize("seq, lock", [("zyx", PI / 2), ("zxz", 0.0)])
+def test_euler_angles_near_the_lock_lose_digits_then_drop_a_rotation(target, seq, lock):
+    op = f"to_euler_{seq}"
+    deltas = (1e-2, 1e-6, 1.4e-7)
+    betas = [lock - d if lock else d for d in deltas]
+    rows = checks.euler_rows(seq, [[0.7, b, -0.4] for b in betas])
+    got, truth, rebuild = checks.euler_rebuild_eps(NAME, op, rows)
+    assert rebuild[0] < 16, rebuild  # the control, well away from the lock
+    assert rebuild[1] > 1e4, rebuild  # asin/acos near ±1: β off by about eps/δ
+    assert got[2, 2] == 0 and truth.rounded[2, 2] == pytest.approx(-0.4, abs=1e-9)
+    assert rebuild[2] > 1e8, rebuild  # inside the 1e-14 cutoff: γ = 0, a rotation of δ lost
+    printed = checks.programs_output(
+        [lib.snippet("SO3", op, "float64", checks.hex_rows([r])) for r in rows])
+    for row, again in zip(got, printed):
+        assert np.array_equal(again, row), (again, row)
+
+
+@pytest.mark.parametrize("op", ["to_euler_zyx", "to_euler_xzx"])
+def test_euler_angles_at_the_lock_set_the_third_angle_to_zero(target, op):
+    checks.check_euler_at_lock(
+        lambda group, o, x: target.run(group, o, x, "float64"), lib._convention(), op, zero=2)

@@ -22,6 +22,18 @@ all  exp      ``F.exp(alg.from_vector(τ)).get_matrix()``
      inverse  ``G(A).inverse().get_matrix()``
 SO3  to_quaternion    ``D.SO(R).to_quaternion()``
      from_quaternion  ``D.SO.from_quaternion(w, x, y, z).get_matrix()``
+     from_euler_<seq> ``D.SO.from_eulerangles_body<ijk>(α, β, γ).get_matrix()``, the 12
+                      sequences, ``<ijk>`` the axes as digits (1 = x, 2 = y, 3 = z:
+                      ``body321`` is zyx). "body" is the intrinsic sequence, the catalogue's
+                      ``<seq>`` with the angles in the same order (checked: ``body321(α, β, γ)``
+                      is Rz(α) Ry(β) Rx(γ) to an ulp at generic angles, and
+                      ``space<ijk>(γ, β, α)`` is ``body<kji>(α, β, γ)``, the extrinsic
+                      spelling, not offered a second time)
+     to_euler_<seq>   ``D.SO(R).to_eulerangles_body<ijk>()`` (``SO.cpp``): β = asin of the
+                      lock entry (Tait–Bryan, e.g. ``std::asin(this->point(0,2))`` for 123) or
+                      acos of it (proper), α and γ by ``std::atan2`` of the entries divided by
+                      cos β (sin β); where the lock entry is within 1e-14 of ±1 it returns
+                      ``{theta1, theta2, 0.0}``
 
 The constructors ``D.SO(matrix)``, ``D.SE(matrix)`` store the matrix as given (no check, no
 re-orthogonalisation: checked with a non-orthogonal matrix); ``from_vector`` copies the vector.
@@ -31,6 +43,10 @@ Conventions (declared in ``target()``): se(3) vectors are [x, w], translation fi
 [x, y, θ]: tangent order ``rho_phi``; dexp, dexpinv and Ad act on vectors in that order.
 Quaternions are [w, x, y, z] (``to_quaternion`` of a small rotation about x returns
 [≈1, ≈θ/2, 0, 0]; ``from_quaternion(w, x, y, z)`` inverts it). Elements are matrices.
+Euler angles (``SO.cpp``, ``to_eulerangles_body*``): α, γ from ``std::atan2`` ∈ [−π, π], β
+from ``std::asin`` ∈ [−π/2, π/2] (Tait–Bryan) or ``std::acos`` ∈ [0, π] (proper):
+``euler_range`` ``principal``; at the lock the third angle is the literal ``0.0`` of
+``return {theta1, theta2, 0.0}``: ``euler_lock`` ``third_zero``.
 
 dtypes: float64 only (the library's Eigen types are double).
 
@@ -38,7 +54,8 @@ Not offered: jr, jr_inv (Lielab has only the left-trivialised dexp, and dlog/dlo
 same maps of the opposite element), V, V⁻¹ (not exposed apart from dexp), act (Lielab's actions
 are of a group on a manifold, ``left_Lie_group_action`` on ``CompositeManifold``, not on points
 of R²/R³), S³ (Lielab has SU(2); its su(2) coordinates were not mapped onto our rotation vector
-here), Sim(3).
+here), Sim(3), SO3 from_axis_angle (``from_rodriguesvector`` takes a Gibbs vector
+u·tan(θ/2), not an axis and an angle; ``to_gibbs`` likewise).
 
 The adapter does no arithmetic: each op is the expression below, evaluated on the input
 batches; outputs are only reshaped to (n, size). ``snippet`` prints the same expression as a
@@ -47,6 +64,7 @@ stand-alone program.
 
 from __future__ import annotations
 
+from reference.euler import SEQUENCES
 from verify.targets.libs import Adapter
 from verify.targets.libs._expressions import Library, each_row
 
@@ -85,10 +103,20 @@ del _g, _alg, _grp, _d, _n, _dof, _X
 EXPRESSIONS[("SO3", "to_quaternion")] = each_row("D.SO(m.reshape(3, 3)).to_quaternion()", "m")
 EXPRESSIONS[("SO3", "from_quaternion")] = each_row(
     "D.SO.from_quaternion(*(float(c) for c in q)).get_matrix()", "q")
+# Euler angles by the intrinsic ("body") functions, the axes as digits (1 = x, 2 = y, 3 = z).
+for _seq in SEQUENCES:
+    _ijk = "".join(str("xyz".index(c) + 1) for c in _seq)
+    EXPRESSIONS[("SO3", f"from_euler_{_seq}")] = each_row(
+        f"D.SO.from_eulerangles_body{_ijk}(*(float(c) for c in e)).get_matrix()", "e")
+    EXPRESSIONS[("SO3", f"to_euler_{_seq}")] = each_row(
+        f"D.SO(m.reshape(3, 3)).to_eulerangles_body{_ijk}()", "m")
+del _seq, _ijk
 
 LIBRARY = Library(
     ADAPTERS[0], REQUIREMENT, FILES, IMPORTS, EXPRESSIONS,
     # [x, w] (translation first) se vectors; [w, x, y, z]; matrices; Eigen double throughout.
+    # Euler: atan2 / asin / acos ranges, and "return {theta1, theta2, 0.0}" at the lock.
     convention_fields={"tangent_order": "rho_phi", "quaternion_order": "wxyz",
-                       "rotation_form": "matrix"})
+                       "rotation_form": "matrix", "euler_range": "principal",
+                       "euler_lock": "third_zero"})
 target, snippet, _convention = LIBRARY.target, LIBRARY.snippet, LIBRARY.convention
