@@ -16,6 +16,7 @@ import json
 import math
 import subprocess
 import sys
+from functools import partial
 
 import numpy as np
 import pytest
@@ -129,14 +130,21 @@ def check_target_metadata(name, version, convention, expressions):
     assert set(t.ops) == set(expressions)
 
 
-def check_standard_run(name, expressions):
+def check_standard_run(name, expressions, nan_near_lock=()):
     """A small standard run of ``name`` gives finite outputs for every offered case and no
-    failures."""
+    failures; the to_euler ops in ``nan_near_lock`` (an unclamped arcsin) may return NaN in
+    the near_lock and at_lock regimes, and fail there for that reason only."""
     run = runner.run(name, budget="standard", n=16, progress=False)
     offered = [cr for cr in run.cases if cr.result.skipped is None]
     assert {(cr.case.group, cr.case.op) for cr in offered} == set(expressions)
     for cr in offered:
         assert cr.result.error is None, f"{cr.result.name}: {cr.result.error}"
+        if cr.case.op in nan_near_lock:
+            for s in cr.result.summaries:
+                if s.regime not in ("near_lock", "at_lock"):
+                    assert s.failures == 0, f"{cr.result.name} {s.regime}: {s.failure_reasons}"
+                assert set(s.failure_reasons) <= {"nan"}, s.failure_reasons
+            continue
         assert cr.outputs is not None and np.all(np.isfinite(cr.outputs)), cr.result.name
         failures = sum(s.failures for s in cr.result.summaries)
         assert failures == 0, f"{cr.result.name}: {failures} failures"
@@ -383,36 +391,39 @@ def euler_rows(seq: str, angles) -> np.ndarray:
                     NOTE).rounded
 
 
-def euler_rebuild_eps(name: str, op: str, rows: np.ndarray):
-    """Target ``name``'s ``SO3.op`` (a to_euler) at the matrices ``rows``: its output, the
-    reference's, and the angle (eps) between the rotation the output rebuilds and the input's,
-    as the harness measures it (``metrics.rebuild_errors``)."""
-    got = run_quietly(name, "SO3", op, [rows])
+def euler_rebuild_eps(name: str, op: str, rows: np.ndarray, run=None):
+    """Target ``name``'s ``SO3.op`` (a to_euler) at the matrices ``rows`` (through
+    ``run(group, op, inputs)`` where given: a worker of a target in its own environment):
+    its output, the reference's, and the angle (eps) between the rotation the output rebuilds
+    and the input's, as the harness measures it (``metrics.rebuild_errors``)."""
+    got = np.asarray((run or partial(run_quietly, name))("SO3", op, [rows]))
     truth = evaluate("SO3", op, [rows], resolve_target(name).convention)
     assert np.all(truth.status == Status.CERTIFIED)
     return got, truth, metrics.rebuild_errors(op, got, truth.hi, truth.lo, "float64")
 
 
 def check_euler_without_a_lock_branch(name: str, seq: str, snippet, run_programs,
-                                      nan_near: bool):
+                                      nan_near: bool, run=None, at_lock_eps=1e15):
     """A to_euler from the quaternion (two atan2 of products that both vanish at the lock, no
     branch there) loses as 1/δ eps at δ from the lock, where the reference's rotation is
     perfectly conditioned (κ 1): at δ = 1e-12 the rebuilt rotation is off by more than 1e10
     eps, at δ = 1e-4 by more than 1e3 eps; exactly at the lock it is off by the whole first
-    angle (above 1e15 eps). With an unclamped arcsin (``nan_near``) the pitch is NaN where its
-    argument rounds past 1, as at δ = 1e-15 (pyquaternion) or 1e-8 (jaxlie). The snippets
-    print the same, bit for bit (NaN included)."""
+    angle (above ``at_lock_eps``, 1e15 eps unless given). With an unclamped arcsin
+    (``nan_near``) the pitch is NaN where its argument rounds past 1, as at δ = 1e-15
+    (pyquaternion) or 1e-8 (jaxlie). ``run(group, op, inputs)``, where given, is the target's
+    output (a worker's, for a target in its own environment). The snippets print the same,
+    bit for bit (NaN included)."""
     op = f"to_euler_{seq}"
     beta = math.pi / 2
     rows = euler_rows(seq, [[0.7, beta - d, -0.4] for d in (1e-4, 1e-8, 1e-12, 1e-15)])
     lock = hex_row(ZYX_AT_LOCK if seq == "zyx" else XYZ_AT_LOCK)
     rows = np.vstack([rows, lock])
-    got, truth, rebuild = euler_rebuild_eps(name, op, rows)
+    got, truth, rebuild = euler_rebuild_eps(name, op, rows, run)
     assert np.all(np.isfinite(truth.rounded))
     assert 1e3 < rebuild[0] < 1e6, rebuild  # δ = 1e-4: about 1/δ eps
     if not np.isnan(rebuild[2]):
         assert rebuild[2] > 1e10, rebuild  # δ = 1e-12
-    assert np.isnan(rebuild[4]) or rebuild[4] > 1e15, rebuild  # at the lock
+    assert np.isnan(rebuild[4]) or rebuild[4] > at_lock_eps, rebuild  # at the lock
     nan = np.isnan(got[:, 1])
     assert nan.any() == nan_near, got
     assert not np.isnan(got[0]).any()

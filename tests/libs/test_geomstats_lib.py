@@ -20,12 +20,13 @@ if PYTHON is None:
 import lib_checks as checks  # noqa: E402
 from lib_checks import condition_number, hex_row, hex_rows, normwise_eps, programs_output  # noqa: E402
 
-from reference.conventions import NOTE  # noqa: E402
+from reference.conventions import NOTE, Convention  # noqa: E402
 from reference.precise import evaluate  # noqa: E402
 from verify.targets.resolve import resolve_target  # noqa: E402
 from verify.worker.client import WorkerClient  # noqa: E402
 
 NAME = "geomstats"
+CONVENTION = Convention(euler_lock="any")  # the note's otherwise: phi_rho, wxyz
 
 # Programs run in one interpreter of .venvs/geomstats (one geomstats import for all).
 _programs_output = partial(programs_output, python=PYTHON)
@@ -56,7 +57,7 @@ def test_target_metadata_and_environment(worker):
     assert t.python == PYTHON  # the worker runs in .venvs/geomstats
     assert t.version == "2.8.0"
     assert t.dtypes == ("float64",)
-    assert t.convention == NOTE
+    assert t.convention == CONVENTION
     assert set(t.ops) == set(lib.EXPRESSIONS)
     assert worker.info.version == "2.8.0"
     assert set(worker.info.ops) == set(lib.EXPRESSIONS)
@@ -73,7 +74,8 @@ def test_own_env_has_the_numpy_geomstats_needs():
 
 
 def test_standard_run_gives_outputs_for_every_offered_case():
-    checks.check_standard_run(NAME, lib.EXPRESSIONS)
+    checks.check_standard_run(NAME, lib.EXPRESSIONS,
+                              nan_near_lock=("to_euler_xyz", "to_euler_zyx"))
 
 
 def test_snippets_compute_what_the_adapter_computes(worker):
@@ -169,3 +171,17 @@ def test_so3_log_near_pi(worker):
 
 def test_snippet_rejects_what_the_adapter_does_not_offer():
     checks.check_snippet_rejects(lib.snippet, ("SO3", "jl"), [["0x0p+0"] * 3], ("SO3", "exp"))
+
+
+@pytest.mark.parametrize("seq", ["xyz", "zyx"])
+def test_tait_bryan_angles_lose_as_one_over_the_distance_to_the_lock(worker, seq):
+    """``tait_bryan_angles_from_matrix`` (through the quaternion) takes the first and third
+    angle as arctan2 of quaternion products that both vanish at the lock and the second as an
+    unclamped arcsin: 1/δ eps at δ from the lock, and at it a rotation 5e14 eps (0.1 rad) or
+    more from R (the quaternion comes through the rotation vector, so the two vanishing
+    products are rounding noise of another size than pyquaternion's). The arcsin's NaN, where
+    its argument rounds past 1, shows at some of the standard run's near_lock points (the
+    test above), not at these."""
+    checks.check_euler_without_a_lock_branch(
+        NAME, seq, lib.snippet, _programs_output, nan_near=False, at_lock_eps=1e14,
+        run=lambda group, op, inputs: _adapter(worker, group, op, *inputs))

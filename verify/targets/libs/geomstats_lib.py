@@ -24,6 +24,23 @@ SO3  exp              ``so3.matrix_from_rotation_vector(φ)`` (Rodrigues; it reg
                       with coef₁ = (θ/2) cot(θ/2), coef₂ = (1 − coef₁)/θ², which is
                       I + ½φ^ + (1/θ² − (1 + cos θ)/(2θ sin θ)) φ^², our J_r⁻¹(φ)
      jl_inv           ``so3.jacobian_translation(φ, left=False)`` (− φ^/2): our J_l⁻¹(φ)
+     from_euler_xyz   ``so3.matrix_from_tait_bryan_angles(e, extrinsic=True, zyx=True)``: its
+                      docstring, "If the order is zyx, into the rotation matrix rot_mat:
+                      rot_mat = X(angle_1).Y(angle_2).Z(angle_3)" (geomstats' "extrinsic zyx"
+                      names the angles in the reverse of the order they are applied in), the
+                      catalogue's xyz with the angles in the same order (checked against the
+                      reference)
+     from_euler_zyx   ``so3.matrix_from_tait_bryan_angles(e, extrinsic=True, zyx=False)``:
+                      ``_matrix_from_tait_bryan_angles_extrinsic_xyz``, "rot_mat =
+                      Z(angle_1).Y(angle_2).X(angle_3)", the catalogue's zyx
+     to_euler_xyz     ``so3.tait_bryan_angles_from_matrix(R, extrinsic=True, zyx=True)`` and
+     to_euler_zyx     ``(…, extrinsic=True, zyx=False)``, the inverses of the two above: R
+                      becomes a quaternion through the rotation vector
+                      (``quaternion_from_matrix``), then two ``gs.arctan2`` of quaternion
+                      products and a ``gs.arcsin`` (``_tait_bryan_angles_from_quaternion_
+                      intrinsic_xyz`` / ``_zyx``, the result flipped). The ``extrinsic=False``
+                      calls are the same functions with the angles flipped (``gs.flip``), the
+                      catalogue's zyx and xyz once more, and are not offered a second time
 S3   exp              ``so3.quaternion_from_rotation_vector(φ)`` = [cos(θ/2), sin(θ/2)/θ · φ]
                       after regularising φ: our S³ Exp up to the sign of q for θ > π
      log              ``so3.rotation_vector_from_quaternion(q)`` (arccos of w, regularised)
@@ -41,7 +58,10 @@ Conventions (declared in ``target()``): SE(3) vectors are [rotation vector, tran
 ``trans_vec = vec[..., rotations.dim:]``), and the tangent at the identity is laid out the same
 way (``exp_from_identity``): tangent order ``phi_rho``. Quaternions are [w, x, y, z]
 (``quaternion_from_rotation_vector`` concatenates cos(θ/2) before the vector part). Elements
-are 4×4 matrices.
+are 4×4 matrices. Euler angles: the first and third angle from ``gs.arctan2`` ∈ [−π, π], the
+second from ``gs.arcsin`` ∈ [−π/2, π/2] (``euler_range`` ``principal``); there is no branch at
+the gimbal lock (both arguments of each arctan2 vanish there), so no angle is set to 0:
+``euler_lock`` ``any``.
 
 Constructors that change their input: every ``so3`` function on rotation vectors first
 ``regularize``s them (angle brought into [0, π], axis flipped when it was in (π, 2π)), which
@@ -64,6 +84,11 @@ standard``):
 - SE(3) Exp switches from series to closed forms at θ² = 1e-6, where (1 − cos θ)/θ² and
   (θ − sin θ)/θ³ cancel (130 eps at θ = 1.2e-3).
 
+- ``tait_bryan_angles_from_matrix`` has no lock branch: at δ from the gimbal lock both
+  arctan2 arguments are O(δ) and carry absolute rounding errors of eps, so the rebuilt
+  rotation is off by about 1/δ eps (2e10 eps at δ = 1e-12), and the whole first angle at the
+  lock; the arcsin is not clamped (NaN where its argument rounds past 1).
+
 Beyond π the SO(3) Jacobians differ by definition, not by rounding: ``jacobian_translation``
 takes a group element, so it returns J⁻¹ at the regularised rotation vector.
 
@@ -72,7 +97,9 @@ in float64, so float32 inputs come back float64 (checked), which would not be a 
 computation.
 
 Not offered: the Jacobians J_l, J_r (the library has only their inverses), V, V⁻¹, adjoints,
-act, Sim(3), SO(2), SE(2) (only SO(3) and SE(3) here).
+act, Sim(3), SO(2), SE(2) (only SO(3) and SE(3) here), Euler angles of the other ten
+sequences (only the Tait–Bryan xyz and zyx exist), from_axis_angle (geomstats has rotation
+vectors only).
 
 The adapter does no arithmetic: each op is the expression in ``EXPRESSIONS``, evaluated on the
 input batches, its output only reshaped (and, for SE(3) Log, the rotation block and translation
@@ -121,6 +148,14 @@ EXPRESSIONS: dict[tuple[str, str], str] = {
     ("SO3", "jl_inv"): "so3.jacobian_translation(x0, left=False).reshape(-1, 9)",
     ("S3", "exp"): "so3.quaternion_from_rotation_vector(x0)",
     ("S3", "log"): "so3.rotation_vector_from_quaternion(x0)",
+    ("SO3", "from_euler_xyz"):
+        "so3.matrix_from_tait_bryan_angles(x0, extrinsic=True, zyx=True).reshape(-1, 9)",
+    ("SO3", "from_euler_zyx"):
+        "so3.matrix_from_tait_bryan_angles(x0, extrinsic=True, zyx=False).reshape(-1, 9)",
+    ("SO3", "to_euler_xyz"):
+        f"so3.tait_bryan_angles_from_matrix({_M3}, extrinsic=True, zyx=True)",
+    ("SO3", "to_euler_zyx"):
+        f"so3.tait_bryan_angles_from_matrix({_M3}, extrinsic=True, zyx=False)",
     ("SE3", "exp"): "se3.matrix_from_vector(se3.exp_from_identity(x0)).reshape(-1, 16)",
     ("SE3", "log"):
         f"se3.log_from_identity(np.concatenate([so3.rotation_vector_from_matrix("
@@ -141,7 +176,8 @@ def _numpy_backend() -> None:
 LIBRARY = Library(
     ADAPTERS[0], REQUIREMENT, FILES, IMPORTS, EXPRESSIONS, check=_numpy_backend,
     # phi_rho: SE(3) vectors are [rot_vec, translation]; wxyz: cos(θ/2) first; the numpy
-    # backend's constants are float64.
+    # backend's constants are float64. Euler: arctan2/arcsin ranges, no lock branch.
     convention_fields={"tangent_order": "phi_rho", "quaternion_order": "wxyz",
-                       "rotation_form": "matrix"})
+                       "rotation_form": "matrix", "euler_range": "principal",
+                       "euler_lock": "any"})
 target, snippet, _convention = LIBRARY.target, LIBRARY.snippet, LIBRARY.convention
