@@ -25,7 +25,7 @@ from driver_checks import call, frame, session
 from reference import euler
 from reference import ops as catalogue
 from reference.conventions import Convention
-from reference.precise import evaluate
+from reference.precise import condition_numbers, evaluate
 from verify import bounds, gate, metrics, runner
 from verify.drivers import drivers
 from verify.drivers.rust_targets import ops_of, snippet
@@ -46,7 +46,8 @@ CONVENTIONS = {
 SEQUENCES = ("xyz", "xzy", "yxz", "yzx", "zxy", "zyx", "xyx", "xzx", "yxy", "yzy", "zxz", "zyz")
 _COMMON = ("exp", "log", "jl", "jr", "jl_inv", "jr_inv", "adjoint", "compose", "inverse", "act")
 OFFERED = {
-    "sophus-rs": {(g, o) for g in ("SO2", "SE2", "SO3", "SE3") for o in _COMMON}
+    "sophus-rs": {(g, o) for g in ("SO2", "SE2", "SO3", "SE3")
+                  for o in (*_COMMON, "interpolate", "lplus", "rminus")}
     | {("SO3", "to_quaternion"), ("SO3", "from_quaternion"), ("SE3", "V"), ("SE3", "V_inv"),
        ("S3", "log"), ("S3", "adjoint"), ("S3", "act")},
     "nalgebra": {("SO2", o) for o in ("exp", "log", "compose", "inverse", "act", "interpolate")}
@@ -615,6 +616,42 @@ def test_finding_sophus_se2_v_cancels_for_small_angles(built):
     assert _relerr(got, want) > 1e4 * np.finfo(float).eps
 
 
+def _sophus_small_step(theta):
+    """X, Y = X·Exp(δ) (the reference's, rounded) and δ = [0, 0, θ, 1, 2, 3] ([φ, ρ])."""
+    X = _reference("SE3", "exp", [np.array([[1.0, 0.5, -0.3, 2.0, 0.0, 1.0]])], "sophus-rs")
+    delta = np.array([[0.0, 0.0, theta, 1.0, 2.0, 3.0]])
+    Y = _reference("SE3", "compose", [X, _reference("SE3", "exp", [delta], "sophus-rs")],
+                   "sophus-rs")
+    return X, Y, delta
+
+
+def test_finding_sophus_interpolate_and_oplus_inherit_the_first_order_v(built):
+    """``interpolate`` (X·Exp(t·Log(X⁻¹Y))) and ``oplus`` (Exp(τ)·X) go through SE(3) Exp, so
+    both inherit mat_v's I + ½φ^ below θ = 1e-3 (the finding above): 4e7 and 3e8 eps where
+    κ < 1.6 (Y = X·Exp(δ), θ = 9e-4, t = 1/2; rminus, the step's Log through
+    mat_v_inverse, is right: 2.4 eps, κ 3.5). Just past the switch (θ = 2.2e-3) both are
+    within 100 eps."""
+    conv = CONVENTIONS["sophus-rs"]
+    eps = np.finfo(float).eps
+    for theta, low, high in ((9e-4, 1e6, np.inf), (2.2e-3, 0.0, 100.0)):
+        X, Y, delta = _sophus_small_step(theta)
+        cases = {"interpolate": [X, Y, np.array([[0.5]])], "lplus": [X, delta],
+                 "rminus": [Y, X]}
+        with WorkerClient.for_target("sophus-rs") as client:
+            got = {op: client.call("SE3", op, ins) for op, ins in cases.items()}
+        for op, ins in cases.items():
+            assert got[op].ok, got[op].failure
+            truth = evaluate("SE3", op, ins, conv)
+            exact = truth.hi + truth.lo
+            kappa = float(condition_numbers("SE3", op, ins, conv)[0])
+            error = float(np.linalg.norm(got[op].output - exact) / np.linalg.norm(exact) / eps)
+            assert kappa < 4, (op, kappa)
+            if op == "rminus":
+                assert error < 8, (theta, op, error)
+            else:
+                assert low * max(kappa, 1) < error < high, (theta, op, error, kappa)
+
+
 def test_finding_sophus_so3_inv_left_jacobian_cancels_near_pi(built):
     """inv_left_jacobian's 1/θ² − (1 + cos θ)/(2θ sin θ) divides two vanishing quantities
     near π (where J_l⁻¹ is well conditioned): about 1.6e5 eps at θ = π − 1e-7."""
@@ -821,6 +858,22 @@ def test_snippets_reproduce_the_drivers_outputs_bit_for_bit(built, tmp_path):
         "sophus_se3_log": ("sophus-rs", "SE3", "log", "float64",
                            [_reference("SE3", "exp", [np.array([[0.5, -1.0, 2.5, 1.0, 2.0,
                                                                  3.0]])], "sophus-rs")]),
+        "sophus_se3_interpolate": ("sophus-rs", "SE3", "interpolate", "float64",
+                                   [*_sophus_small_step(9e-4)[:2], np.array([[0.5]])]),
+        "sophus_so2_lplus": ("sophus-rs", "SO2", "lplus", "float64",
+                             [_reference("SO2", "exp", [np.array([[3.0]])], "sophus-rs"),
+                              np.array([[0.5]])]),
+        "sophus_se2_rminus": ("sophus-rs", "SE2", "rminus", "float64",
+                              [_reference("SE2", "exp", [np.array([[1e-3, 1.0, 2.0]])],
+                                          "sophus-rs"),
+                               _reference("SE2", "exp", [np.array([[-2.0, 0.5, -1.0]])],
+                                          "sophus-rs")]),
+        "sophus_so3_interpolate": ("sophus-rs", "SO3", "interpolate", "float64",
+                                   [_reference("SO3", "exp", [np.array([[0.1, 0.2, -0.3]])],
+                                               "sophus-rs"),
+                                    _reference("SO3", "exp", [np.array([[-1.0, 0.5, 2.0]])],
+                                               "sophus-rs"),
+                                    np.array([[1.25]])]),
         "glam_s3_log": ("glam", "S3", "log", "float64", [np.array([[5e-9, -5e-9, 0.0, 1.0]])]),
         "glam_s3_log_f32": ("glam", "S3", "log", "float32",
                             [-_reference("S3", "exp", [np.array([[0.3, -0.4, 1.2]])], "glam")

@@ -2,8 +2,13 @@
 
 ``sophus-rs`` serves sophus_lie 0.15.0 (the Rust Sophus) in f64, its only real scalar: SO(2),
 SE(2), SO(3), SE(3) (exp, log, the left Jacobians and their inverses, J_r(τ) as J_l(−τ), adjoint,
-compose, inverse, act, V and V⁻¹, quaternion conversions) and the S³ operations its Rotation3
-maps exactly (log, act, adjoint); the crate has no Sim(3). ``nalgebra`` serves nalgebra 0.35.0 in
+compose, inverse, act, interpolate (``X.interpolate(&Y, t)``: ``lie_group.rs``'s "self *
+Self::exp((self.inverse() * other).log().scaled(w))", the catalogue's), lplus (``X.oplus(&τ)``,
+"A ⊕ t := exp(t) * A" in ``lie_group_manifold.rs``) and rminus (``X.ominus(&Y)``, "A ⊖ B :=
+log(inv(A) * B)": rminus(Y, X), the receiver the base point), V and V⁻¹, quaternion conversions)
+and the S³ operations its Rotation3 maps exactly (log, act, adjoint); the crate has no Sim(3).
+Its ⊕ multiplies on the left and its ⊖ on the right, so they are not each other's inverse;
+rplus and lminus have no call of their own. ``nalgebra`` serves nalgebra 0.35.0 in
 f32 and f64: Rotation2/Rotation3/UnitQuaternion exp and log through ``from_scaled_axis`` and
 ``scaled_axis``, the quaternion conversions, products, inverses, actions, SO(2)/SO(3)/S³
 interpolate (``slerp``: the shorter arc), S³ slerp (``Unit<Vector4>::slerp`` of the
@@ -57,8 +62,9 @@ PACKAGE = "verify/drivers/rust"
 CARGO = "cargo build --release --locked"
 
 DESCRIPTIONS = {
-    "sophus-rs": "sophus_lie 0.15.0 (sophus-rs), f64: SO(2), SE(2), SO(3), SE(3), S3 log/act/"
-                 "adjoint; SO(3) elements through Rotation3F64::try_from_mat",
+    "sophus-rs": "sophus_lie 0.15.0 (sophus-rs), f64: SO(2), SE(2), SO(3), SE(3) with "
+                 "interpolate, oplus (lplus), ominus (rminus), S3 log/act/adjoint; SO(3) "
+                 "elements through Rotation3F64::try_from_mat",
     "nalgebra": "nalgebra 0.35.0, f32 and f64: Rotation2/Rotation3/UnitQuaternion "
                 "from_scaled_axis / scaled_axis, quaternion conversions, slerp, "
                 "from_axis_angle / axis_angle, Isometry2/Isometry3/Similarity3 compose, "
@@ -131,6 +137,14 @@ def _sophus_ops() -> dict[tuple[str, str], tuple[list[tuple[str, str, int]], str
         table[(g, "inverse")] = ([("x", el, 0)],
                                  f"x.inverse(){out_el}" + (".clone()" if g == "SE3" else ""))
         table[(g, "act")] = ([("x", el, 0), ("p", _S_VEC, pt)], "x.transform(p)")
+        clone = ".clone()" if g == "SE3" else ""
+        table[(g, "interpolate")] = (
+            [("x", el, 0), ("y", el, 0), ("t", "let {0} = {0}_in[0];", 0)],
+            f"x.interpolate(&y, t){out_el}{clone}  // X * exp(t * log(X^-1 * Y))")
+        table[(g, "lplus")] = ([("x", el, 0), ("tau", _S_VEC, dof)],
+                               f"x.oplus(&tau){out_el}{clone}  // exp(tau) * X")
+        table[(g, "rminus")] = ([("y", el, 0), ("x", el, 0)],
+                                "x.ominus(&y)  // log(X^-1 * Y): rminus(Y, X)")
     table[("SO3", "to_quaternion")] = ([("x", _S_SO3, 0)], "x.params().clone()  // (w, x, y, z)")
     table[("SO3", "from_quaternion")] = ([("q", _S_VEC, 4)],
                                          "Rotation3F64::from_params(q).matrix()")

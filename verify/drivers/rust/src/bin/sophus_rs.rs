@@ -15,6 +15,13 @@
 //! - S³: sophus' Rotation3 is SO(3) stored as a quaternion with w ≥ 0 (`from_params` flips the
 //!   sign), so only what maps exactly is offered: log (the w ≥ 0 representative, as S³ Log
 //!   defines), act and adjoint. exp, compose and inverse would return −q past π.
+//! - interpolate(X, Y, t) is `X.interpolate(&Y, t)` (`lie_group.rs`: "self *
+//!   Self::exp((self.inverse() * other).log().scaled(w))", the catalogue's X·Exp(t·Log(X⁻¹Y))).
+//! - The group manifold (`lie_group/lie_group_manifold.rs`: "A ⊕ t := exp(t) * A",
+//!   "A ⊖ B := log(inv(A) * B)"): `X.oplus(&τ)` is lplus(X, τ) = Exp(τ)·X, and `X.ominus(&Y)`
+//!   is Log(X⁻¹Y), rminus(Y, X) (the receiver is the base point X, the second input). The two
+//!   are not each other's inverse (⊕ multiplies on the left, ⊖ on the right); each is measured
+//!   as the catalogue op it computes.
 //! Where the crate refuses an input (try_from_mat returns None, or from_params' validity
 //! assertion panics) that point's output is NaN, which the harness counts as a failure.
 
@@ -94,6 +101,19 @@ fn so2_act(a: &[&[f64]], o: &mut [f64]) -> R {
     Ok(())
 }
 
+fn so2_interpolate(a: &[&[f64]], o: &mut [f64]) -> R {
+    put(&so2(a[0]).interpolate(&so2(a[1]), a[2][0]).matrix(), o);
+    Ok(())
+}
+fn so2_lplus(a: &[&[f64]], o: &mut [f64]) -> R {
+    put(&so2(a[0]).oplus(&vec::<1>(a[1])).matrix(), o);
+    Ok(())
+}
+fn so2_rminus(a: &[&[f64]], o: &mut [f64]) -> R {
+    put_vec(&so2(a[1]).ominus(&so2(a[0])), o);
+    Ok(())
+}
+
 // --- SE(2): tangent [θ, ρx, ρy]; element 3×3 row-major ---------------------------------------
 
 fn se2(x: &[f64]) -> Isometry2F64 {
@@ -141,6 +161,19 @@ fn se2_inverse(a: &[&[f64]], o: &mut [f64]) -> R {
 }
 fn se2_act(a: &[&[f64]], o: &mut [f64]) -> R {
     put_vec(&se2(a[0]).transform(vec::<2>(a[1])), o);
+    Ok(())
+}
+
+fn se2_interpolate(a: &[&[f64]], o: &mut [f64]) -> R {
+    put(&se2(a[0]).interpolate(&se2(a[1]), a[2][0]).matrix(), o);
+    Ok(())
+}
+fn se2_lplus(a: &[&[f64]], o: &mut [f64]) -> R {
+    put(&se2(a[0]).oplus(&vec::<3>(a[1])).matrix(), o);
+    Ok(())
+}
+fn se2_rminus(a: &[&[f64]], o: &mut [f64]) -> R {
+    put_vec(&se2(a[1]).ominus(&se2(a[0])), o);
     Ok(())
 }
 
@@ -197,6 +230,19 @@ fn so3_to_quaternion(a: &[&[f64]], o: &mut [f64]) -> R {
 }
 fn so3_from_quaternion(a: &[&[f64]], o: &mut [f64]) -> R {
     put(&Rotation3F64::from_params(vec::<4>(a[0])).matrix(), o);
+    Ok(())
+}
+
+fn so3_interpolate(a: &[&[f64]], o: &mut [f64]) -> R {
+    put(&so3(a[0])?.interpolate(&so3(a[1])?, a[2][0]).matrix(), o);
+    Ok(())
+}
+fn so3_lplus(a: &[&[f64]], o: &mut [f64]) -> R {
+    put(&so3(a[0])?.oplus(&vec::<3>(a[1])).matrix(), o);
+    Ok(())
+}
+fn so3_rminus(a: &[&[f64]], o: &mut [f64]) -> R {
+    put_vec(&so3(a[1])?.ominus(&so3(a[0])?), o);
     Ok(())
 }
 
@@ -276,6 +322,19 @@ fn se3_v_inv(a: &[&[f64]], o: &mut [f64]) -> R {
     Ok(())
 }
 
+fn se3_interpolate(a: &[&[f64]], o: &mut [f64]) -> R {
+    put_vec(se3(a[0]).interpolate(&se3(a[1]), a[2][0]).params(), o);
+    Ok(())
+}
+fn se3_lplus(a: &[&[f64]], o: &mut [f64]) -> R {
+    put_vec(se3(a[0]).oplus(&vec::<6>(a[1])).params(), o);
+    Ok(())
+}
+fn se3_rminus(a: &[&[f64]], o: &mut [f64]) -> R {
+    put_vec(&se3(a[1]).ominus(&se3(a[0])), o);
+    Ok(())
+}
+
 macro_rules! op {
     ($g:literal, $o:literal, $inputs:expr, $out:literal, $f:ident) => {
         Op {
@@ -301,6 +360,9 @@ fn main() {
         op!("SO2", "compose", [4, 4], 4, so2_compose),
         op!("SO2", "inverse", [4], 4, so2_inverse),
         op!("SO2", "act", [4, 2], 2, so2_act),
+        op!("SO2", "interpolate", [4, 4, 1], 4, so2_interpolate),
+        op!("SO2", "lplus", [4, 1], 4, so2_lplus),
+        op!("SO2", "rminus", [4, 4], 1, so2_rminus),
         op!("SE2", "exp", [3], 9, se2_exp),
         op!("SE2", "log", [9], 3, se2_log),
         op!("SE2", "jl", [3], 9, se2_jl),
@@ -311,6 +373,9 @@ fn main() {
         op!("SE2", "compose", [9, 9], 9, se2_compose),
         op!("SE2", "inverse", [9], 9, se2_inverse),
         op!("SE2", "act", [9, 2], 2, se2_act),
+        op!("SE2", "interpolate", [9, 9, 1], 9, se2_interpolate),
+        op!("SE2", "lplus", [9, 3], 9, se2_lplus),
+        op!("SE2", "rminus", [9, 9], 3, se2_rminus),
         op!("SO3", "exp", [3], 9, so3_exp),
         op!("SO3", "log", [9], 3, so3_log),
         op!("SO3", "jl", [3], 9, so3_jl),
@@ -321,6 +386,9 @@ fn main() {
         op!("SO3", "compose", [9, 9], 9, so3_compose),
         op!("SO3", "inverse", [9], 9, so3_inverse),
         op!("SO3", "act", [9, 3], 3, so3_act),
+        op!("SO3", "interpolate", [9, 9, 1], 9, so3_interpolate),
+        op!("SO3", "lplus", [9, 3], 9, so3_lplus),
+        op!("SO3", "rminus", [9, 9], 3, so3_rminus),
         op!("SO3", "to_quaternion", [9], 4, so3_to_quaternion),
         op!("SO3", "from_quaternion", [4], 9, so3_from_quaternion),
         op!("S3", "log", [4], 3, s3_log),
@@ -336,6 +404,9 @@ fn main() {
         op!("SE3", "compose", [7, 7], 7, se3_compose),
         op!("SE3", "inverse", [7], 7, se3_inverse),
         op!("SE3", "act", [7, 3], 3, se3_act),
+        op!("SE3", "interpolate", [7, 7, 1], 7, se3_interpolate),
+        op!("SE3", "lplus", [7, 6], 7, se3_lplus),
+        op!("SE3", "rminus", [7, 7], 6, se3_rminus),
         op!("SE3", "V", [6], 9, se3_v),
         op!("SE3", "V_inv", [6], 9, se3_v_inv),
     ];
@@ -349,7 +420,9 @@ fn main() {
             crate's parameters [q (w,x,y,z), t]; tangents [omega, upsilon]; J_r(t) = \
             left_jacobian(-t), J_r^-1(t) = inv_left_jacobian(-t); SE(3) V = \
             Rotation3F64::mat_v, V^-1 = mat_v_inverse; S3 log/act/adjoint through \
-            Rotation3F64::from_params (w >= 0 representative). No Sim(3) in the crate. \
+            Rotation3F64::from_params (w >= 0 representative); interpolate(X, Y, t) = \
+            X.interpolate(&Y, t), lplus(X, t) = X.oplus(&t) (exp(t) * X), rminus(Y, X) = \
+            X.ominus(&Y) (log(inv(X) * Y)). No Sim(3) in the crate. \
             A point the crate refuses (try_from_mat None, a panic) is NaN."
             .to_string(),
         convention: &[
