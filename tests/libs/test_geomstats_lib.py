@@ -185,3 +185,29 @@ def test_tait_bryan_angles_lose_as_one_over_the_distance_to_the_lock(worker, seq
     checks.check_euler_without_a_lock_branch(
         NAME, seq, lib.snippet, _programs_output, nan_near=False, at_lock_eps=1e14,
         run=lambda group, op, inputs: _adapter(worker, group, op, *inputs))
+
+
+# Rotations 0.025 and 0.014 rad from a half-turn (the quick gate's worst generic inputs): the
+# angles come from the quaternion of so3.rotation_vector_from_matrix(R), whose arccos of the
+# trace loses digits there (test_so3_log_near_pi), so the rebuilt rotation is 2.4e3 and 5.2e2
+# eps from R (κ 1).
+EULER_DEFECTS = [
+    ("to_euler_xyz", (
+        "0x1.9cdcdf9c90e3ap-1,0x1.269169c592893p-5,-0x1.2e3d971e899bcp-1,0x1.a32315957dca9p-5,"
+        "-0x1.ff4ef16d4eb5ap-1,0x1.28dcdf163a6a3p-7,-0x1.2daa5f7085805p-1,-0x1.33449023c655fp-5,"
+        "-0x1.9d3f3db05a171p-1").split(","), "rebuild", 1e3),
+    ("to_euler_zyx", (
+        "-0x1.78c0eea061909p-2,0x1.0e303c14e6091p-1,0x1.87fd841a0487cp-1,0x1.17af5780c26d2p-1,"
+        "-0x1.1657987b1a49ap-1,0x1.4642b67029291p-1,0x1.8145a1caf86b3p-1,0x1.4e2adb27fb98dp-1,"
+        "-0x1.6979a90293dbfp-4").split(","), "rebuild", 300),
+]
+
+
+def test_tait_bryan_angles_near_a_half_turn_inherit_the_log(worker):
+    checks.check_euler_defects(lib.snippet, CONVENTION,
+                               lambda group, op, x: _adapter(worker, group, op, *x),
+                               _programs_output, EULER_DEFECTS)
+    for op, r_hex, _, _ in EULER_DEFECTS:  # the Log at the same R: the digits lost there
+        R = hex_row(r_hex)
+        assert normwise_eps(_adapter(worker, "SO3", "log", R),
+                            evaluate("SO3", "log", [R], NOTE)) > 100, op

@@ -87,7 +87,9 @@ standard``):
 - ``tait_bryan_angles_from_matrix`` has no lock branch: at δ from the gimbal lock both
   arctan2 arguments are O(δ) and carry absolute rounding errors of eps, so the rebuilt
   rotation is off by about 1/δ eps (2e10 eps at δ = 1e-12), and the whole first angle at the
-  lock; the arcsin is not clamped (NaN where its argument rounds past 1).
+  lock; the arcsin is not clamped (NaN where its argument rounds past 1). Within a few
+  hundredths of a half-turn it inherits ``rotation_vector_from_matrix``'s arccos loss (the
+  quaternion comes from the rotation vector): 2.4e3 eps at 0.025 rad from π.
 
 Beyond π the SO(3) Jacobians differ by definition, not by rounding: ``jacobian_translation``
 takes a group element, so it returns J⁻¹ at the regularised rotation vector.
@@ -118,7 +120,8 @@ FILES = "envs/own/geomstats.txt"
 
 ADAPTERS = [Adapter(
     "geomstats", __name__, "target", "geomstats", env="own", env_name="geomstats",
-    description="geomstats SpecialOrthogonal(3) / SpecialEuclidean(3), numpy backend, float64",
+    description="geomstats SpecialOrthogonal(3) / SpecialEuclidean(3), numpy backend, float64; "
+                "Tait-Bryan xyz and zyx angles",
     homepage="https://geomstats.github.io")]
 
 IMPORTS = """import os

@@ -46,7 +46,10 @@ Quaternions are [w, x, y, z] (``to_quaternion`` of a small rotation about x retu
 Euler angles (``SO.cpp``, ``to_eulerangles_body*``): α, γ from ``std::atan2`` ∈ [−π, π], β
 from ``std::asin`` ∈ [−π/2, π/2] (Tait–Bryan) or ``std::acos`` ∈ [0, π] (proper):
 ``euler_range`` ``principal``; at the lock the third angle is the literal ``0.0`` of
-``return {theta1, theta2, 0.0}``: ``euler_lock`` ``third_zero``.
+``return {theta1, theta2, 0.0}``: ``euler_lock`` ``third_zero``. Found
+(tests/libs/test_lielab_lib.py): near the lock asin/acos of the lock entry lose about eps/δ
+in β (2e5 eps at δ = 1e-6), and the 1e-14 cut treats every β within about 1.4e-7 of the lock
+as locked, dropping a rotation of δ (2.5e8 eps at δ = 1.4e-7).
 
 dtypes: float64 only (the library's Eigen types are double).
 
@@ -74,7 +77,8 @@ FILES = "envs/main/lielab.txt"
 ADAPTERS = [Adapter(
     "lielab", __name__, "target", "lielab", env="main",
     description="Lielab (Sandia): SO2/SE2/SO3/SE3 exp, log, dexp (J_l), dexpinv, Ad, compose, "
-                "inverse, SO(3) quaternions; float64, one point per call",
+                "inverse, SO(3) quaternions and Euler angles (12 body sequences); float64, "
+                "one point per call",
     homepage="https://github.com/sandialabs/Lielab")]
 
 IMPORTS = "import lielab\nD = lielab.domain\nF = lielab.functions"
