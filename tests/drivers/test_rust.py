@@ -650,6 +650,18 @@ def test_finding_sophus_interpolate_and_oplus_inherit_the_first_order_v(built):
                 assert error < 8, (theta, op, error)
             else:
                 assert low * max(kappa, 1) < error < high, (theta, op, error, kappa)
+    # SE(2)'s ⊕ likewise inherits Exp's (1 − cos θ)/θ (the SE(2) finding above): 3.8e4 eps
+    # at θ = 2e-6, κ 0.96.
+    ins = [_reference("SE2", "exp", [np.array([[1.0, 2.0, 0.0]])], "sophus-rs"),
+           np.array([[2e-6, 1.0, 1.0]])]
+    with WorkerClient.for_target("sophus-rs") as client:
+        res = client.call("SE2", "lplus", ins)
+    assert res.ok, res.failure
+    truth = evaluate("SE2", "lplus", ins, conv)
+    exact = truth.hi + truth.lo
+    kappa = float(condition_numbers("SE2", "lplus", ins, conv)[0])
+    error = float(np.linalg.norm(res.output - exact) / np.linalg.norm(exact) / eps)
+    assert error > 1e4 * max(kappa, 1), (error, kappa)
 
 
 def test_finding_sophus_so3_inv_left_jacobian_cancels_near_pi(built):
