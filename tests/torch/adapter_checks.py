@@ -64,6 +64,14 @@ def error_eps(lib, group: str, op: str, inputs: list[np.ndarray], got: np.ndarra
     return float(e.normwise[0])
 
 
+def kappa(lib, group: str, op: str, inputs: list[np.ndarray]) -> float:
+    """The reference's condition number of ``group.op`` at the one point ``inputs``."""
+    from reference.precise import condition_numbers
+
+    return float(condition_numbers(group, op, [x[None, :] for x in inputs],
+                                   lib._convention())[0])
+
+
 def element(lib, group: str, tangent: list[float]) -> np.ndarray:
     """The correctly rounded reference Exp of ``tangent`` (how the harness builds elements)."""
     return evaluate(group, "exp", [np.array([tangent])], lib._convention()).rounded[0]
@@ -104,3 +112,91 @@ def check_standard_run(name: str, expressions) -> None:
         assert cr.outputs.shape == (cr.samples.n, size), cr.result.name
         assert cr.result.summaries, cr.result.name
     assert_gate_and_report_agree(run, name)
+
+
+# Programs run in one interpreter (one torch import for all): each source is executed in a
+# fresh namespace, and its one printed line is collected.
+RUN_SOURCES = """
+import contextlib, io, json, sys
+out = []
+for source in json.load(sys.stdin):
+    buf = io.StringIO()
+    with contextlib.redirect_stdout(buf):
+        exec(compile(source, "<snippet>", "exec"), {"__name__": "__main__"})
+    out.append(buf.getvalue().strip())
+print(json.dumps(out))
+"""
+
+
+def programs_output(python: str, sources: list[str], timeout: int = 600) -> list[np.ndarray]:
+    """What each of ``sources`` prints (a JSON list of hex floats), run with ``python``."""
+    done = subprocess.run([python, "-c", RUN_SOURCES], input=json.dumps(sources),
+                          capture_output=True, text=True, timeout=timeout)
+    assert done.returncode == 0, done.stderr
+    return [np.array([float.fromhex(h) for h in json.loads(line)])
+            for line in json.loads(done.stdout)]
+
+
+def worker_rows(name: str, group: str, op: str, inputs: list[np.ndarray],
+                dtype: str = "float64") -> np.ndarray:
+    """Target ``name``'s outputs at the batch ``inputs`` ((n, size) arrays), computed by the
+    worker in .venvs/torch (what the harness measures)."""
+    from verify.worker.client import WorkerClient
+
+    with WorkerClient.for_target(name, timeout=300) as worker:
+        res = worker.call(group, op, [np.ascontiguousarray(x, np.float64) for x in inputs],
+                          dtype)
+    assert res.ok, f"{group}.{op}: {res.kind}: {res.failure}"
+    return np.asarray(res.output, np.float64)
+
+
+def check_snippets_compute(lib, name: str, python: str, keys, **snippet_options) -> None:
+    """At one sampled point of each (group, op) of ``keys`` (float64), the adapter's snippet
+    run with ``python`` prints exactly what the worker computes there, bit for bit."""
+    from verify.sampling.inputs import sample
+    from verify.sampling.sampleset import Case
+    from verify.worker.client import WorkerClient
+
+    conv = lib._convention()
+    points = []
+    for group, op in keys:
+        s = sample(Case(group, op, "float64", conv), 32, 3)
+        points.append([a[5:6] for a in s.inputs])
+    sources = [lib.snippet(group, op, "float64", [[float(v).hex() for v in a[0]] for a in p],
+                           **snippet_options) for (group, op), p in zip(keys, points)]
+    printed = programs_output(python, sources)
+    with WorkerClient.for_target(name, timeout=300) as worker:
+        for (group, op), point, got in zip(keys, points, printed):
+            res = worker.call(group, op, point, "float64")
+            assert res.ok, f"{group}.{op}: {res.kind}: {res.failure}"
+            want = np.asarray(res.output, np.float64)[0]
+            assert np.array_equal(got, want, equal_nan=True), f"{group}.{op}: {got} != {want}"
+
+
+def euler_rotations(lib, seq: str, angles) -> np.ndarray:
+    """The correctly rounded reference rotations ``from_euler_<seq>`` of the angle triples."""
+    return evaluate("SO3", f"from_euler_{seq}", [np.array(angles, dtype=np.float64)],
+                    lib._convention()).rounded
+
+
+def check_euler_at_lock(lib, name: str, op: str, zero: int, n: int = 3) -> None:
+    """At ``n`` rotations the sampler draws exactly at the lock of ``op``'s sequence (lock
+    entries exactly 0 and ±1), target ``name``'s to_euler output rebuilds R within 4 eps, is
+    in the declared ranges and has angle number ``zero`` exactly 0 (its declared choice)."""
+    from reference import euler
+    from verify.sampling.inputs import sample
+    from verify.sampling.sampleset import Case
+
+    conv = lib._convention()
+    seq = euler.sequence_of_op(op)
+    s = sample(Case("SO3", op, "float64", conv), 64, 5)
+    R = s.inputs[0][np.flatnonzero(s.regimes == "at_lock")[:n]]
+    assert len(R) == n and all(euler.at_lock(seq, r.reshape(3, 3).tolist()) for r in R)
+    got = worker_rows(name, "SO3", op, [R])
+    truth = evaluate("SO3", op, [R], conv)
+    assert np.all(truth.status == Status.CERTIFIED)
+    e = metrics.measure("SO3", op, got, truth.hi, truth.lo, dtype="float64", convention=conv,
+                        certified=truth.status == Status.CERTIFIED)
+    assert np.all(got[:, zero] == 0), got
+    assert all(f == metrics.Failure.OK for f in e.failure), e.failure
+    assert np.all(e.normwise <= 4), e.normwise

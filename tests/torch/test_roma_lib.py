@@ -69,3 +69,60 @@ def test_rotvec_to_rotmat_derivative_cancels_for_small_angles(derivatives):
     cell = derivatives.cell("SO3", "exp", "float64", "1e-6")
     assert cell.failed and cell.max_eps > 1e4, autodiff.table(derivatives)
     assert not derivatives.cell("SO3", "exp", "float64", "generic").failed
+
+
+NEW_OPS = sorted(k for k in lib.EXPRESSIONS if k[1] in ("interpolate", "slerp")
+                 or k[1].startswith(("from_euler_", "to_euler_")))
+
+
+def test_snippets_of_interpolation_and_euler_angles_compute_what_the_worker_computes(python):
+    assert len(NEW_OPS) == 3 + 24
+    checks.check_snippets_compute(lib, NAME, python, NEW_OPS)
+
+
+@pytest.mark.parametrize("seq, lock", [("zyx", np.pi / 2), ("zxz", 0.0)])
+def test_to_euler_treats_beta_within_1e_7_of_the_lock_as_locked(python, seq, lock):
+    # unitquat_to_euler (adapted from scipy) takes β within epsilon = 1e-7 of the lock as
+    # locked: γ = 0 and α = 2·atan2 of the half sum, dropping a rotation of about β's
+    # distance to the lock, where the reference's rotation is perfectly conditioned (κ = 1)
+    op = f"to_euler_{seq}"
+    for delta, low, high in ((9e-8, 1e8, 1e9), (3e-8, 3e7, 1e8)):
+        beta = lock - delta if lock else delta
+        R = checks.euler_rotations(lib, seq, [[0.7, beta, -0.4]])[0]
+        got = _snippet_output(python, "SO3", op, [R])
+        assert got[2] == 0
+        assert low < _error_eps("SO3", op, [R], got) < high
+        assert np.array_equal(got, checks.worker_rows(NAME, "SO3", op, [R[None]])[0])
+    # 1e-6 from the lock, outside the window: the decomposition is right
+    R = checks.euler_rotations(lib, seq, [[0.7, lock - 1e-6 if lock else 1e-6, -0.4]])[0]
+    assert _error_eps("SO3", op, [R], _snippet_output(python, "SO3", op, [R])) < 4
+
+
+@pytest.mark.parametrize("op", ["to_euler_zyx", "to_euler_xzx"])
+def test_to_euler_at_the_lock_sets_the_third_angle_to_zero(python, op):
+    checks.check_euler_at_lock(lib, NAME, op, zero=2)
+
+
+def test_slerp_of_nearly_antipodal_quaternions_loses_more_than_kappa(python):
+    # shortest_arc=False keeps q1 ≈ −q0; sin Ω is the norm of the rejection q1 − (q0·q1) q0,
+    # which cancels to ~1e-11 with an absolute error of eps: the weights sin((1 − t)Ω)/sin Ω and
+    # sin(tΩ)/sin Ω come out wrong and the result is O(1) off, 7e3 times what κ (3e11) allows
+    q0, q1, t = ([float.fromhex(h) for h in row.split(",")] for row in (
+        "-0x1.fffffffe9dd97p-1,-0x1.0337fef0e544cp-30,-0x1.1ac6a0af0cf32p-29,"
+        "-0x1.2d1a2a9466741p-16",
+        "0x1.fffffffe9dd97p-1,0x1.0337fef0e2ac9p-30,0x1.1ac69f94aa8ffp-29,0x1.2d1a2a945eb2cp-16",
+        "0x1.4c3eab215bdd9p-1"))
+    inputs = [np.array(q0), np.array(q1), np.array(t)]
+    got = _snippet_output(python, "S3", "slerp", inputs)
+    kappa = checks.kappa(lib, "S3", "slerp", inputs)
+    assert kappa > 1e11
+    assert _error_eps("S3", "slerp", inputs, got) > 1e3 * kappa
+    assert np.array_equal(got, checks.worker_rows(NAME, "S3", "slerp",
+                                                  [x[None] for x in inputs])[0])
+    # 1e-6 from antipodal the error is what κ (1.3e6) allows
+    a = _element("S3", [0.3, -0.4, 1.2])
+    b = -_element("S3", [0.3, -0.4, 1.2 + 1e-6])
+    inputs = [a, b, np.array([0.25])]
+    kappa = checks.kappa(lib, "S3", "slerp", inputs)
+    assert _error_eps("S3", "slerp", inputs,
+                      _snippet_output(python, "S3", "slerp", inputs)) < 4 * kappa

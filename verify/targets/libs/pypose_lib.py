@@ -133,7 +133,7 @@ def venv_version(distribution: str) -> str:
 
 
 def _value_function(expression: str, namespace: dict, size: int, label: str):
-    code = compile(f"lambda x0, x1=None: {expression}", label, "eval")
+    code = compile(f"lambda x0, x1=None, x2=None: {expression}", label, "eval")
     fn = eval(code, namespace)  # the adapters' fixed expressions, never input
     torch = namespace["torch"]
 
@@ -178,7 +178,8 @@ def torch_target(adapter: Adapter, hint: str, convention, namespace_fn,
     """The Target of a PyTorch adapter: outside .venvs/torch one naming that interpreter (the
     worker protocol runs the same factory there); inside it, the expressions compiled.
 
-    ``expressions``: (group, op) -> source on input tensors x0, x1 giving the (n, m) output;
+    ``expressions``: (group, op) -> source on input tensors x0, x1, x2 (as many as the op has
+    inputs: x2 is the (n, 1) t of interpolate and slerp) giving the (n, m) output;
     ``derivatives``: (group, op) -> source on (x0, d) whose autograd Jacobian is the derivative
     (exp: of x0; log: of d, the δ of Log(X · Exp(δ)) at δ = 0). ``hint``: how to install the
     library (``install_hint``). ``venv_lib_version``: the
