@@ -70,3 +70,33 @@ def test_so3_log_is_accurate_at_tiny_angles_and_near_pi(python):
     for phi in ([1e-9, -2e-9, 2e-9], [0.0, np.pi - 1e-9, 0.0]):
         R = _element("SO3", phi)
         assert _error_eps("SO3", "log", [R], _snippet_output(python, "SO3", "log", [R])) < 8
+
+
+def test_snippets_of_interpolation_and_euler_angles_compute_what_the_worker_computes(python):
+    checks.check_snippets_compute(lib, "kornia", python, [("S3", "interpolate")],
+                                  target="kornia")
+    checks.check_snippets_compute(lib, "kornia-conversions", python,
+                                  [("SO3", "from_euler_zyx"), ("SO3", "to_euler_zyx")],
+                                  target="kornia-conversions")
+
+
+def test_to_euler_zyx_at_the_lock_sets_roll_to_zero(python):
+    checks.check_euler_at_lock(lib, "kornia-conversions", "to_euler_zyx", zero=2)
+
+
+def test_to_euler_zyx_takes_the_pitch_from_asin_and_snaps_it_within_3e_8_of_the_lock(python):
+    # euler_from_quaternion: pitch = asin(2 (w y − z x)), whose rounding asin amplifies by
+    # 1/cos β (about 1e4 eps at 1e-4 from the lock), and where cos β < 2 √eps = 3e-8 the pitch
+    # is snapped to π/2 and roll to 0, dropping a rotation of β's distance to the lock; the
+    # reference's rotation is perfectly conditioned there (κ = 1)
+    op = "to_euler_zyx"
+    snippet = partial(checks.snippet_output, lib, target="kornia-conversions")
+    for delta, low, high, snapped in ((1e-4, 3e3, 3e4, False), (2e-8, 5e7, 2e8, True)):
+        R = checks.euler_rotations(lib, "zyx", [[0.7, np.pi / 2 - delta, -0.4]])[0]
+        got = snippet(python, "SO3", op, [R])
+        assert (got[1] == np.pi / 2 and got[2] == 0) == snapped, got
+        assert low < _error_eps("SO3", op, [R], got) < high
+        assert np.array_equal(got, checks.worker_rows("kornia-conversions", "SO3", op,
+                                                      [R[None]])[0])
+    R = checks.euler_rotations(lib, "zyx", [[0.7, 1.1, -0.4]])[0]  # far from the lock
+    assert _error_eps("SO3", op, [R], snippet(python, "SO3", op, [R])) < 4

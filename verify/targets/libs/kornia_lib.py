@@ -23,12 +23,43 @@ Two targets, because kornia offers two independent code paths for the same maps:
                         (``So3.from_wxyz(q).matrix()``). Not offered: SO2 adjoint
                         (``So2.adjoint()`` returns the 2×2 identity, not the 1×1 Ad = 1),
                         SE(3) Jacobians, V (kornia has none as functions).
+                        S3 interpolate: ``Quaternion(q0).slerp(Quaternion(q1), t)``
+                        (``kornia.geometry.quaternion``, the class ``So3`` stores): "q0 *
+                        exp(t * log(q0^-1 q1)): the principal log of the relative rotation
+                        selects the shorter arc" (its source), "``q1`` and ``-q1`` give the
+                        same result"; t "is not validated: values outside ``[0, 1]``
+                        extrapolate along the same arc", one ratio per quaternion of shape
+                        (B, 1). Our interpolate; kornia has no slerp along the given arc.
 ``kornia-conversions``  the free functions: SO3 exp ``axis_angle_to_rotation_matrix``, log
                         ``rotation_matrix_to_axis_angle``, to_quaternion
                         ``rotation_matrix_to_quaternion``, from_quaternion
                         ``quaternion_to_rotation_matrix``; S3 exp ``axis_angle_to_quaternion``,
                         log ``quaternion_to_axis_angle`` (all wxyz, documented in each
-                        function's "Convention" section).
+                        function's "Convention" section). SO3 from_euler_zyx
+                        ``quaternion_to_rotation_matrix(stack(quaternion_from_euler(γ, β,
+                        α)))``: "roll, pitch and yaw ... turn about x, y and z respectively;
+                        the rotation they compose to is R = Rz(yaw) @ Ry(pitch) @ Rx(roll) —
+                        extrinsic X-Y-Z about the fixed axes, equivalently intrinsic Z-Y'-X''"
+                        (its Convention section), the catalogue's zyx at (α, β, γ) = (yaw,
+                        pitch, roll): the angles reversed. to_euler_zyx
+                        ``euler_from_quaternion(*rotation_matrix_to_quaternion(R).unbind(-1))``
+                        reversed to (yaw, pitch, roll) ("q and -q return the same triple", so
+                        the quaternion's unchosen sign does not matter). Both take and give
+                        quaternions: the matrix crosses through kornia's own conversions, as
+                        for every op of this target on an element.
+
+Euler conventions (``euler_from_quaternion``'s Convention section): "roll, yaw in [-pi, pi]
+... pitch in [-pi/2, pi/2]": ``euler_range = principal``; "at |pitch| = pi/2 (gimbal lock) ...
+It returns pitch exactly ±pi/2, roll exactly 0": roll is γ, ``euler_lock = third_zero``. The
+lock is detected as "cos(pitch) < 2 * sqrt(eps)" (3.0e-8 in float64, 6.9e-4 in float32), "so a
+pitch that close to ±pi/2 is also snapped to the pole and the returned rotation is off by at
+most its distance to it".
+
+Not offered: axis–angle with a separate angle (``axis_angle_to_rotation_matrix`` and
+``Quaternion.from_axis_angle`` take the rotation vector θu, our exp, "axis_angle: rotation
+vector of shape (B, 3)"); ⊕/⊖ (the liegroup classes have none); ``Quaternion.from_euler``/
+``to_euler`` (the same two functions, one mapping per op); ``Quaternion.__pow__`` (slerp would
+be q0 (q0⁻¹ q1)^t, three calls of ours).
 
 to_quaternion: ``rotation_matrix_to_quaternion`` documents that "the sign is **not**
 canonicalised to w >= 0"; ours is the w ≥ 0 representative, so the adapter negates a row as a
@@ -55,13 +86,14 @@ HINT = install_hint(REQUIREMENT, "torch", "torch", FILES)
 ADAPTERS = [
     Adapter("kornia", __name__, "target", "kornia", env="torch", env_name="torch",
             description="kornia.geometry.liegroup So2/Se2/So3/Se3: exp, log, adjoint, compose, "
-                        "inverse, act, So3 Jacobians and quaternions; float64/float32, CPU; "
-                        "autograd derivatives",
+                        "inverse, act, So3 Jacobians and quaternions, Quaternion.slerp; "
+                        "float64/float32, CPU; autograd derivatives",
             homepage="https://github.com/kornia/kornia"),
     Adapter("kornia-conversions", __name__, "conversions_target", "kornia", env="torch",
             env_name="torch",
             description="kornia.geometry.conversions: axis-angle / rotation matrix / quaternion "
-                        "(wxyz); float64/float32, CPU; autograd derivatives",
+                        "(wxyz), roll-pitch-yaw Euler angles; float64/float32, CPU; autograd "
+                        "derivatives",
             homepage="https://github.com/kornia/kornia"),
 ]
 
@@ -98,6 +130,8 @@ def _expressions() -> dict[tuple[str, str], str]:
     out[("SO3", "jr")] = "K.So3.Jr(x0).reshape(-1, 9)"
     out[("SO3", "to_quaternion")] = f"{W_NONNEGATIVE}({_ELEMENT['S3'][1].format(g=_ELEMENT['SO3'][0].format(x='x0'))})"  # noqa: E501
     out[("SO3", "from_quaternion")] = "K.So3.from_wxyz(x0).matrix().reshape(-1, 9)"
+    # x2 holds t, shape (n, 1): Quaternion.slerp's "per-batch ratio" of shape (B, 1).
+    out[("S3", "interpolate")] = "Quaternion(x0).slerp(Quaternion(x1), x2).data"
     return out
 
 
@@ -119,6 +153,13 @@ CONVERSIONS = {
     ("SO3", "from_quaternion"): "C.quaternion_to_rotation_matrix(x0).reshape(-1, 9)",
     ("S3", "exp"): "C.axis_angle_to_quaternion(x0)",
     ("S3", "log"): "C.quaternion_to_axis_angle(x0)",
+    # (yaw, pitch, roll) = (α, β, γ) of the catalogue's zyx; the library's (roll, pitch, yaw).
+    ("SO3", "from_euler_zyx"):
+        "C.quaternion_to_rotation_matrix(torch.stack(C.quaternion_from_euler("
+        "x0[:, 2], x0[:, 1], x0[:, 0]), -1)).reshape(-1, 9)",
+    ("SO3", "to_euler_zyx"):
+        "torch.stack(C.euler_from_quaternion(*C.rotation_matrix_to_quaternion("
+        "x0.reshape(-1, 3, 3)).unbind(-1))[::-1], -1)",
 }
 CONVERSION_DERIVATIVES = {
     ("SO3", "exp"): CONVERSIONS[("SO3", "exp")],
@@ -135,8 +176,11 @@ DERIVATIVES = _derivatives()
 def _convention():
     from reference.conventions import Convention
 
-    # [υ, ω] translation first (Se3.exp, Se2.exp), wxyz (So3.from_wxyz), matrices.
-    return Convention(tangent_order="rho_phi", quaternion_order="wxyz", rotation_form="matrix")
+    # [υ, ω] translation first (Se3.exp, Se2.exp), wxyz (So3.from_wxyz), matrices; Euler
+    # angles: "roll, yaw in [-pi, pi]", "pitch in [-pi/2, pi/2]", "roll exactly 0" at the lock
+    # (euler_from_quaternion's Convention section).
+    return Convention(tangent_order="rho_phi", quaternion_order="wxyz", rotation_form="matrix",
+                      euler_range="principal", euler_lock="third_zero")
 
 
 def _namespace() -> dict:
