@@ -126,3 +126,20 @@ def test_slerp_of_nearly_antipodal_quaternions_loses_more_than_kappa(python):
     kappa = checks.kappa(lib, "S3", "slerp", inputs)
     assert _error_eps("S3", "slerp", inputs,
                       _snippet_output(python, "S3", "slerp", inputs)) < 4 * kappa
+
+
+@pytest.mark.parametrize("op, matrix", [
+    ("to_euler_zyz", "-0x1.f84c020000000p-2,0x1.bd9b440000000p-1,0x0.0p+0,-0x1.bd9b440000000p-1,"
+                     "-0x1.f84c020000000p-2,0x0.0p+0,0x0.0p+0,0x0.0p+0,0x1.0000000000000p+0"),
+    ("to_euler_xzx", "-0x1.837d1e0000000p-2,-0x1.540c6a0000000p-1,0x1.4a1cc00000000p-1,"
+                     "-0x1.cf3eac0000000p-1,0x1.e4b3060000000p-4,-0x1.a2f0500000000p-2,"
+                     "0x1.903a2e0000000p-3,-0x1.79f12a0000000p-1,-0x1.4a98160000000p-1"),
+])
+def test_float32_to_euler_rebuilds_a_little_past_4_eps(python, op, matrix):
+    # float32: the matrix -> quaternion -> angles chain (and the wrap) keeps the rebuilt
+    # rotation within 8 eps but past 4 eps, where the quick check flags it (its worst inputs:
+    # exactly at the lock of zyz, a generic xzx rotation)
+    R = np.array([float.fromhex(h) for h in matrix.split(",")])
+    got = _snippet_output(python, "SO3", op, [R], dtype="float32")
+    assert 4 < _error_eps("SO3", op, [R], got, dtype="float32") < 8
+    assert np.array_equal(got, checks.worker_rows(NAME, "SO3", op, [R[None]], "float32")[0])
