@@ -13,6 +13,7 @@ import adapter_checks as checks
 import numpy as np
 import pytest
 
+from reference.precise import evaluate
 from verify import autodiff
 from verify.targets.libs import pypose_lib as lib
 
@@ -105,3 +106,62 @@ def test_sim3_log_cancels_for_small_angles_and_scales(python):
     X = _element("Sim3", [1.0, 2.0, 3.0, 1e-6, -2e-6, 2e-6, 1e-9])
     got = _snippet_output(python, "Sim3", "log", [X])
     assert _error_eps("Sim3", "log", [X], got) > 1e3
+
+
+NEW_OPS = sorted(k for k in lib.EXPRESSIONS if k[1] == "lplus" or "euler" in k[1])
+
+
+def test_snippets_of_lplus_and_euler_angles_compute_what_the_worker_computes(python):
+    assert len(NEW_OPS) == 4 + 2
+    checks.check_snippets_compute(lib, NAME, python, NEW_OPS)
+
+
+def test_to_euler_zyx_treats_beta_within_0_02_of_the_lock_as_locked(python):
+    # LieTensor.euler(eps=2e-4): |sin β| ≥ 1 − 2e-4 (β within about 0.02 rad of π/2) takes
+    # roll = 0 and yaw = −2·atan2(x, w), the lock's formula, for rotations that are not
+    # locked: the rebuilt rotation is off by about β's distance to the lock (κ = 1)
+    op = "to_euler_zyx"
+    for delta, low in ((0.019, 1e13), (1e-3, 1e12)):
+        R = checks.euler_rotations(lib, "zyx", [[0.7, np.pi / 2 - delta, -0.4]])[0]
+        got = _snippet_output(python, "SO3", op, [R])
+        assert got[2] == 0
+        assert _error_eps("SO3", op, [R], got) > low
+        assert np.array_equal(got, checks.worker_rows(NAME, "SO3", op, [R[None]])[0])
+    # outside the window the decomposition is right, but for asin's 1/cos β
+    R = checks.euler_rotations(lib, "zyx", [[0.7, np.pi / 2 - 0.03, -0.4]])[0]
+    assert _error_eps("SO3", op, [R], _snippet_output(python, "SO3", op, [R])) < 64
+    R = checks.euler_rotations(lib, "zyx", [[0.7, 1.1, -0.4]])[0]
+    assert _error_eps("SO3", op, [R], _snippet_output(python, "SO3", op, [R])) < 4
+
+
+def test_to_euler_zyx_at_the_lock_takes_the_pitch_from_asin(python):
+    # exactly at the lock (R₂₀ = −1) mat2SO3's quaternion gives t2 one ulp below 1, and pitch
+    # = asin(t2) is π/2 − 1.5e-8: 6.7e7 eps, though roll is 0 and yaw right (the lock branch)
+    R = np.array([float.fromhex(h) for h in (
+        "0x0.0p+0,0x1.726fefc5f5025p-2,-0x1.dd52e805603dep-1,0x0.0p+0,"
+        "-0x1.dd52e805603dep-1,-0x1.726fefc5f5025p-2,-0x1.0000000000000p+0,0x0.0p+0,"
+        "0x0.0p+0").split(",")])
+    got = _snippet_output(python, "SO3", "to_euler_zyx", [R])
+    want = evaluate("SO3", "to_euler_zyx", [R[None]], lib._convention()).rounded[0]
+    assert got[2] == 0 and want[1] == np.pi / 2
+    assert 1e-8 < want[1] - got[1] < 2e-8
+    assert _error_eps("SO3", "to_euler_zyx", [R], got) > 1e7
+    assert np.array_equal(got, checks.worker_rows(NAME, "SO3", "to_euler_zyx", [R[None]])[0])
+
+
+def test_se3_lplus_inherits_exp_cancellation_for_small_angles(python):
+    # Retr is Exp(τ) · X: SE3 Exp's so3_Jl cancels at θ = 1e-6 (above), and so does lplus
+    X = _element("SE3", [1.0, 2.0, 3.0, 0.3, -0.4, 1.2])
+    tau = np.array([1.0, 2.0, 3.0, 1e-6, -2e-6, 2e-6])
+    assert _error_eps("SE3", "lplus", [X, tau],
+                      _snippet_output(python, "SE3", "lplus", [X, tau])) > 1e4
+
+
+def test_sim3_lplus_inherits_exp_at_small_scale_parameter(python):
+    X = _element("Sim3", [1.0, 2.0, 3.0, 0.3, -0.4, 1.2, 0.5])
+    tau = np.array([1.0, 2.0, 3.0, 0.3, -0.4, 1.2, 1e-12])
+    assert _error_eps("Sim3", "lplus", [X, tau],
+                      _snippet_output(python, "Sim3", "lplus", [X, tau])) > 1e10
+    control = np.array([1.0, 2.0, 3.0, 0.3, -0.4, 1.2, 0.5])
+    assert _error_eps("Sim3", "lplus", [X, control],
+                      _snippet_output(python, "Sim3", "lplus", [X, control])) < 8

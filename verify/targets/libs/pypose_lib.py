@@ -32,6 +32,21 @@ adjoint-matrix accessor, only the action ``X.Adj(a)`` = Ad(X) a (computed as
 ``adj_matrix @ a``): the adapter applies it to the basis vectors e_i and stacks the results as
 columns, each entry Σ_j A_kj δ_ji = A_ki exactly. No SO(2)/SE(2) and no V.
 
+Manifold ops: lplus of SO3, S3, SE3 and Sim3 is ``X.Retr(a)`` (``pp.Retr``: "Y_i = Exp(a_i) *
+X_i"; ``LieType.Retr`` returns ``a.Exp() * X``), a the tangent as the algebra LieTensor. Not
+offered: ``X + a`` / ``X.add(a)`` (``SO3Type.add_`` is the same ``Exp(a) * X``: one mapping per
+op); rplus, rminus, lminus, interpolate (PyPose has no function for them: only the user's own
+products of ``Inv``, ``*``, ``Exp`` and ``Log``).
+
+Euler angles: SO3 from_euler_zyx ``pp.euler2SO3([roll, pitch, yaw]).matrix()`` ("the rotation
+sequence of x (roll), y (pitch), then z (yaw) axis", extrinsic; the quaternion
+qz(yaw)·qy(pitch)·qx(roll) of its source) and to_euler_zyx ``mat2SO3(R).euler()`` (``roll =
+atan2(t0, t1)``, ``pitch = asin(t2.clamp(-1, 1))``, ``yaw = atan2(t3, t4)``), the angles
+reversed to the catalogue's (yaw, pitch, roll): ``euler_range = principal``. At the lock,
+``flag = t2.abs() < 1. - eps`` with the default ``eps=2e-4`` (|sin β| past 1 − 2e-4, β within
+about 0.02 rad of ±π/2) gives ``roll2 = zeros`` and ``yaw2 = -2 * pm(t2) * atan2(x, w)``:
+``euler_lock = third_zero``. No other sequence (PyPose has only this one).
+
 dtypes: float64 and float32; LieTensors compute in their tensor's dtype.
 
 Derivatives (``Target.add_derivative``, checked by ``verify.autodiff``): torch.autograd
@@ -57,7 +72,8 @@ HINT = install_hint(REQUIREMENT, "torch", "torch", FILES)
 ADAPTERS = [Adapter(
     "pypose", __name__, "target", "pypose", env="torch", env_name="torch",
     description="PyPose LieTensor: SO3/S3/SE3/Sim3 exp, log, adjoint, compose, inverse, act, "
-                "SO3 jr and quaternion conversions; float64/float32, CPU; autograd derivatives",
+                "lplus (Retr), SO3 jr, quaternion conversions and roll-pitch-yaw Euler angles; "
+                "float64/float32, CPU; autograd derivatives",
     homepage="https://github.com/pypose/pypose")]
 
 IMPORTS = "import torch\nimport pypose as pp"
@@ -89,10 +105,16 @@ def _expressions() -> dict[tuple[str, str], str]:
         out[(group, "compose")] = frm.format(g=f"({a} * {b})")
         out[(group, "inverse")] = frm.format(g=f"{a}.Inv()")
         out[(group, "act")] = f"{a}.Act(x1)"
+        # LieType.Retr(X, a) is "a.Exp() * X" ("Y_i = Exp(a_i) * X_i", pypose.Retr): lplus.
+        out[(group, "lplus")] = frm.format(g=f"{a}.Retr({alg}(x1))")
     out[("SO3", "jr")] = "pp.so3(x0).Jr().reshape(-1, 9)"
     q = "pp.mat2SO3(x0.reshape(-1, 3, 3), check=False).tensor()"
     out[("SO3", "to_quaternion")] = f"(lambda q: torch.where(q[:, 3:] < 0, -q, q))({q})"
     out[("SO3", "from_quaternion")] = "pp.SO3(x0).matrix().reshape(-1, 9)"
+    # euler2SO3 takes [roll, pitch, yaw] and euler() returns them: the catalogue's zyx
+    # (α, β, γ) = (yaw, pitch, roll), the three entries reversed (an index, no arithmetic).
+    out[("SO3", "from_euler_zyx")] = "pp.euler2SO3(x0[:, [2, 1, 0]]).matrix().reshape(-1, 9)"
+    out[("SO3", "to_euler_zyx")] = f"{_ELEMENT['SO3'][0].format(x='x0')}.euler()[:, [2, 1, 0]]"
     return out
 
 
@@ -116,9 +138,11 @@ def _convention():
     from reference.conventions import Convention
 
     # [τ, φ] (se3_Exp), xyzw (SO3 identity [0, 0, 0, 1]), [t, q] / [t, q, s] storage (permuted
-    # to our [q, t] / [q, t, s]), Sim3 acting as s R p + t. See the module docstring.
+    # to our [q, t] / [q, t, s]), Sim3 acting as s R p + t. Euler angles: atan2 and asin
+    # ranges, roll2 = 0 past the lock threshold (LieTensor.euler). See the module docstring.
     return Convention(tangent_order="rho_phi", quaternion_order="xyzw", sim3_matrix="sR_t_1",
-                      rotation_form="quaternion")
+                      rotation_form="quaternion", euler_range="principal",
+                      euler_lock="third_zero")
 
 
 def venv_version(distribution: str) -> str:
