@@ -13,6 +13,7 @@ import adapter_checks as checks
 import numpy as np
 import pytest
 
+from reference.precise import evaluate
 from verify import autodiff
 from verify.targets.libs import theseus_lib as lib
 
@@ -106,3 +107,48 @@ def test_se2_log_derivative_is_wrong_near_pi(derivatives):
     # 1e-8 below π (far from the cut: κ ≈ 0.7) d Log(X · Exp(δ))/dδ is off by O(1)
     cell = derivatives.cell("SE2", "log", "float64", "pi-1e-8")
     assert cell.failed and cell.max_eps * 2.0**-52 > 0.1, autodiff.table(derivatives)
+
+
+MANIFOLD_OPS = sorted(k for k in lib.EXPRESSIONS if k[1] in ("rplus", "rminus"))
+
+
+def _rplus(group: str, X: np.ndarray, delta: list[float]) -> np.ndarray:
+    """The correctly rounded reference X · Exp(δ) (how the harness builds Y near X)."""
+    return evaluate(group, "rplus", [X[None, :], np.array([delta])], lib._convention()).rounded[0]
+
+
+def test_snippets_of_rplus_and_rminus_compute_what_the_worker_computes(python):
+    assert len(MANIFOLD_OPS) == 8
+    checks.check_snippets_compute(lib, NAME, python, MANIFOLD_OPS)
+
+
+@pytest.mark.parametrize("group, tangent, delta, low", [
+    # X.compose(exp_map(δ)): the short series of exp_map (above) at θ = 3e-3 and 1e-6
+    ("SO3", [0.3, -0.4, 1.2], [1e-3, -2e-3, 2e-3], 1e6),
+    ("SE3", [1.0, 2.0, 3.0, 0.3, -0.4, 1.2], [1.0, 2.0, 3.0, 1e-3, -2e-3, 2e-3], 1e8),
+    ("SE2", [0.5, -0.2, 0.4], [1.0, 2.0, 1e-6], 1e4),
+])
+def test_retract_inherits_exp_map_for_small_angles(python, group, tangent, delta, low):
+    X, d = _element(group, tangent), np.array(delta)
+    got = _snippet_output(python, group, "rplus", [X, d])
+    assert _error_eps(group, "rplus", [X, d], got) > low * max(checks.kappa(
+        lib, group, "rplus", [X, d]), 1.0)
+    assert np.array_equal(got, checks.worker_rows(NAME, group, "rplus",
+                                                  [X[None], d[None]])[0])
+
+
+@pytest.mark.parametrize("group, tangent, delta, factor", [
+    # X.local(Y) = between(X, Y).log_map(): log_map's own loss at a small angle between
+    # them (past what κ ≈ 1/‖Y ⊖ X‖ allows), and SE2's near π (above)
+    ("SO3", [0.3, -0.4, 1.2], [1e-3, -2e-3, 2e-3], 10),
+    ("SE3", [1.0, 2.0, 3.0, 0.3, -0.4, 1.2], [1.0, 2.0, 3.0, 1e-3, -2e-3, 2e-3], 10),
+    ("SE2", [0.5, -0.2, 0.4], [1.0, 2.0, np.pi - 1e-8], 1e5),
+])
+def test_local_loses_more_than_kappa(python, group, tangent, delta, factor):
+    X = _element(group, tangent)
+    Y = _rplus(group, X, delta)
+    got = _snippet_output(python, group, "rminus", [Y, X])
+    kappa = checks.kappa(lib, group, "rminus", [Y, X])
+    assert _error_eps(group, "rminus", [Y, X], got) > factor * max(kappa, 1.0)
+    assert np.array_equal(got, checks.worker_rows(NAME, group, "rminus",
+                                                  [Y[None], X[None]])[0])

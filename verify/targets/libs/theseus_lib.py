@@ -27,6 +27,14 @@ Ops: exp (``exp_map``), log (``log_map()``), adjoint, compose, inverse, act (``r
 ``exp_map(τ, jacobians=J)`` appends, d Exp(τ)/dτ in the right-trivialised tangent); SO3
 to_quaternion and from_quaternion. No S³ (theseus has no quaternion group), no Sim(3), no V.
 
+Manifold ops of SO2, SE2, SO3 and SE3: rplus ``X.retract(δ)`` (``Manifold.retract`` calls
+``LieGroup._retract_impl``: ``self.compose(self.exp_map(delta))``, X·Exp(δ)) and rminus(Y, X)
+``X.local(Y)`` (``LieGroup._local_impl``: ``self.between(variable2)`` then ``log_map()``,
+``between`` being ``self._inverse_impl()._compose_impl(variable2)``: Log(X⁻¹·Y); the receiver
+is the base point, so our inputs are passed swapped). None of the four groups overrides
+either. Not offered: lplus, lminus (theseus has no left chart), interpolate (no function), Euler
+angles and axis–angle (no functions).
+
 dtypes: float64 and float32 (theseus computes in the tensor's dtype).
 
 Derivatives (``Target.add_derivative``, checked by ``verify.autodiff``): torch.autograd of
@@ -46,8 +54,8 @@ HINT = install_hint(REQUIREMENT, "torch", "torch", FILES)
 ADAPTERS = [Adapter(
     "theseus", __name__, "target", "theseus-ai", env="torch", env_name="torch",
     description="Theseus (theseus-ai): SO2/SE2/SO3/SE3 exp_map, log_map, adjoint, compose, "
-                "inverse, act, exp_map Jacobians, SO3 quaternions; float64/float32, CPU; "
-                "autograd derivatives",
+                "inverse, act, retract, local, exp_map Jacobians, SO3 quaternions; "
+                "float64/float32, CPU; autograd derivatives",
     homepage="https://github.com/facebookresearch/theseus")]
 
 IMPORTS = "import torch\nimport theseus as th"
@@ -72,6 +80,11 @@ def _expressions() -> dict[tuple[str, str], str]:
         out[(group, "compose")] = f"{a}.compose({b}).to_matrix().reshape(-1, {m})"
         out[(group, "inverse")] = f"{a}.inverse().to_matrix().reshape(-1, {m})"
         out[(group, "act")] = f"{a}.{_ACT[group]}(x1).tensor"
+        # LieGroup._retract_impl: self.compose(self.exp_map(delta)), X·Exp(δ): rplus.
+        # LieGroup._local_impl: self.between(variable2).log_map(), between = self⁻¹·variable2:
+        # X.local(Y) = Log(X⁻¹·Y), our rminus(Y, X) (the receiver is the base point).
+        out[(group, "rplus")] = f"{a}.retract(x1).to_matrix().reshape(-1, {m})"
+        out[(group, "rminus")] = f"{b}.local({a}).reshape(-1, {dof})"
         if group != "SO2":
             out[(group, "jr")] = (f"(lambda J: (th.{group}.exp_map(x0, jacobians=J), J[0])[1])"
                                   f"([]).reshape(-1, {dof * dof})")
