@@ -100,3 +100,23 @@ def test_to_euler_zyx_takes_the_pitch_from_asin_and_snaps_it_within_3e_8_of_the_
                                                       [R[None]])[0])
     R = checks.euler_rotations(lib, "zyx", [[0.7, 1.1, -0.4]])[0]  # far from the lock
     assert _error_eps("SO3", op, [R], snippet(python, "SO3", op, [R])) < 4
+
+
+@pytest.mark.parametrize("matrix, low, high", [
+    # cos β ≈ 3.4e-4 < 2 √eps = 6.9e-4 (float32): snapped to the pole
+    ("0x1.bd165a0000000p-14,0x1.bc2fea0000000p-1,0x1.fd47ea0000000p-2,-0x1.17dc8a0000000p-12,"
+     "-0x1.fd47e80000000p-2,0x1.bc2fea0000000p-1,0x1.fffffe0000000p-1,-0x1.d771920000000p-13,"
+     "0x1.76e8920000000p-13", 1e3, 1e4),
+    # β ≈ −1.50, cos β ≈ 0.07: asin's 1/cos β
+    ("-0x1.8458640000000p-6,-0x1.ff09ec0000000p-1,0x1.cea6360000000p-5,0x1.1c215e0000000p-4,"
+     "0x1.c0365a0000000p-5,0x1.fdff760000000p-1,-0x1.fe9f5a0000000p-1,0x1.c303380000000p-6,"
+     "0x1.1648f40000000p-4", 8, 64),
+])
+def test_float32_to_euler_zyx_snaps_and_takes_asin_the_same_way(python, matrix, low, high):
+    # the quick check's worst float32 inputs (eps of float32; κ = 1)
+    R = np.array([float.fromhex(h) for h in matrix.split(",")])
+    snippet = partial(checks.snippet_output, lib, target="kornia-conversions")
+    got = snippet(python, "SO3", "to_euler_zyx", [R], dtype="float32")
+    assert low < _error_eps("SO3", "to_euler_zyx", [R], got, dtype="float32") < high
+    assert np.array_equal(got, checks.worker_rows("kornia-conversions", "SO3", "to_euler_zyx",
+                                                  [R[None]], "float32")[0])

@@ -165,3 +165,22 @@ def test_sim3_lplus_inherits_exp_at_small_scale_parameter(python):
     control = np.array([1.0, 2.0, 3.0, 0.3, -0.4, 1.2, 0.5])
     assert _error_eps("Sim3", "lplus", [X, control],
                       _snippet_output(python, "Sim3", "lplus", [X, control])) < 8
+
+
+@pytest.mark.parametrize("matrix, low, high", [
+    # sin β = 1 − 2.3e-5 > 1 − 2e-4: taken as locked, β 6.8e-3 from the lock
+    ("-0x1.f631940000000p-10,0x1.ead3ec0000000p-1,0x1.236af80000000p-2,0x1.ed41460000000p-10,"
+     "0x1.236be20000000p-2,-0x1.ead3cc0000000p-1,-0x1.ffff880000000p-1,-0x1.550d5c0000000p-10,"
+     "-0x1.33e3900000000p-9", 1e4, 1e5),
+    # β ≈ −1.50, cos β ≈ 0.07, outside the window: asin's 1/cos β
+    ("-0x1.8458640000000p-6,-0x1.ff09ec0000000p-1,0x1.cea6360000000p-5,0x1.1c215e0000000p-4,"
+     "0x1.c0365a0000000p-5,0x1.fdff760000000p-1,-0x1.fe9f5a0000000p-1,0x1.c303380000000p-6,"
+     "0x1.1648f40000000p-4", 4, 16),
+])
+def test_float32_to_euler_zyx_window_and_asin(python, matrix, low, high):
+    # the quick check's worst float32 inputs (eps of float32; κ = 1)
+    R = np.array([float.fromhex(h) for h in matrix.split(",")])
+    got = _snippet_output(python, "SO3", "to_euler_zyx", [R], dtype="float32")
+    assert low < _error_eps("SO3", "to_euler_zyx", [R], got, dtype="float32") < high
+    assert np.array_equal(got, checks.worker_rows(NAME, "SO3", "to_euler_zyx", [R[None]],
+                                                  "float32")[0])

@@ -143,3 +143,18 @@ def test_float32_to_euler_rebuilds_a_little_past_4_eps(python, op, matrix):
     got = _snippet_output(python, "SO3", op, [R], dtype="float32")
     assert 4 < _error_eps("SO3", op, [R], got, dtype="float32") < 8
     assert np.array_equal(got, checks.worker_rows(NAME, "SO3", op, [R[None]], "float32")[0])
+
+
+def test_float32_slerp_of_nearly_antipodal_quaternions_loses_more_than_kappa(python):
+    # the same cancellation in sin Ω in float32 (the quick check's worst input: 219·κ)
+    q0, q1, t = ([float.fromhex(h) for h in row.split(",")] for row in (
+        "-0x1.fffff80000000p-1,-0x1.0337fa0000000p-30,-0x1.1ac69c0000000p-29,"
+        "-0x1.7555dc0000000p-11",
+        "0x1.fffff80000000p-1,0x1.1454940000000p-30,0x1.80508c0000000p-24,0x1.755a200000000p-11",
+        "0x1.4c3eac0000000p-1"))
+    inputs = [np.array(q0), np.array(q1), np.array(t)]
+    got = _snippet_output(python, "S3", "slerp", inputs, dtype="float32")
+    kappa = checks.kappa(lib, "S3", "slerp", inputs)
+    assert _error_eps("S3", "slerp", inputs, got, dtype="float32") > 50 * kappa
+    assert np.array_equal(got, checks.worker_rows(NAME, "S3", "slerp",
+                                                  [x[None] for x in inputs], "float32")[0])
