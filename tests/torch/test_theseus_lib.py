@@ -152,3 +152,38 @@ def test_local_loses_more_than_kappa(python, group, tangent, delta, factor):
     assert _error_eps(group, "rminus", [Y, X], got) > factor * max(kappa, 1.0)
     assert np.array_equal(got, checks.worker_rows(NAME, group, "rminus",
                                                   [Y[None], X[None]])[0])
+
+
+@pytest.mark.parametrize("group, op, a, b, factor", [
+    ("SE2", "rminus",
+     "0x1.d0048c0000000p-5,0x1.ff2d900000000p-1,0x1.4134940000000p+11,-0x1.ff2d900000000p-1,"
+     "0x1.d0048c0000000p-5,-0x1.2f7faa0000000p+11,0x0.0p+0,0x0.0p+0,0x1.0000000000000p+0",
+     "-0x1.d0077a0000000p-5,-0x1.ff2d8e0000000p-1,0x1.fcdeb40000000p+12,0x1.ff2d8e0000000p-1,"
+     "-0x1.d0077a0000000p-5,-0x1.a777600000000p+11,0x0.0p+0,0x0.0p+0,0x1.0000000000000p+0", 1e4),
+    ("SE3", "rplus",
+     "0x1.0000000000000p+0,0x1.6ffb560000000p-13,-0x1.05b6be0000000p-13,-0x1.21ed220000000p-16,"
+     "-0x1.6fdd440000000p-13,0x1.fffffc0000000p-1,0x1.d681500000000p-12,-0x1.74ec8e0000000p-18,"
+     "0x1.05e1000000000p-13,-0x1.d67b6e0000000p-12,0x1.fffffc0000000p-1,-0x1.4c4d700000000p-17,"
+     "0x0.0p+0,0x0.0p+0,0x0.0p+0,0x1.0000000000000p+0",
+     "0x0.0p+0,-0x1.10a36e0000000p-1,0x0.0p+0,0x1.8224e60000000p-11,-0x1.8948dc0000000p-9,"
+     "0x1.fc4f620000000p-8", 4),
+    ("SE3", "rminus",
+     "0x1.ffffd20000000p-1,-0x1.cc370c0000000p-11,0x1.7552380000000p-10,0x1.0f3cfa0000000p-28,"
+     "0x1.ccca8e0000000p-11,0x1.ffffea0000000p-1,-0x1.945bd40000000p-11,-0x1.25e4320000000p-29,"
+     "-0x1.7524b80000000p-10,0x1.9503ae0000000p-11,0x1.ffffd40000000p-1,0x1.7406740000000p-18,"
+     "0x0.0p+0,0x0.0p+0,0x0.0p+0,0x1.0000000000000p+0",
+     "0x1.ffa31e0000000p-1,-0x1.3421500000000p-5,0x1.7552380000000p-10,-0x1.6e14740000000p-5,"
+     "0x1.3423ac0000000p-5,0x1.ffa3340000000p-1,-0x1.945bd40000000p-11,-0x1.70239a0000000p-4,"
+     "-0x1.6d73c20000000p-10,0x1.b028280000000p-11,0x1.ffffd40000000p-1,0x1.729b2c0000000p-3,"
+     "0x0.0p+0,0x0.0p+0,0x0.0p+0,0x1.0000000000000p+0", 30),
+])
+def test_float32_retract_and_local_lose_more_than_kappa(python, group, op, a, b, factor):
+    # the quick check's worst float32 inputs: SE2 local near π, SE3 retract at a small angle
+    # (exp_map's series), SE3 local at a small angle between them (log_map), each past
+    # max(κ, 1)
+    inputs = [np.array([float.fromhex(h) for h in x.split(",")]) for x in (a, b)]
+    got = _snippet_output(python, group, op, inputs, dtype="float32")
+    kappa = checks.kappa(lib, group, op, inputs)
+    assert _error_eps(group, op, inputs, got, dtype="float32") > factor * max(kappa, 1.0)
+    assert np.array_equal(got, checks.worker_rows(NAME, group, op, [x[None] for x in inputs],
+                                                  "float32")[0])
