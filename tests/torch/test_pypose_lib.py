@@ -184,3 +184,26 @@ def test_float32_to_euler_zyx_window_and_asin(python, matrix, low, high):
     assert low < _error_eps("SO3", "to_euler_zyx", [R], got, dtype="float32") < high
     assert np.array_equal(got, checks.worker_rows(NAME, "SO3", "to_euler_zyx", [R[None]],
                                                   "float32")[0])
+
+
+@pytest.mark.parametrize("group, x, tau, factor", [
+    # SE3 at θ ≈ 4e-4 (Exp's so3_Jl), Sim3 at σ ≈ 1.5e-7 (Exp's scale terms)
+    ("SE3", "0x1.592d440000000p-17,0x1.a3c9680000000p-17,-0x1.0669f00000000p-20,"
+            "0x1.0000000000000p+0,-0x1.5978fc0000000p+2,-0x1.26fa640000000p-4,"
+            "0x1.065ea40000000p+2",
+     "-0x1.fdf8e60000000p+18,0x1.0f10a00000000p+17,0x1.bef3a20000000p+16,0x0.0p+0,0x0.0p+0,"
+     "0x1.a955d80000000p-12", 100),
+    ("Sim3", "0x1.ee8cb00000000p-9,0x1.63b3ea0000000p-11,0x1.cec65a0000000p-8,"
+             "0x1.fffbc40000000p-1,-0x1.d278600000000p-3,-0x1.63a6280000000p+0,"
+             "-0x1.e7e6040000000p-1,0x1.00002a0000000p+0",
+     "-0x1.6aa0dc0000000p-17,-0x1.dd7b9a0000000p+8,0x1.68ab640000000p-13,-0x1.32a1540000000p-2,"
+     "-0x1.fcd9800000000p-3,0x1.5995100000000p-3,0x1.4b3d340000000p-23", 1e5),
+])
+def test_float32_lplus_inherits_exp(python, group, x, tau, factor):
+    # the quick check's worst float32 inputs, each past max(κ, 1)
+    inputs = [np.array([float.fromhex(h) for h in v.split(",")]) for v in (x, tau)]
+    got = _snippet_output(python, group, "lplus", inputs, dtype="float32")
+    kappa = checks.kappa(lib, group, "lplus", inputs)
+    assert _error_eps(group, "lplus", inputs, got, dtype="float32") > factor * max(kappa, 1.0)
+    assert np.array_equal(got, checks.worker_rows(NAME, group, "lplus", [v[None] for v in inputs],
+                                                  "float32")[0])
