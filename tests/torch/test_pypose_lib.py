@@ -13,6 +13,7 @@ import adapter_checks as checks
 import numpy as np
 import pytest
 
+from reference.precise import evaluate
 from verify import autodiff
 from verify.targets.libs import pypose_lib as lib
 
@@ -105,3 +106,104 @@ def test_sim3_log_cancels_for_small_angles_and_scales(python):
     X = _element("Sim3", [1.0, 2.0, 3.0, 1e-6, -2e-6, 2e-6, 1e-9])
     got = _snippet_output(python, "Sim3", "log", [X])
     assert _error_eps("Sim3", "log", [X], got) > 1e3
+
+
+NEW_OPS = sorted(k for k in lib.EXPRESSIONS if k[1] == "lplus" or "euler" in k[1])
+
+
+def test_snippets_of_lplus_and_euler_angles_compute_what_the_worker_computes(python):
+    assert len(NEW_OPS) == 4 + 2
+    checks.check_snippets_compute(lib, NAME, python, NEW_OPS)
+
+
+def test_to_euler_zyx_treats_beta_within_0_02_of_the_lock_as_locked(python):
+    # LieTensor.euler(eps=2e-4): |sin β| ≥ 1 − 2e-4 (β within about 0.02 rad of π/2) takes
+    # roll = 0 and yaw = −2·atan2(x, w), the lock's formula, for rotations that are not
+    # locked: the rebuilt rotation is off by about β's distance to the lock (κ = 1)
+    op = "to_euler_zyx"
+    for delta, low in ((0.019, 1e13), (1e-3, 1e12)):
+        R = checks.euler_rotations(lib, "zyx", [[0.7, np.pi / 2 - delta, -0.4]])[0]
+        got = _snippet_output(python, "SO3", op, [R])
+        assert got[2] == 0
+        assert _error_eps("SO3", op, [R], got) > low
+        assert np.array_equal(got, checks.worker_rows(NAME, "SO3", op, [R[None]])[0])
+    # outside the window the decomposition is right, but for asin's 1/cos β
+    R = checks.euler_rotations(lib, "zyx", [[0.7, np.pi / 2 - 0.03, -0.4]])[0]
+    assert _error_eps("SO3", op, [R], _snippet_output(python, "SO3", op, [R])) < 64
+    R = checks.euler_rotations(lib, "zyx", [[0.7, 1.1, -0.4]])[0]
+    assert _error_eps("SO3", op, [R], _snippet_output(python, "SO3", op, [R])) < 4
+
+
+def test_to_euler_zyx_at_the_lock_takes_the_pitch_from_asin(python):
+    # exactly at the lock (R₂₀ = −1) mat2SO3's quaternion gives t2 one ulp below 1, and pitch
+    # = asin(t2) is π/2 − 1.5e-8: 6.7e7 eps, though roll is 0 and yaw right (the lock branch)
+    R = np.array([float.fromhex(h) for h in (
+        "0x0.0p+0,0x1.726fefc5f5025p-2,-0x1.dd52e805603dep-1,0x0.0p+0,"
+        "-0x1.dd52e805603dep-1,-0x1.726fefc5f5025p-2,-0x1.0000000000000p+0,0x0.0p+0,"
+        "0x0.0p+0").split(",")])
+    got = _snippet_output(python, "SO3", "to_euler_zyx", [R])
+    want = evaluate("SO3", "to_euler_zyx", [R[None]], lib._convention()).rounded[0]
+    assert got[2] == 0 and want[1] == np.pi / 2
+    assert 1e-8 < want[1] - got[1] < 2e-8
+    assert _error_eps("SO3", "to_euler_zyx", [R], got) > 1e7
+    assert np.array_equal(got, checks.worker_rows(NAME, "SO3", "to_euler_zyx", [R[None]])[0])
+
+
+def test_se3_lplus_inherits_exp_cancellation_for_small_angles(python):
+    # Retr is Exp(τ) · X: SE3 Exp's so3_Jl cancels at θ = 1e-6 (above), and so does lplus
+    X = _element("SE3", [1.0, 2.0, 3.0, 0.3, -0.4, 1.2])
+    tau = np.array([1.0, 2.0, 3.0, 1e-6, -2e-6, 2e-6])
+    assert _error_eps("SE3", "lplus", [X, tau],
+                      _snippet_output(python, "SE3", "lplus", [X, tau])) > 1e4
+
+
+def test_sim3_lplus_inherits_exp_at_small_scale_parameter(python):
+    X = _element("Sim3", [1.0, 2.0, 3.0, 0.3, -0.4, 1.2, 0.5])
+    tau = np.array([1.0, 2.0, 3.0, 0.3, -0.4, 1.2, 1e-12])
+    assert _error_eps("Sim3", "lplus", [X, tau],
+                      _snippet_output(python, "Sim3", "lplus", [X, tau])) > 1e10
+    control = np.array([1.0, 2.0, 3.0, 0.3, -0.4, 1.2, 0.5])
+    assert _error_eps("Sim3", "lplus", [X, control],
+                      _snippet_output(python, "Sim3", "lplus", [X, control])) < 8
+
+
+@pytest.mark.parametrize("matrix, low, high", [
+    # sin β = 1 − 2.3e-5 > 1 − 2e-4: taken as locked, β 6.8e-3 from the lock
+    ("-0x1.f631940000000p-10,0x1.ead3ec0000000p-1,0x1.236af80000000p-2,0x1.ed41460000000p-10,"
+     "0x1.236be20000000p-2,-0x1.ead3cc0000000p-1,-0x1.ffff880000000p-1,-0x1.550d5c0000000p-10,"
+     "-0x1.33e3900000000p-9", 1e4, 1e5),
+    # β ≈ −1.50, cos β ≈ 0.07, outside the window: asin's 1/cos β
+    ("-0x1.8458640000000p-6,-0x1.ff09ec0000000p-1,0x1.cea6360000000p-5,0x1.1c215e0000000p-4,"
+     "0x1.c0365a0000000p-5,0x1.fdff760000000p-1,-0x1.fe9f5a0000000p-1,0x1.c303380000000p-6,"
+     "0x1.1648f40000000p-4", 4, 16),
+])
+def test_float32_to_euler_zyx_window_and_asin(python, matrix, low, high):
+    # the quick check's worst float32 inputs (eps of float32; κ = 1)
+    R = np.array([float.fromhex(h) for h in matrix.split(",")])
+    got = _snippet_output(python, "SO3", "to_euler_zyx", [R], dtype="float32")
+    assert low < _error_eps("SO3", "to_euler_zyx", [R], got, dtype="float32") < high
+    assert np.array_equal(got, checks.worker_rows(NAME, "SO3", "to_euler_zyx", [R[None]],
+                                                  "float32")[0])
+
+
+@pytest.mark.parametrize("group, x, tau, factor", [
+    # SE3 at θ ≈ 4e-4 (Exp's so3_Jl), Sim3 at σ ≈ 1.5e-7 (Exp's scale terms)
+    ("SE3", "0x1.592d440000000p-17,0x1.a3c9680000000p-17,-0x1.0669f00000000p-20,"
+            "0x1.0000000000000p+0,-0x1.5978fc0000000p+2,-0x1.26fa640000000p-4,"
+            "0x1.065ea40000000p+2",
+     "-0x1.fdf8e60000000p+18,0x1.0f10a00000000p+17,0x1.bef3a20000000p+16,0x0.0p+0,0x0.0p+0,"
+     "0x1.a955d80000000p-12", 100),
+    ("Sim3", "0x1.ee8cb00000000p-9,0x1.63b3ea0000000p-11,0x1.cec65a0000000p-8,"
+             "0x1.fffbc40000000p-1,-0x1.d278600000000p-3,-0x1.63a6280000000p+0,"
+             "-0x1.e7e6040000000p-1,0x1.00002a0000000p+0",
+     "-0x1.6aa0dc0000000p-17,-0x1.dd7b9a0000000p+8,0x1.68ab640000000p-13,-0x1.32a1540000000p-2,"
+     "-0x1.fcd9800000000p-3,0x1.5995100000000p-3,0x1.4b3d340000000p-23", 1e5),
+])
+def test_float32_lplus_inherits_exp(python, group, x, tau, factor):
+    # the quick check's worst float32 inputs, each past max(κ, 1)
+    inputs = [np.array([float.fromhex(h) for h in v.split(",")]) for v in (x, tau)]
+    got = _snippet_output(python, group, "lplus", inputs, dtype="float32")
+    kappa = checks.kappa(lib, group, "lplus", inputs)
+    assert _error_eps(group, "lplus", inputs, got, dtype="float32") > factor * max(kappa, 1.0)
+    assert np.array_equal(got, checks.worker_rows(NAME, group, "lplus", [v[None] for v in inputs],
+                                                  "float32")[0])
