@@ -128,3 +128,9 @@ def test_filters_from_the_address_hide_the_rest(chromium, small_report):
     assert cols.get("SO3.exp") == {True} and all(v == {True} for k, v in cols.items()
                                                  if k != "SO3.log")
     assert _hidden(dom, "div", "group").get("S3") == {True}
+    # by group alone: a cell or column with an op and no group is of its op's group
+    dom = _dom(chromium, page, "#group=SO3")
+    cols = _hidden(dom, "th", "op")
+    assert cols["SO3.log"] == {False} and cols["SO3.exp"] == {False}
+    assert all(v == {True} for k, v in cols.items() if not k.startswith("SO3."))
+    assert any(not k.startswith("SO3.") for k in cols)

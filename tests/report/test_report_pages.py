@@ -98,9 +98,9 @@ def test_html_anchors_are_unique_and_every_fragment_resolves(small_report):
 
 def test_the_committed_record_renders_small_pages_keeping_every_cell(tmp_path):
     """The committed record's pages: report.md under 300 KB (one entry per defect: with 35
-    targets and the 137 operations, Euler angles included, 258 defects: 230 KB), the HTML
-    text under 3 MB (921 findings, each a row of its library's table: 2.9 MB; the figures add
-    1.1 MB), and every regime cell and finding on its library's page."""
+    targets and the 137 operations, Euler angles included, 271 defects: 240 KB), the HTML
+    text under 3 MB (966 findings, each a row of its library's table: 2.85 MB; the figures
+    add 1.6 MB), and every regime cell and finding on its library's page."""
     import json
 
     import pytest

@@ -4,7 +4,8 @@ leaderboard is a colour matrix.
 
 ``page``: the report's page with filters by library, group and operation (plain JavaScript
 hiding the elements whose ``data-lib``, ``data-group`` or ``data-op`` do not match; set from the
-selects or from the address, ``report.html#lib=gtsam&group=SO3&op=SO3.log``). A script error is
+selects or from the address, ``report.html#lib=gtsam&group=SO3&op=SO3.log``; an element with
+``data-op`` and no ``data-group`` is of its op's group). A script error is
 written into ``#js-errors`` (shown, and read by the browser test)."""
 
 from __future__ import annotations
@@ -67,10 +68,14 @@ SCRIPT = r"""
     function matches(value, wanted) {
       return value === undefined || !wanted || value.split(" ").indexOf(wanted) >= 0;
     }
+    function groupOf(el) {  // an element with an op ("SO3.log") and no group: the op's group
+      if (el.dataset.group !== undefined || el.dataset.op === undefined) return el.dataset.group;
+      return el.dataset.op.split(" ").map(function (o) { return o.split(".")[0]; }).join(" ");
+    }
     function apply(f) {
       var shown = 0;
       document.querySelectorAll("[data-lib],[data-group],[data-op]").forEach(function (el) {
-        var ok = matches(el.dataset.lib, f.lib) && matches(el.dataset.group, f.group) &&
+        var ok = matches(el.dataset.lib, f.lib) && matches(groupOf(el), f.group) &&
                  matches(el.dataset.op, f.op);
         el.classList.toggle("hidden", !ok);
         if (ok) shown++;
@@ -137,7 +142,13 @@ def _local(href: str) -> bool:
 
 
 def _data(pairs) -> str:
-    return "".join(f' data-{k}="{html.escape(str(v), quote=True)}"' for k, v in pairs or ())
+    pairs = list(pairs or ())
+    given = dict(pairs)
+    if "group" in given and "op" in given and set(str(given["group"]).split()) == {
+            o.split(".")[0] for o in str(given["op"]).split()}:
+        # the script reads the group off the op ("SO3.log"): 0.2 MB less of the page
+        pairs = [(k, v) for k, v in pairs if k != "group"]
+    return "".join(f' data-{k}="{html.escape(str(v), quote=True)}"' for k, v in pairs)
 
 
 def _table(t: d.Table) -> str:
