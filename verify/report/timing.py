@@ -28,7 +28,7 @@ from verify.report.progress import bar
 
 BATCH_N = 100_000
 PROBE_N = 1_000
-BATCH_SECONDS = 0.1
+BATCH_SECONDS = 0.05
 BATCH_REPEATS = 3
 LATENCY_REPEATS = 7
 COPY_REPEATS = 5
