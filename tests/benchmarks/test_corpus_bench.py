@@ -19,11 +19,24 @@ def corpus_dir(tmp_path_factory):
     return tmp_path_factory.mktemp("corpus-cache")
 
 
+def _regimes(key) -> set[str]:
+    """The regimes every corpus sample set of ``key`` covers: the Euler ops' own (a from_euler
+    also draws angles outside the canonical ranges), else the principal angle regimes — but
+    for the S³ ops of two elements drawn apart by an angle (⊖, interpolate, slerp) a subnormal
+    angle between the two quaternions, which rounding to unit quaternions cannot give."""
+    if key[1].startswith(("to_euler", "from_euler")):
+        names = {r.name for r in rg.EULER_REGIMES}
+        return names if key[1].startswith("from_euler") else names - {"outside_range"}
+    if key[0] == "S3" and key[1] in ("rminus", "lminus", "interpolate", "slerp"):
+        return set(rg.PRINCIPAL) - {"subnormal"}
+    return set(rg.PRINCIPAL)
+
+
 def _check(corpus, cache):
     assert set(corpus) == set(ops.OPS)
     for key, t in corpus.items():
         assert len(t) >= 300, key
-        assert set(t.samples.regimes) >= set(rg.PRINCIPAL), key
+        assert set(t.samples.regimes) >= _regimes(key), key
         assert t.counts()["uncertified"] <= len(t) // 100, (key, t.counts())
     return cache.stats
 
