@@ -382,7 +382,7 @@ def _compute(jobs: list[SampleSet], settings: Settings, executor: Executor | Non
         chunk_size = max(s.n for s in jobs)  # in this process a chunk only costs calls
     if chunk_size is None:
         workers = getattr(executor, "_max_workers", None) or default_workers()
-        chunk_size = int(min(64, max(4, math.ceil(total / (16 * workers)))))
+        chunk_size = int(min(4096, max(64, math.ceil(total / (8 * workers)))))
     tasks = [(j, sl) for j, s in enumerate(jobs) for sl in _chunks(s.n, chunk_size)]
     parts: dict[tuple[int, int], Truth] = {}
     futures = {} if executor is None else {  # submitted before any progress thread starts

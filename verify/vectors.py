@@ -88,10 +88,13 @@ def settings(decimal_digits: int = DECIMAL_DIGITS) -> Settings:
     return Settings(decimal_digits=decimal_digits)
 
 
-def sampled(case: Case, n: int | None = None, seed: int = 0, **kwargs) -> TruthSet:
-    """Reference vectors at ``n`` sampled points (``kwargs`` as for ``verify.truth.truth_sets``)."""
+def sampled(case: Case, n: int | None = None, seed: int = 0, *,
+            digits: int = DECIMAL_DIGITS, **kwargs) -> TruthSet:
+    """Reference vectors at ``n`` sampled points (``kwargs`` as for ``verify.truth.truth_sets``);
+    ``digits`` 0: no ``output_decimal`` (the certified decimal strings are most of the cost of
+    a cheap operation's vectors)."""
     s = sample_sets([(case, n)], seed, **kwargs)[0]
-    return truth_set(s, settings=settings(), **kwargs)
+    return truth_set(s, settings=settings(digits), **kwargs)
 
 
 def off_group(case: Case, inputs: Sequence[np.ndarray]
@@ -123,7 +126,7 @@ def off_group(case: Case, inputs: Sequence[np.ndarray]
 
 
 def given(case: Case, inputs: Sequence[np.ndarray], *, where: Sequence[str] | None = None,
-          **kwargs) -> TruthSet:
+          digits: int = DECIMAL_DIGITS, **kwargs) -> TruthSet:
     """Reference vectors at given inputs. An element or quaternion input farther from the
     group than rounding explains (``off_group``), or a point the reference rejects (a
     singular block, say), raises UserError naming ``where[i]`` (e.g. ``file:line``)."""
@@ -141,7 +144,7 @@ def given(case: Case, inputs: Sequence[np.ndarray], *, where: Sequence[str] | No
             "orthogonalise it first")
     samples = sampling.from_inputs(case, inputs)
     try:
-        return truth_set(samples, settings=settings(), **kwargs)
+        return truth_set(samples, settings=settings(digits), **kwargs)
     except ValueError:
         i, msg = _first_rejected(samples)
         place = where[i] if where is not None else f"point {i}"

@@ -84,6 +84,24 @@ def test_csv_and_npz_carry_the_same_as_jsonl(tmp_path, capsys):
         assert z["regime"][i].decode() == p["regime"] and z["status"][i] == 0
 
 
+def test_digits_zero_leaves_the_decimals_out_and_the_values_as_they_were(tmp_path, capsys):
+    """``--digits 0``: the same certified outputs, no decimal strings (what costs most for a
+    cheap op); the header says so; a digit count outside 0…200 is refused by name."""
+    args = ["SO3", "exp", "--n", 12, "--seed", 2, "--quiet", "--no-cache"]
+    assert _run(capsys, *args, "--out", tmp_path / "d.jsonl")[0] == 0
+    assert _run(capsys, *args, "--digits", 0, "--out", tmp_path / "n.jsonl")[0] == 0
+    head_d, with_digits = vectors.read_jsonl(tmp_path / "d.jsonl")
+    head_n, without = vectors.read_jsonl(tmp_path / "n.jsonl")
+    assert head_d["reference"]["decimal_digits"] == 32
+    assert head_n["reference"]["decimal_digits"] == 0
+    for p, q in zip(with_digits, without):
+        assert q["output"] == p["output"] and q["radius"] == p["radius"]
+        assert all(d is not None for d in p["output_decimal"])
+        assert q["output_decimal"] == [None] * 9
+    code, err = _run(capsys, *args, "--digits", -1, "--out", tmp_path / "x.jsonl")
+    assert code == 2 and "--digits -1" in err and not (tmp_path / "x.jsonl").exists()
+
+
 def test_float32_vectors_hold_float32_values(tmp_path, capsys):
     out = tmp_path / "v.jsonl"
     assert _run(capsys, "SO3", "exp", "--n", 12, "--dtype", "float32", "--out", out,

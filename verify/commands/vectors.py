@@ -32,6 +32,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="reference cache (default $LIEVERIFY_CACHE_DIR or ~/.cache/lieverify)")
     parser.add_argument("--no-cache", action="store_true", help="neither read nor write it")
     parser.add_argument("--workers", type=int, default=None, help="local processes")
+    parser.add_argument("--digits", type=int, default=32, metavar="N",
+                        help="significant digits of output_decimal, each certified (default "
+                             "32; 0: no decimals, which is most of the time of a cheap op)")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
@@ -44,8 +47,10 @@ def run(args: argparse.Namespace) -> int:
         raise UserError(f"--n {args.n}: expected at least 1 point")
     if args.workers is not None and args.workers < 1:
         raise UserError(f"--workers {args.workers}: expected at least 1 process")
+    if not 0 <= args.digits <= 200:
+        raise UserError(f"--digits {args.digits}: expected 0 (no decimals) to 200")
     kw = dict(cache_dir=args.cache_dir, use_cache=not args.no_cache, workers=args.workers,
-              progress=False if args.quiet else None)
+              progress=False if args.quiet else None, digits=args.digits)
     if args.inputs is not None:
         inputs, where = vectors.read_inputs(args.inputs, case)
         truth = vectors.given(case, inputs, where=where, **kw)
