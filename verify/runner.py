@@ -20,7 +20,7 @@ from verify import metrics
 from verify.errors import UserError
 from verify.sampling import inputs as sampling
 from verify.sampling.sampleset import Case, SampleSet
-from verify.truth import TruthSet, condition_numbers, sample_sets, truth_sets
+from verify.truth import SharedPool, TruthSet, condition_numbers, sample_sets, truth_sets
 from verify.verdict import defect
 from verify.verdict.budgets import BUDGETS, Budget  # noqa: F401
 from verify.verdict.budgets import budget as budget_named
@@ -240,6 +240,18 @@ def run(target: str, *, budget: str = "quick", groups: Sequence[str] | None = No
     regime's worst point. ``strict`` (the gate, check and the plugin): a requested group, op or
     dtype the target does not offer is a UserError (``check_offered``)."""
     b = budget_named(budget)
+    shared = SharedPool() if executor is None else None  # one pool for all the run's calls
+    executor = executor if shared is None else shared
+    try:
+        return _run(target, b, groups, ops, dtypes, seed, n, cache_dir, executor, python,
+                    timeout, progress, full_condition, strict)
+    finally:
+        if shared is not None:
+            shared.shutdown(cancel_futures=True)
+
+
+def _run(target, b, groups, ops, dtypes, seed, n, cache_dir, executor, python, timeout,
+         progress, full_condition, strict) -> Run:
     client = (WorkerClient(target, python=python, timeout=timeout) if python
               else WorkerClient.for_target(target, timeout=timeout))
     try:

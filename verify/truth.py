@@ -324,6 +324,31 @@ def truth_sets(sample_sets: Sequence[SampleSet], *, settings: Settings | None = 
                            pool, chunk_size, progress, compute, description)
 
 
+class SharedPool(Executor):
+    """One process pool for the many reference calls of a run (its values, each case's κ, the
+    refinement's new points), started on the first job too large for this process (a run that
+    finds everything in the cache starts none). Without it each of those calls made, forked and
+    warmed up a pool of its own: the quick gate of every operation forked 580 processes."""
+
+    def __init__(self, workers: int | None = None):
+        self._max_workers = workers or default_workers()
+        self._pool: ProcessPoolExecutor | None = None
+
+    @property
+    def started(self) -> bool:
+        return self._pool is not None
+
+    def submit(self, fn, /, *args, **kwargs):
+        if self._pool is None:
+            self._pool = process_pool(self._max_workers)
+        return self._pool.submit(fn, *args, **kwargs)
+
+    def shutdown(self, wait: bool = True, *, cancel_futures: bool = False) -> None:
+        if self._pool is not None:
+            self._pool.shutdown(wait=wait, cancel_futures=cancel_futures)
+            self._pool = None
+
+
 class _Pool:
     """The executor to use: the caller's, or a local process pool made only if needed."""
 
@@ -331,6 +356,9 @@ class _Pool:
         self.given, self.workers, self.made = executor, workers, None
 
     def get(self, total: int) -> Executor | None:
+        if isinstance(self.given, SharedPool) and not self.given.started \
+                and total <= SERIAL_LIMIT:
+            return None  # not worth starting the shared pool for
         if self.given is not None:
             return self.given
         if total <= SERIAL_LIMIT:

@@ -68,3 +68,34 @@ def test_dask_local_cluster():
         truths = tr.truth_sets(sets, executor=client.get_executor(), chunk_size=16,
                                use_cache=False, progress=False)
     _assert_equal_to_direct(sets, truths)
+
+
+def test_a_run_starts_one_shared_pool_from_cold_and_none_from_the_cache(tmp_path, monkeypatch):
+    """``runner.run`` without an executor: its reference values, κ and refinement share one
+    process pool, started on the first job too large for this process; a rerun that finds
+    everything in the cache starts none."""
+    from verify import runner
+
+    started = []
+    real = tr.process_pool
+
+    def counted(workers=None):
+        started.append(workers)
+        return real(workers)
+
+    monkeypatch.setattr(tr, "process_pool", counted)
+    cold = runner.run("careful", budget="quick", groups=["SO3", "SE3"], ops=["exp", "log"],
+                      cache_dir=tmp_path, progress=False)
+    assert len(started) == 1, started
+    warm = runner.run("careful", budget="quick", groups=["SO3", "SE3"], ops=["exp", "log"],
+                      cache_dir=tmp_path, progress=False)
+    assert len(started) == 1, started
+    for a, b in zip(cold.cases, warm.cases):
+        if a.truth is not None:
+            assert np.array_equal(a.truth.rounded, b.truth.rounded, equal_nan=True)
+            assert np.array_equal(a.outputs, b.outputs, equal_nan=True)
+    pool = tr.SharedPool(2)
+    assert not pool.started
+    assert pool.submit(sum, [1, 2]).result() == 3 and pool.started
+    pool.shutdown()
+    assert not pool.started
