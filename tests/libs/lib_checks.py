@@ -15,11 +15,11 @@ from __future__ import annotations
 import json
 import math
 import subprocess
-import sys
 from functools import partial
 
 import numpy as np
 import pytest
+from snippet_programs import programs_output  # noqa: F401  (the tests import it from here)
 from verdict_agreement import assert_gate_and_report_agree
 
 from reference.conventions import NOTE
@@ -73,28 +73,6 @@ def hex_rows(inputs):
 
 
 # --- the reproducer programs -----------------------------------------------------------------
-
-# Programs run in one interpreter (one library import for all): each source is executed in a
-# fresh namespace, and its one printed line is collected.
-RUN_SOURCES = """
-import contextlib, io, json, sys
-out = []
-for source in json.load(sys.stdin):
-    buf = io.StringIO()
-    with contextlib.redirect_stdout(buf):
-        exec(compile(source, "<snippet>", "exec"), {"__name__": "__main__"})
-    out.append(buf.getvalue().strip())
-print(json.dumps(out))
-"""
-
-
-def programs_output(sources, python=sys.executable, timeout=120, flags=()):
-    """What each of ``sources`` prints (a JSON list of hex floats), run with ``python``."""
-    done = subprocess.run([python, *flags, "-c", RUN_SOURCES], input=json.dumps(sources),
-                          capture_output=True, text=True, timeout=timeout, check=True)
-    return [np.array([float.fromhex(h) for h in json.loads(line)])
-            for line in json.loads(done.stdout)]
-
 
 def snippet_output(lib, python: str, group: str, op: str,
                    inputs: list[np.ndarray]) -> np.ndarray:

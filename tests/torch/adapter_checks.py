@@ -15,6 +15,7 @@ import sys
 
 import numpy as np
 import pytest
+import snippet_programs
 from verdict_agreement import assert_gate_and_report_agree
 
 from reference import ops as catalogue
@@ -114,27 +115,10 @@ def check_standard_run(name: str, expressions) -> None:
     assert_gate_and_report_agree(run, name)
 
 
-# Programs run in one interpreter (one torch import for all): each source is executed in a
-# fresh namespace, and its one printed line is collected.
-RUN_SOURCES = """
-import contextlib, io, json, sys
-out = []
-for source in json.load(sys.stdin):
-    buf = io.StringIO()
-    with contextlib.redirect_stdout(buf):
-        exec(compile(source, "<snippet>", "exec"), {"__name__": "__main__"})
-    out.append(buf.getvalue().strip())
-print(json.dumps(out))
-"""
-
-
 def programs_output(python: str, sources: list[str], timeout: int = 600) -> list[np.ndarray]:
-    """What each of ``sources`` prints (a JSON list of hex floats), run with ``python``."""
-    done = subprocess.run([python, "-c", RUN_SOURCES], input=json.dumps(sources),
-                          capture_output=True, text=True, timeout=timeout)
-    assert done.returncode == 0, done.stderr
-    return [np.array([float.fromhex(h) for h in json.loads(line)])
-            for line in json.loads(done.stdout)]
+    """What each of ``sources`` prints, run with ``python`` (the torch venv's) in one
+    interpreter: one torch import for all."""
+    return snippet_programs.programs_output(sources, python=python, timeout=timeout)
 
 
 def worker_rows(name: str, group: str, op: str, inputs: list[np.ndarray],
