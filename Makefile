@@ -6,7 +6,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: setup test lint report seed-claims derivations bench clean torch test-torch drivers accuracy-report report-torch check-report
+.PHONY: setup test lint report seed-claims derivations bench clean torch test-torch drivers accuracy-report report-torch check-report native
 
 setup: $(STAMP)
 
@@ -42,12 +42,17 @@ drivers: $(DRIVER_JOBS)
 $(DRIVER_JOBS): driver-%:
 	$(MAKE) -C verify/drivers/$*
 
+# The reference's C kernel (reference/precise/native: closed forms on Arb balls, a batch of
+# points per call), built against Debian's Arb for the venv's interpreter.
+native: setup
+	$(MAKE) -C reference/precise/native PY=$(abspath $(PY))
+
 # The Python set-up (mostly downloads) and the driver builds (compilers) run side by side.
 # Then the tests that compare float outputs with stored ones (marked `dispatch`) run again as
 # each lower x86-64 dispatch level runs them (numpy's SIMD loops, glibc's libm variants:
 # verify/dispatch.py), so that they hold on machines other than this one.
 test:
-	$(MAKE) -j2 lint drivers
+	$(MAKE) -j2 lint drivers native
 	$(PY) -m pytest --ignore=tests/benchmarks -q -n 2 --dist worksteal
 	@for level in $$($(PY) -m verify.dispatch --lower); do \
 	  echo "make test: the dispatch tests as an $$level machine runs them"; \
@@ -63,13 +68,13 @@ derivations: setup
 
 # The accuracy and speed report of the default targets: reports/report.{md,html,json},
 # reports/libs/<target>.md, reports/speed.md, reports/plots/ (`lieverify report`).
-accuracy-report: setup drivers
+accuracy-report: setup drivers native
 	$(VENV)/bin/lieverify report
 
 report: derivations seed-claims accuracy-report
 
 # Opt-in: the PyTorch libraries' report, reports/torch/.
-report-torch: torch drivers
+report-torch: torch drivers native
 	$(VENV)/bin/lieverify report --suite torch
 
 # Every finding of the committed reports reproduced by its snippet (make test runs one per
@@ -77,8 +82,9 @@ report-torch: torch drivers
 check-report: setup drivers
 	LIEVERIFY_REPRODUCE_ALL=1 $(PY) -m pytest tests/report/test_findings_reproduce.py -q
 
-bench: setup
+bench: setup native
 	$(PY) -m pytest tests/benchmarks --benchmark-only --benchmark-json=.benchmarks/latest.json -q
 
 clean:
 	rm -rf $(VENV) .venvs .pytest_cache .ruff_cache .benchmarks
+	$(MAKE) -C reference/precise/native clean

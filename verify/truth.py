@@ -390,6 +390,9 @@ def _truth_sets(sample_sets: Sequence[SampleSet], settings: Settings, cache_dir,
             todo.setdefault(s.content_hash, []).append(i)
     jobs = [sample_sets[idx[0]] for idx in todo.values()]
     total = sum(s.n for s in jobs)
+    if jobs and compute is None and not (isinstance(pool.given, SharedPool)
+                                         and pool.given.started):
+        _prepare(jobs)
     if jobs:
         computed = _compute(jobs, settings, pool.get(total), chunk_size, progress, compute,
                             total, description)
@@ -401,6 +404,16 @@ def _truth_sets(sample_sets: Sequence[SampleSet], settings: Settings, cache_dir,
                     sample_sets[i], ts.value_hi, ts.value_lo, ts.rounded, ts.radius, ts.status,
                     ts.prec, ts.branch_cut, ts.decimal, ts.reference_version, settings)
     return results  # type: ignore[return-value]
+
+
+def _prepare(jobs: Sequence[SampleSet]) -> None:
+    """The reference's C kernels of these jobs' ops (``reference.precise.native``), made here
+    before a pool forks from this process: each worker inherits them rather than translating
+    the same programs again (0.2 s an op, as long as a 20 000-point SO(3) Exp takes)."""
+    from reference.precise import native
+
+    for s in jobs:
+        native.kernel(s.case.group, s.case.op, s.case.convention)
 
 
 def _compute(jobs: list[SampleSet], settings: Settings, executor: Executor | None,

@@ -105,8 +105,10 @@ def validate(group: str, op: str, inputs: Sequence[np.ndarray],
 def evaluate(group: str, op: str, inputs: Sequence[np.ndarray],
              convention: Convention = NOTE, *, dtype: str = "float64",
              backend: str = "arb", rel_bound: float = 2.0**-80, max_prec: int = 4096,
-             decimal_digits: int = 0) -> Truth:
-    """Reference values of ``group.op`` at each of n points (see the module docstring)."""
+             decimal_digits: int = 0, native: bool = True) -> Truth:
+    """Reference values of ``group.op`` at each of n points (see the module docstring).
+    ``native``: run the op's closed form in C where ``reference.precise.native`` covers it
+    and is built (the same programs and certification; False: the Python path only)."""
     ops.op(group, op)
     if dtype not in ("float64", "float32"):
         raise ValueError(f"dtype {dtype!r}; expected 'float64' or 'float32'")
@@ -126,9 +128,14 @@ def evaluate(group: str, op: str, inputs: Sequence[np.ndarray],
     fn = module.OPS[op]
     from reference.precise.certify import run
 
+    kernel = None
+    if native:
+        from reference.precise.native import kernel as native_kernel
+
+        kernel = native_kernel(group, op, convention)
     return run(fn, arrays, n, ops.output_size(group, op, convention), convention,
                dtype=dtype, rel_bound=rel_bound, max_prec=max_prec,
-               decimal_digits=decimal_digits)
+               decimal_digits=decimal_digits, kernel=kernel)
 
 
 def condition_numbers(group: str, op: str, inputs: Sequence[np.ndarray],

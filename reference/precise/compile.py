@@ -48,6 +48,9 @@ class Program:
         self.variables = tuple(variables)
         self.constants: list[tuple[int, int]] = []
         self.lines: list[str] = []
+        self.steps: list[tuple[str, str, tuple[str, ...], int]] = []
+        """The lines as data, (slot, operation, argument slots, integer parameter): what
+        ``reference.precise.native`` translates into a tape of Arb calls."""
         self._cache: dict[tuple[type, int], list[Any]] = {}
         self._slots: dict[sp.Basic, str] = {v: f"v{i}" for i, v in enumerate(self.variables)}
         for symbols, group in steps:
@@ -65,9 +68,10 @@ class Program:
             self._slots[sym] = self._emit(sub)
         return [self._emit(e) for e in reduced]
 
-    def _push(self, code: str) -> str:
+    def _push(self, code: str, op: str, args: Sequence[str], param: int = 0) -> str:
         name = f"s{len(self.lines)}"
         self.lines.append(f"{name} = {code}")
+        self.steps.append((name, op, tuple(args), param))
         return name
 
     def _emit(self, e: sp.Basic) -> str:
@@ -89,37 +93,40 @@ class Program:
         if isinstance(e, (sp.Add, sp.Mul)):
             op = " + " if isinstance(e, sp.Add) else " * "
             # left to right, as a loop over the arguments would combine them
-            return self._push(op.join(self._emit(a) for a in e.args))
+            args = [self._emit(a) for a in e.args]
+            return self._push(op.join(args), "add" if op == " + " else "mul", args)
         if isinstance(e, sp.Pow):
             base, ex = e.args
             b = self._emit(base)
             if ex == sp.Rational(1, 2):
-                return self._push(f"{b}.sqrt()")
+                return self._push(f"{b}.sqrt()", "sqrt", [b])
             if ex == sp.Rational(-1, 2):
-                return self._push(f"{b}.rsqrt()")
+                return self._push(f"{b}.rsqrt()", "rsqrt", [b])
             if isinstance(ex, sp.Integer):
                 n = int(ex)
                 if n == 1:
                     return b
                 if n == -1:
-                    return self._push(f"1 / {b}")
+                    return self._push(f"1 / {b}", "inv", [b])
                 if n == 2:
-                    return self._push(f"{b} * {b}")
+                    return self._push(f"{b} * {b}", "mul", [b, b])
                 if n >= 0:
-                    return self._push(f"{b} ** {n}")
-                return self._push(f"1 / {b} ** {-n}")
-            return self._push(f"{b} ** {self._emit(ex)}")
+                    return self._push(f"{b} ** {n}", "pow", [b], n)
+                return self._push(f"1 / {b} ** {-n}", "invpow", [b], -n)
+            e_slot = self._emit(ex)
+            return self._push(f"{b} ** {e_slot}", "powx", [b, e_slot])
         if isinstance(e, (sp.sin, sp.cos)):
             a = self._emit(e.args[0])
             key = sp.Function("sin_cos")(e.args[0])
             if key not in self._slots:
-                self._slots[key] = self._push(f"{a}.sin_cos()")
+                self._slots[key] = self._push(f"{a}.sin_cos()", "sin_cos", [a])
             pair = self._slots[key]
-            return self._push(f"{pair}[{0 if isinstance(e, sp.sin) else 1}]")
+            k = 0 if isinstance(e, sp.sin) else 1
+            return self._push(f"{pair}[{k}]", "item", [pair], k)
         for fn, name in _FUNCTIONS.items():
             if isinstance(e, fn):
                 a = self._emit(e.args[0])
-                return self._push(f"{a}.{name}()")
+                return self._push(f"{a}.{name}()", name, [a])
         raise UnsupportedExpression(f"cannot compile {type(e).__name__}: {e}")
 
     def _compile(self) -> Callable[..., list[Any]]:
