@@ -35,19 +35,36 @@ if not native.available():
 
 R_MAX = 2.0**-6
 COVERED = sorted(native.COVERED)
-CONVENTIONS = {"S3": [NOTE, Convention(quaternion_order="xyzw")]}
+CONVENTIONS = {
+    "S3": [NOTE, Convention(quaternion_order="xyzw")],
+    "SE3": [NOTE, Convention(tangent_order="rho_phi"), Convention(rotation_form="quaternion"),
+            Convention(rotation_form="quaternion", quaternion_order="xyzw",
+                       tangent_order="rho_phi")],
+}
 
 
 def _edges() -> np.ndarray:
-    """Tangents where the kernel's choices change: θ = 0, subnormal, the series' edge, π, 2π."""
+    """Tangents where the kernel's choices change: θ = 0, subnormal, the series' edge, π, past
+    π, large θ."""
     u = np.array([0.48, -0.6, 0.64])  # a unit vector, exactly representable components' ratio
     thetas = [0.0, 5e-324, 1e-310, 1e-160, 1e-20, 1e-8,
               math.nextafter(R_MAX, 0), R_MAX, math.nextafter(R_MAX, 1), 0.02,
               math.nextafter(math.pi, 0), math.pi, math.nextafter(math.pi, 4), 3.0,
-              2 * math.pi - 1e-9, 2 * math.pi, 10.0, 1e3]
+              6.0, 10.0, 1e3]
+    # (not 2π itself: the inverse Jacobians' pole, uncertified after 4096 bits on both paths,
+    # a minute of the Python path's time for nothing the kernel does differently)
     rows = [t * u for t in thetas] + [[t, 0.0, 0.0] for t in thetas] + [[0.0, -t, 0.0]
                                                                        for t in thetas]
     return np.array(rows, dtype=np.float64)
+
+
+def _edge_inputs(group: str) -> np.ndarray:
+    """``_edges`` as tangents of ``group``: SE(3)'s with ρ = 0, a subnormal ρ and a generic ρ."""
+    phi = _edges()
+    if group != "SE3":
+        return phi
+    rhos = [np.zeros(3), np.array([5e-324, 0.0, -1e-300]), np.array([0.3, -1.7, 2.5])]
+    return np.concatenate([np.hstack([phi, np.tile(r, (len(phi), 1))]) for r in rhos])
 
 
 def _bits(x: np.ndarray) -> np.ndarray:
@@ -88,32 +105,34 @@ def _cases():
                          ids=lambda v: v.key() if isinstance(v, Convention) else str(v))
 def test_the_kernel_gives_the_python_paths_values_on_the_sampled_points(group, op, conv,
                                                                         dtype):
-    s = sample(Case(group, op, dtype, conv), 1500, 7)
+    s = sample(Case(group, op, dtype, conv), 600 if group == "SE3" else 1500, 7)
     assert differences(group, op, s.inputs, conv, dtype) == []
 
 
 @pytest.mark.parametrize("group,op", COVERED)
 def test_the_kernel_gives_the_python_paths_values_where_its_choices_change(group, op):
-    x = _edges()
+    x = _edge_inputs(group)
     assert differences(group, op, [x], NOTE, "float64") == []
     assert differences(group, op, [x.astype(np.float32)], NOTE, "float32") == []
 
 
-@pytest.mark.parametrize("group,op", [("SO3", "exp"), ("S3", "exp"), ("SO3", "jl_inv")])
+@pytest.mark.parametrize("group,op", [("SO3", "exp"), ("S3", "exp"), ("SO3", "jl_inv"),
+                                      ("SE3", "exp"), ("SE3", "jr")])
 def test_the_kernel_agrees_at_higher_precisions_and_in_decimals(group, op):
     """A tight relative bound forces every point through 256 … 1024 bits (longer series, the
     series' order prepared per round), and the decimals come from the kernel's balls."""
-    x = np.concatenate([_edges(), sample(Case(group, op, "float64", NOTE), 200, 3).inputs[0]])
+    x = np.concatenate([_edge_inputs(group),
+                        sample(Case(group, op, "float64", NOTE), 200, 3).inputs[0]])
     assert differences(group, op, [x], NOTE, "float64", rel_bound=2.0**-600,
                        decimal_digits=40) == []
 
 
 @settings(max_examples=60, deadline=None)
-@given(st.lists(st.floats(-1e3, 1e3, allow_subnormal=True), min_size=3, max_size=3),
+@given(st.lists(st.floats(-1e3, 1e3, allow_subnormal=True), min_size=6, max_size=6),
        st.sampled_from(COVERED))
-def test_the_kernel_agrees_at_any_tangent(phi, key):
+def test_the_kernel_agrees_at_any_tangent(tau, key):
     group, op = key
-    x = np.array([phi], dtype=np.float64)
+    x = np.array([tau[:6 if group == "SE3" else 3]], dtype=np.float64)
     assert differences(group, op, [x], NOTE, "float64") == []
 
 

@@ -14,7 +14,8 @@ floats leave a component open (a value on a rounding boundary, a ball too wide),
 goes back to the Python path for this precision (``certify.run``).
 
 ``kernel(group, op, convention)`` returns the ``Kernel`` of an op the tape covers, or None
-(the Python path): SO(3) exp, jl, jr, jl_inv, jr_inv and S³ exp. ``LIEVERIFY_NATIVE=0``
+(the Python path): SO(3) exp, jl, jr, jl_inv, jr_inv, S³ exp and SE(3) exp, jl, jr, jl_inv,
+jr_inv, V, V⁻¹ (every op that is one closed form of the tangent). ``LIEVERIFY_NATIVE=0``
 turns the tape off; ``available()`` says whether the module is built.
 """
 
@@ -251,16 +252,35 @@ class Kernel:
         return hi, lo, rad, exact.view(bool), text
 
 
-def _form_kernel(name: str, form, sizes=(3,), order: Sequence[int] | None = None) -> Kernel:
-    """A form of φ alone (``fused.entries``): θ = ‖φ‖, its coefficients, the form's program;
-    ``order`` permutes the outputs (a convention's layout)."""
+def _internal_slots(group: str, conv: Convention, size: int) -> list[int]:
+    """The input slot of each internal tangent component (``layout.tangent_in``)."""
+    from reference.precise.layout import tangent_perm
+
+    perm = tangent_perm(group, conv)
+    if perm is None:
+        return list(range(size))
+    slots = [0] * size
+    for slot, internal in enumerate(perm):
+        slots[internal] = slot
+    return slots
+
+
+def _form(tape: Tape, form, tangent: Sequence[int], sizes=(3,)) -> list[int]:
+    """A form's entries (row-major) at the internal tangent ``tangent`` (φ, then ρ), as
+    ``fused.entries``/``se3.closed_form``: θ = ‖φ‖, the form's coefficients at θ, its program."""
     from reference.precise import fused
     from reference.precise.formeval import coefficient_names
 
-    tape = Tape(3)
-    theta = tape.norm([0, 1, 2])
+    theta = tape.norm(tangent[:3])
     values = tape.coefficients(coefficient_names(form), theta)
-    outs = tape.program(fused.program(form, sizes), [0, 1, 2, *values])
+    used = tangent[:6] if fused.uses_rho(form) else tangent[:3]
+    return tape.program(fused.program(form, sizes), [*used, *values])
+
+
+def _form_kernel(name: str, form, sizes=(3,), order: Sequence[int] | None = None) -> Kernel:
+    """A form of φ alone: ``order`` permutes the outputs (a convention's layout)."""
+    tape = Tape(3)
+    outs = _form(tape, form, [0, 1, 2], sizes)
     if order is not None:
         outs = [outs[k] for k in order]
     return Kernel(name, tape, outs)
@@ -281,9 +301,53 @@ def _s3_exp(order: str) -> Kernel:
     return _form_kernel("S3.exp", sym.FORMS["exp"], (1, 3), perm)
 
 
-COVERED = {("SO3", op) for op in ("exp", "jl", "jr", "jl_inv", "jr_inv")} | {("S3", "exp")}
+@cache
+def _se3(op: str, tangent_order: str, rotation_form: str, quaternion_order: str) -> Kernel:
+    """SE(3) as ``reference.precise.se3``: exp = [Exp(φ), V(φ)ρ] (the rotation by SO(3)'s
+    form, or S³'s in the quaternion form), V and V⁻¹ flat, the Jacobians' 6×6 blocks in the
+    convention's tangent order (``layout.jacobian_out``)."""
+    from reference.precise.layout import tangent_perm
+    from reference.symbolic import s3 as s3sym
+    from reference.symbolic import se3 as sym
+    from reference.symbolic import so3 as so3sym
+    from reference.symbolic.forms import BlockForm
+
+    conv = Convention(tangent_order=tangent_order, rotation_form=rotation_form,
+                      quaternion_order=quaternion_order)
+    tape = Tape(6)
+    tau = _internal_slots("SE3", conv, 6)
+    if op == "exp":
+        v = _form(tape, sym.FORMS["V"], tau)
+        t = [tape._chain("add", [_product(tape, v[3 * i + j], tau[3 + j]) for j in range(3)],
+                         0) for i in range(3)]
+        if rotation_form == "quaternion":
+            q = _form(tape, s3sym.FORMS["exp"], tau, (1, 3))
+            if quaternion_order != "wxyz":
+                q = [q[1], q[2], q[3], q[0]]
+            return Kernel("SE3.exp", tape, [*q, *t])
+        r = _form(tape, so3sym.FORMS["exp"], tau)
+        zero, one = tape.constant(0, 1, 0), tape.constant(1, 1, 0)
+        rows = [[*r[3 * i:3 * i + 3], t[i]] for i in range(3)] + [[zero, zero, zero, one]]
+        return Kernel("SE3.exp", tape, [x for row in rows for x in row])
+    form = sym.FORMS[op]
+    sizes = sym.TANGENT_BLOCKS if isinstance(form, BlockForm) else (3,)
+    outs = _form(tape, form, tau, sizes)
+    perm = tangent_perm("SE3", conv)
+    if op not in ("V", "V_inv") and perm is not None:
+        outs = [outs[perm[i] * 6 + perm[j]] for i in range(6) for j in range(6)]
+    return Kernel(f"SE3.{op}", tape, outs)
+
+
+def _product(tape: Tape, a: int, b: int) -> int:
+    out = tape.new()
+    tape.emit("mul", out, a, b)
+    return out
+
+
+COVERED = ({("SO3", op) for op in ("exp", "jl", "jr", "jl_inv", "jr_inv")} | {("S3", "exp")}
+           | {("SE3", op) for op in ("exp", "jl", "jr", "jl_inv", "jr_inv", "V", "V_inv")})
 """The ops whose Arb path is exactly a tape (``reference.precise.so3._form_op``,
-``s3.exp``): the rest run on the Python path."""
+``s3.exp``, ``se3.exp`` and ``se3._form_op``): the rest run on the Python path."""
 
 
 def kernel(group: str, op: str, convention: Convention) -> Kernel | None:
@@ -292,4 +356,7 @@ def kernel(group: str, op: str, convention: Convention) -> Kernel | None:
         return None
     if group == "S3":
         return _s3_exp(convention.quaternion_order)
+    if group == "SE3":
+        return _se3(op, convention.tangent_order, convention.rotation_form,
+                    convention.quaternion_order)
     return _so3(op)
