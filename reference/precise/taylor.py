@@ -69,9 +69,23 @@ def cauchy_bound(name: str) -> arb:
         ctx.prec = saved
 
 
-@cache
-def _rationals(name: str, order: int) -> tuple[sp.Rational, ...]:
-    return tuple(co.taylor(name, order))
+_EXPANDED: dict[str, tuple[sp.Rational, ...]] = {}
+
+
+def _rationals(name: str, order: int, bits: int | None = None) -> tuple[sp.Rational, ...]:
+    """c_0..c_order of ``name``'s exact series: a prefix of the longest expansion made so far,
+    which grows at least twofold (up to what ``bits`` can need at R_MAX) when a longer one is
+    asked for. The orders asked for climb with the precision and the point (16, 32, 48 … 336
+    for Sim(3)'s log_R as points go to 2048 bits); expanded afresh each time they cost 5.4 s of
+    exact arithmetic for that one coefficient, 5 s more than the longest alone. The prefix of a
+    longer exact expansion is the shorter one."""
+    have = _EXPANDED.get(name)
+    if have is None or len(have) <= order:
+        grow = order if have is None else max(order, 2 * (len(have) - 1))
+        if bits is not None:
+            grow = min(grow, max(order, terms_needed(bits + 8)))
+        have = _EXPANDED[name] = tuple(co.taylor(name, grow))
+    return have[:order + 1]
 
 
 def terms_needed(bits: int) -> int:
@@ -87,7 +101,7 @@ def _prepared(name: str, bits: int, order: int) -> tuple[list[arb], bool, arb]:
     key = (name, bits, order)
     cached = _COEFFS.get(key)
     if cached is None:
-        rationals = _rationals(name, order)
+        rationals = _rationals(name, order, bits)
         even = all(c == 0 for c in rationals[1::2])
         cached = ([arb(int(c.p)) / int(c.q) for c in rationals], even, cauchy_bound(name))
         _COEFFS[key] = cached

@@ -221,7 +221,7 @@ class Kernel:
         order = taylor.order_for(bits, log_r)
         data = []
         for name in self.tape.series:
-            rationals = taylor._rationals(name, order)
+            rationals = taylor._rationals(name, order, bits)
             even = all(c == 0 for c in rationals[1::2])
             m = math.nextafter(float(taylor.cauchy_bound(name)), math.inf)
             data.append((even, m, [f"{int(c.p)}/{int(c.q)}" for c in rationals]))
