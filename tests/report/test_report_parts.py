@@ -113,3 +113,24 @@ def test_speed_repeats_in_the_worker_where_it_offers_it(monkeypatch):
     for e in entries:
         assert e["timer"] == "worker" and e["batch_n"] == 64 and e["batch_spread"] >= 0
     assert set(with_repeat) == set(without)
+
+
+def test_speed_ratios_to_the_exemplary_and_to_scipy_are_per_case():
+    """vs_exemplary and vs_scipy: time per point over that target's for the same group, op
+    and dtype; none where that target did not time the case."""
+    def entry(target, op, dtype, batch_s, n=100):
+        return {"target": target, "group": "SO3", "op": op, "dtype": dtype,
+                "batch_s": batch_s, "batch_n": n}
+
+    entries = [entry("exemplary", "exp", "float64", 1.0), entry("scipy", "exp", "float64", 2.0),
+               entry("eigen", "exp", "float64", 3.0, n=50), entry("eigen", "exp", "float32", 1.0),
+               entry("exemplary", "exp", "float32", 4.0), {"target": "eigen", "group": "SO3",
+                                                           "op": "log", "dtype": "float64",
+                                                           "error": "crashed"}]
+    for key, name in (("vs_exemplary", "exemplary"), ("vs_scipy", "scipy")):
+        timing._relative_to(entries, name, key)
+    ex, sp, eig, eig32, ex32, failed = entries
+    assert ex["vs_scipy"] == 0.5 and sp["vs_exemplary"] == 2.0 and ex["vs_exemplary"] == 1.0
+    assert eig["vs_exemplary"] == 6.0 and eig["vs_scipy"] == 3.0  # 3 s / 50 points
+    assert eig32["vs_exemplary"] == 0.25 and "vs_scipy" not in eig32  # scipy: float64 only
+    assert "vs_exemplary" not in failed and "vs_scipy" not in failed

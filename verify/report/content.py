@@ -264,17 +264,17 @@ def speed_blocks(speed: dict, image: str | None) -> list:
         for e in es:
             if "error" in e:
                 rows.append((d.Cell(f"{e['group']}.{e['op']}"), d.Cell(e["dtype"]),
-                             d.Cell(f"failed: {e['error']}", "fail"), *[d.Cell("")] * 6))
+                             d.Cell(f"failed: {e['error']}", "fail"), *[d.Cell("")] * 7))
                 continue
             rows.append((d.Cell(f"{e['group']}.{e['op']}"), d.Cell(e["dtype"]),
                          d.Cell(num(e["latency_s"] * 1e6)), d.Cell(str(e["batch_n"])),
                          d.Cell(num(e["points_per_s"] / 1e6) if e.get("points_per_s")
                                 else "–"),
                          d.Cell(_percent(e.get("batch_spread"))),
-                         d.Cell(num(e.get("vs_exemplary"))), d.Cell(num(e.get("vs_copy"))),
-                         d.Cell(e.get("timer", ""))))
+                         d.Cell(num(e.get("vs_exemplary"))), d.Cell(num(e.get("vs_scipy"))),
+                         d.Cell(num(e.get("vs_copy"))), d.Cell(e.get("timer", ""))))
         out.append(d.Heading(2, f"`{t}`"))
         out.append(d.Table(("op", "dtype", "latency (µs)", "batch n", "Mpoints/s", "spread",
-                            "× exemplary", "× copy", "timer"), tuple(rows),
-                           align="llrrrrrrl"))
+                            "× exemplary", "× scipy", "× copy", "timer"), tuple(rows),
+                           align="llrrrrrrrl"))
     return out

@@ -10,8 +10,9 @@ Per target, group.op and dtype (the cases its accuracy run measured):
   than ``BATCH_SECONDS`` (a per-element library), as many as fit in it, with the count
   recorded; the median of ``BATCH_REPEATS`` calls;
 - beside them, the exemplary implementation's figure for the same case (``vs_exemplary``,
-  time per point relative to it) and a plain numpy copy of as many bytes as the batch's inputs
-  and output (``vs_copy``: how many memory copies of the data the computation costs).
+  time per point relative to it), scipy's (``vs_scipy``, where the scipy target measured the
+  case: the yardstick of a Python user) and a plain numpy copy of as many bytes as the batch's
+  inputs and output (``vs_copy``: how many memory copies of the data the computation costs).
 
 Inputs are the accuracy run's sample points, repeated up to the batch size. Timings depend on
 the machine and its load: they are reported with the machine, never in the accuracy report.
@@ -41,7 +42,8 @@ METHOD = (f"latency: 1 point per call, median of {LATENCY_REPEATS} calls; throug
           f"each; times are the "
           f"target's compute time as its worker reports it; vs_copy: batch time / time of a "
           f"numpy copy of the batch's input and output bytes (median of {COPY_REPEATS}); "
-          f"vs_exemplary: time per point / the exemplary implementation's")
+          f"vs_exemplary: time per point / the exemplary implementation's; vs_scipy: time "
+          f"per point / scipy's, where the scipy target measured the case")
 
 
 def _tile(inputs, n: int):
@@ -157,15 +159,21 @@ def measure(measured_list, *, progress: bool | None = None, log=None) -> dict:
             log(f"speed: {m.spec.name}: {len(per_target[-1]['entries'])} cases timed in "
                 f"{time.monotonic() - start:.1f} s")
     entries = [e for t in per_target for e in t["entries"]]
-    floor = {(e["group"], e["op"], e["dtype"]): e for e in entries
-             if e["target"] == "exemplary" and "batch_s" in e}
-    for e in entries:
-        f = floor.get((e["group"], e["op"], e["dtype"]))
-        if f is not None and "batch_s" in e:
-            e["vs_exemplary"] = (e["batch_s"] / e["batch_n"]) / (f["batch_s"] / f["batch_n"])
+    for key, name in (("vs_exemplary", "exemplary"), ("vs_scipy", "scipy")):
+        _relative_to(entries, name, key)
     errors = {t["target"]: t["error"] for t in per_target if t.get("error")}
     return {"machine": machine(), "method": METHOD, "entries": entries,
             "errors": errors, "load_average": load}
+
+
+def _relative_to(entries: list[dict], target: str, key: str) -> None:
+    """``key`` of every timed entry: its time per point over ``target``'s for the same case."""
+    base = {(e["group"], e["op"], e["dtype"]): e for e in entries
+            if e["target"] == target and "batch_s" in e}
+    for e in entries:
+        f = base.get((e["group"], e["op"], e["dtype"]))
+        if f is not None and "batch_s" in e:
+            e[key] = (e["batch_s"] / e["batch_n"]) / (f["batch_s"] / f["batch_n"])
 
 
 def _load():
