@@ -28,13 +28,57 @@ def norm3(v: np.ndarray) -> np.ndarray:
 _SPLIT = {"float64": 2.0**27 + 1, "float32": 2.0**12 + 1}
 
 
+def scratch(rows: int, like: np.ndarray) -> np.ndarray:
+    """``rows`` contiguous work vectors of len(like) in its dtype, as one allocation.
+
+    A batch op of a few dozen numpy steps otherwise allocates a fresh array per step: at 10⁵
+    points each is 0.8 MB, which the allocator maps afresh and the kernel faults in page by
+    page, and that cost 5–10× the arithmetic (``tests/benchmarks/test_exemplary_bench.py``).
+    One block of several megabytes is mapped once (numpy asks for huge pages from 4 MB) and the
+    steps write into its rows with ``out=``."""
+    return np.empty((rows, like.shape[0]), dtype=like.dtype)
+
+
+def columns(v: np.ndarray, rows: np.ndarray | None = None) -> np.ndarray:
+    """The columns of a batch (n, k) as k contiguous rows (into ``rows`` when given): a strided
+    column costs every later step on it half as much again."""
+    out = np.empty((v.shape[1], v.shape[0]), dtype=v.dtype) if rows is None else rows
+    np.copyto(out, v.T)
+    return out
+
+
+def _two_square_into(a, p, e, t, u):
+    """a² = p + e exactly (Dekker's product, no FMA needed), into p and e; t, u are work."""
+    np.multiply(a, _SPLIT[a.dtype.name], out=t)
+    np.subtract(t, a, out=u)
+    ah = np.subtract(t, u, out=t)
+    al = np.subtract(a, ah, out=u)
+    np.multiply(a, a, out=p)
+    np.multiply(ah, ah, out=e)
+    np.subtract(e, p, out=e)
+    np.multiply(ah, al, out=ah)
+    ah *= 2
+    e += ah
+    np.multiply(al, al, out=al)
+    e += al
+
+
 def _two_square(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """a² = p + e exactly (Dekker's product, no FMA needed)."""
-    c = a * _SPLIT[a.dtype.name]
-    ah = c - (c - a)
-    al = a - ah
-    p = a * a
-    return p, ((ah * ah - p) + 2 * (ah * al)) + al * al
+    w = scratch(4, a)
+    _two_square_into(a, w[0], w[1], w[2], w[3])
+    return w[0], w[1]
+
+
+def _two_sum_into(a, b, s, f, t, u):
+    """a + b = s + f exactly (Knuth's two-sum), into s and f (s may be a); t, u are work."""
+    np.add(a, b, out=t)                    # s
+    bb = np.subtract(t, a, out=f)          # bb = s − a
+    np.subtract(t, bb, out=u)              # s − bb
+    np.subtract(a, u, out=u)               # a − (s − bb)
+    np.subtract(b, bb, out=f)              # b − bb
+    np.add(u, f, out=f)
+    np.copyto(s, t)
 
 
 def _two_sum(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -47,18 +91,36 @@ def norm3_split(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(θ, δ) with θ = fl(‖v‖) and θ + δ = ‖v‖ to about eps²: the rounding of θ itself costs
     up to θ·eps/2 in every function of θ, which at θ near 2π is more than an eps of the result.
     Where the squares underflow (subnormal φ) θ comes out 0: every coefficient there equals its
-    value at 0 to well within rounding, so only callers that need θ itself use ``norm3``."""
-    p0, e0 = _two_square(v[:, 0])
-    p1, e1 = _two_square(v[:, 1])
-    p2, e2 = _two_square(v[:, 2])
-    s, f1 = _two_sum(p0, p1)
-    s, f2 = _two_sum(s, p2)
-    err = ((e0 + e1) + (e2 + f1)) + f2
+    value at 0 to well within rounding, so only callers that need θ itself use ``norm3``.
+
+    The steps are those of ``_two_square`` and ``_two_sum`` in the same order, written into the
+    rows of one block (``scratch``); θ and δ are two of its rows."""
+    w = scratch(12, v)
+    x = columns(v, w[:3])
+    p, e, t, u = w[3:6], w[6:9], w[9], w[10]
+    for i in range(3):
+        _two_square_into(x[i], p[i], e[i], t, u)
+    f1, f2 = x[0], x[1]                    # the components are no longer needed
+    s = p[0]
+    _two_sum_into(p[0], p[1], s, f1, t, u)
+    _two_sum_into(s, p[2], s, f2, t, u)
+    err = e[0]
+    err += e[1]
+    e[2] += f1
+    err += e[2]
+    err += f2                              # ((e0 + e1) + (e2 + f1)) + f2
+    theta, delta = w[11], w[0]
     with np.errstate(invalid="ignore", divide="ignore"):
-        theta = np.sqrt(s)
-        t2, te = _two_square(theta)
-        delta = ((s - t2) - te + err) / (2 * theta)
-    return theta, np.where(theta > 0, delta, 0).astype(v.dtype)
+        np.sqrt(s, out=theta)
+        t2, te = p[1], p[2]
+        _two_square_into(theta, t2, te, t, u)
+        np.subtract(s, t2, out=delta)
+        delta -= te
+        delta += err
+        np.multiply(theta, 2, out=t)
+        delta /= t                         # ((s − t²) − te + err) / (2θ)
+    np.copyto(delta, 0, where=np.logical_not(theta > 0))
+    return theta, delta
 
 
 def _two_product(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
