@@ -182,6 +182,22 @@ def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return out
 
 
+_BITS = {"float64": np.int64, "float32": np.int32}
+
+
+def select_into(mask: np.ndarray, a: np.ndarray, out: np.ndarray, work: np.ndarray) -> None:
+    """out ← where(mask, a, out), by the bits (out ^= (a ^ out) & −mask): ``np.where`` and
+    masked copies branch per element, and on a mask with no pattern (a random axis picks the
+    diagonal form) the mispredictions cost 15× this. ``work`` is a row of the same size."""
+    bits = _BITS[out.dtype.name]
+    m = work.view(bits)
+    np.copyto(m, mask)
+    np.negative(m, out=m)
+    d = np.bitwise_xor(a.view(bits), out.view(bits))
+    d &= m
+    np.bitwise_xor(out.view(bits), d, out=out.view(bits))
+
+
 def polynomial_in_phi(phi: np.ndarray, c0, c1, c2, outer=None,
                       out: np.ndarray | None = None) -> np.ndarray:
     """c0·I + c1·Φ + c2·Φ² (Φ = φ^), row-major (n, 9); c0 and c1 may be scalars.
@@ -191,22 +207,39 @@ def polynomial_in_phi(phi: np.ndarray, c0, c1, c2, outer=None,
     of θ² is taken as outer + c2 φ_i² instead, so the c2 term on the diagonal never exceeds
     c2θ²/2 (near θ = π, c2(φ_j² + φ_k²) reaches 2 and carries the rounding of c2 twice over).
     ``out``, an (n, 3, 3) array (a view into a larger element, say), receives the matrix.
+
+    The entries are formed from contiguous rows of one block (``scratch``) and written into
+    the matrix as they come: the same operations, one at a time, as on the columns of φ.
     """
-    x, y, z = phi[:, 0], phi[:, 1], phi[:, 2]
-    xx, yy, zz = x * x, y * y, z * z
-    bxy, bxz, byz = c2 * (x * y), c2 * (x * z), c2 * (y * z)
-    ax, ay, az = c1 * x, c1 * y, c1 * z
+    w = scratch(9, phi)
+    x, y, z = columns(phi, w[:3])
+    squares = w[3:6]
+    np.multiply(x, x, out=squares[0])
+    np.multiply(y, y, out=squares[1])
+    np.multiply(z, z, out=squares[2])
+    t, u = w[6], w[7]
     m = np.empty((phi.shape[0], 3, 3), dtype=phi.dtype) if out is None else out
-    for i, (sq, rest) in enumerate(((xx, yy + zz), (yy, xx + zz), (zz, xx + yy))):
-        m[:, i, i] = c0 - c2 * rest
+    for i, (j, k) in enumerate(((1, 2), (0, 2), (0, 1))):
+        rest = np.add(squares[j], squares[k], out=t)
         if outer is not None:
-            m[:, i, i] = np.where(sq < rest, outer + c2 * sq, m[:, i, i])
-    m[:, 0, 1] = bxy - az
-    m[:, 0, 2] = bxz + ay
-    m[:, 1, 0] = bxy + az
-    m[:, 1, 2] = byz - ax
-    m[:, 2, 0] = bxz - ay
-    m[:, 2, 1] = byz + ax
+            # outer + c2 φ_i² where φ_i² < the rest, else c0 − c2·rest
+            mask = squares[i] < rest
+        np.multiply(c2, rest, out=t)
+        ii = np.subtract(c0, t, out=t)
+        if outer is not None:
+            np.multiply(c2, squares[i], out=u)
+            u += outer
+            select_into(mask, u, ii, w[8])
+        m[:, i, i] = ii
+    # the pairs c2·(ab) ± c1·c at (plus, minus): m10, m01 from xy and z; m02, m20 from xz
+    # and y; m21, m12 from yz and x
+    for a, b, c, plus, minus in ((x, y, z, (1, 0), (0, 1)), (x, z, y, (0, 2), (2, 0)),
+                                 (y, z, x, (2, 1), (1, 2))):
+        np.multiply(a, b, out=t)
+        t *= c2
+        np.multiply(c1, c, out=u)
+        np.add(t, u, out=m[:, plus[0], plus[1]])
+        np.subtract(t, u, out=m[:, minus[0], minus[1]])
     return m.reshape(-1, 9) if out is None else out
 
 

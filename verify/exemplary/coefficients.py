@@ -207,10 +207,17 @@ def evaluate_at(names, theta: np.ndarray, delta: np.ndarray) -> list[np.ndarray]
     big = theta >= SLOPE_FROM
     if not big.any():
         return [v[n] for n in names]
-    inv = np.divide(1, theta, out=np.zeros_like(theta), where=big)
+    # 1/θ and δ where big, 0 elsewhere (a product with the mask: no per-element branch)
+    inv = np.divide(big, np.maximum(theta, SLOPE_FROM / 2))
+    step = np.multiply(delta, big)
     slopes = _slopes(names, theta, v, inv)
-    step = np.where(big, delta, 0)
-    return [v[n] + slopes[n] * step for n in names]
+    out = []
+    for n in names:
+        term = slopes[n]
+        term *= step
+        term += v[n]
+        out.append(term)
+    return out
 
 
 def horner(coefficients, x: np.ndarray) -> np.ndarray:
@@ -265,15 +272,32 @@ def evaluate(name: str, theta: np.ndarray) -> np.ndarray:
     """f(θ) for θ ≥ 0, in the dtype of ``theta``, by the rule in force."""
     series, switch, closed = _rule(name, theta.dtype.name)
     small = theta < switch
-    if small.all():
+    count = np.count_nonzero(small)
+    if count == small.size:
         return horner(series, theta * theta)
-    if not small.any():
+    if count == 0:
         return closed(theta)
+    if count <= small.size // FEW:
+        return _closed_then_series(series, closed, theta, small)
     out = np.empty_like(theta)
     ts = theta[small]
     out[small] = horner(series, ts * ts)
     big = ~small
     out[big] = closed(theta[big])
+    return out
+
+
+FEW = 8
+"""Where at most 1/FEW of the points are below the switch, the closed form is evaluated at all
+points and the few overwritten by the series (the same values): picking out the many above
+the switch would copy them twice."""
+
+
+def _closed_then_series(series, closed, theta: np.ndarray, small: np.ndarray) -> np.ndarray:
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        out = closed(theta)              # 0/0 at θ = 0, overwritten below
+    ts = theta[small]
+    out[small] = horner(series, ts * ts)
     return out
 
 

@@ -32,7 +32,9 @@ def angle(phi: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     it the rounding of θ alone costs up to θ·eps/2 (2.7 eps in R near θ = 2π).
     """
     theta, delta = rot.norm3_split(phi)
-    inv = np.divide(1, theta, out=np.zeros_like(theta), where=theta > 0)
+    with np.errstate(divide="ignore"):
+        inv = np.divide(1, theta)
+    np.copyto(inv, 0, where=np.logical_not(theta > 0))   # a few points, if any
     return theta, delta, inv
 
 
