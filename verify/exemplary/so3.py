@@ -56,33 +56,39 @@ def cosine(theta: np.ndarray, delta: np.ndarray, a: np.ndarray) -> np.ndarray:
 
 
 def log_with_angle(r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(φ, θ): the principal Log of R and its angle (callers reuse θ for their coefficients)."""
+    """(φ, θ): the principal Log of R and its angle (callers reuse θ for their coefficients).
+
+    φ = (θ/‖w‖) w is formed at every point and overwritten where cos θ < 0 (``_log_near_pi``):
+    picking out the points with cos θ ≥ 0 first copied most of the batch twice."""
     w = np.empty((r.shape[0], 3), dtype=r.dtype)
-    w[:, 0] = (r[:, 7] - r[:, 5]) / 2
-    w[:, 1] = (r[:, 2] - r[:, 6]) / 2
-    w[:, 2] = (r[:, 3] - r[:, 1]) / 2
+    np.subtract(r[:, 7], r[:, 5], out=w[:, 0])
+    np.subtract(r[:, 2], r[:, 6], out=w[:, 1])
+    np.subtract(r[:, 3], r[:, 1], out=w[:, 2])
+    w /= 2
     s = rot.norm3(w)
-    c = (r[:, 0] + r[:, 4] + r[:, 8] - 1) / 2
+    c = r[:, 0] + r[:, 4]
+    c += r[:, 8]
+    c -= 1
+    c /= 2
     theta = wide.arctan2(s, c)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        k = np.divide(theta, s)
+    np.copyto(k, 1, where=np.logical_not(s > 0))          # θ/‖w‖ → 1 at w = 0 (θ = 0)
+    phi = np.multiply(w, k[:, None])
     far = c < 0
-    phi = np.empty_like(w)
-    near = ~far
-    if near.any():
-        sn, tn = s[near], theta[near]
-        k = np.divide(tn, sn, out=np.ones_like(tn), where=sn > 0)
-        phi[near] = k[:, None] * w[near]
     if far.any():
         phi[far] = _log_near_pi(r[far], c[far], theta[far], w[far])
     return phi, theta
 
 
 def _log_near_pi(r, c, theta, w):
+    """The axis from the symmetric part's column through its largest diagonal entry (see the
+    module docstring); only that column of (R + Rᵀ)/2 is formed."""
     m = r.reshape(-1, 3, 3)
-    sym = (m + m.transpose(0, 2, 1)) / 2
     diag = np.stack([r[:, 0], r[:, 4], r[:, 8]], axis=1) - c[:, None]
     k = np.argmax(diag, axis=1)
     idx = np.arange(r.shape[0])
-    column = sym[idx, :, k]
+    column = (m[idx, :, k] + m[idx, k, :]) / 2
     column[idx, k] = diag[idx, k]
     u = column / np.sqrt(diag[idx, k] * (1 - c))[:, None]
     sign = np.where(np.sum(u * w, axis=1) < 0, -1, 1).astype(r.dtype)
