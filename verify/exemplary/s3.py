@@ -26,8 +26,16 @@ def exp(phi: np.ndarray) -> np.ndarray:
     cos = wide.cos(half)
     # the rounding of θ corrected to first order: cos′ = −sin h = −hA, A′ = (cos h − A)/h
     q = np.empty((phi.shape[0], 4), dtype=phi.dtype)
-    q[:, 0] = cos - dh * (half * a)
-    q[:, 1:] = ((a + (dh * 2 * inv) * (cos - a)) / 2)[:, None] * phi
+    t = np.multiply(half, a)
+    t *= dh
+    np.subtract(cos, t, out=q[:, 0])            # cos − dh (h A)
+    k = np.subtract(cos, a, out=cos)
+    np.multiply(dh, 2, out=t)
+    t *= inv
+    k *= t
+    k += a
+    k /= 2                                      # (A + (2 dh/θ)(cos − A))/2
+    np.multiply(k[:, None], phi, out=q[:, 1:])
     return q
 
 
