@@ -49,7 +49,7 @@ def exp(tau: np.ndarray) -> np.ndarray:
     phi, rho = tau[:, :3], tau[:, 3:]
     theta, delta, _ = so3.angle(phi)
     a, b, c = evaluate_at(("A", "B", "C"), theta, delta)
-    out = np.zeros((tau.shape[0], 4, 4), dtype=tau.dtype)
+    out = np.empty((tau.shape[0], 4, 4), dtype=tau.dtype)
     rot.polynomial_in_phi(phi, 1, a, b, outer=so3.cosine(theta, delta, a), out=out[:, :3, :3])
     pr = rot.cross(phi, rho)
     along = rot.dot3(phi, rho)
@@ -57,7 +57,13 @@ def exp(tau: np.ndarray) -> np.ndarray:
     far = theta > SINGULAR_FROM
     if far.any():
         along[far] = rot.dot3_accurate(phi[far], rho[far])
-    out[:, :3, 3] = a[:, None] * rho + b[:, None] * pr + (c * along)[:, None] * phi
+    t = np.multiply(rho, a[:, None])
+    pr *= b[:, None]
+    t += pr
+    along *= c
+    t += np.multiply(phi, along[:, None], out=pr)   # Aρ + B φ×ρ + (C φ·ρ) φ
+    out[:, :3, 3] = t
+    out[:, 3, :3] = 0
     out[:, 3, 3] = 1
     return out.reshape(-1, 16)
 
@@ -69,7 +75,11 @@ def log(x: np.ndarray) -> np.ndarray:
     pt = rot.cross(phi, t)
     out = np.empty((x.shape[0], 6), dtype=x.dtype)
     out[:, :3] = phi
-    out[:, 3:] = t - pt / 2 + d[:, None] * rot.cross(phi, pt)
+    ppt = rot.cross(phi, pt)
+    ppt *= d[:, None]
+    pt /= 2
+    rho = np.subtract(t, pt, out=out[:, 3:])
+    rho += ppt                                     # t − ½ φ×t + D φ×(φ×t)
     return out
 
 
