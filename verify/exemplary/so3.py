@@ -85,14 +85,27 @@ def _log_near_pi(r, c, theta, w):
     """The axis from the symmetric part's column through its largest diagonal entry (see the
     module docstring); only that column of (R + Rᵀ)/2 is formed."""
     m = r.reshape(-1, 3, 3)
-    diag = np.stack([r[:, 0], r[:, 4], r[:, 8]], axis=1) - c[:, None]
-    k = np.argmax(diag, axis=1)
+    diag = r[:, ::4] - c[:, None]                  # R_ii − cos θ
+    k = _first_largest(diag)
     idx = np.arange(r.shape[0])
     column = (m[idx, :, k] + m[idx, k, :]) / 2
     column[idx, k] = diag[idx, k]
     u = column / np.sqrt(diag[idx, k] * (1 - c))[:, None]
-    sign = np.where(np.sum(u * w, axis=1) < 0, -1, 1).astype(r.dtype)
+    along = (u[:, 0] * w[:, 0] + u[:, 1] * w[:, 1]) + u[:, 2] * w[:, 2]     # u·w
+    sign = np.where(along < 0, -1, 1).astype(r.dtype)
     return (sign * theta)[:, None] * u
+
+
+def _first_largest(d: np.ndarray) -> np.ndarray:
+    """``argmax(d, axis=1)`` of an (n, 3) batch by two comparisons (argmax along a row of
+    three costs as much as the whole axis construction); argmax itself where a NaN is present
+    (it picks the NaN)."""
+    if np.isnan(d).any():
+        return np.argmax(d, axis=1)
+    d0, d1, d2 = d[:, 0], d[:, 1], d[:, 2]
+    not_first = (d0 < d1) | (d0 < d2)              # 0 unless something beats d0
+    later = 2 - (d1 >= d2).astype(np.intp)        # the first largest of d1, d2
+    return later * not_first
 
 
 def log(r: np.ndarray) -> np.ndarray:
