@@ -1,7 +1,10 @@
 """Shared pieces of the rotation groups: norms without underflow, I + aΦ + bΦ², cofactors.
 
 Arrays are batched: a vector batch is (n, 3), a matrix batch (n, 9) row-major, as in
-``reference.ops``. Everything computes in the dtype of its input.
+``reference.ops``. Everything computes in the dtype of its input. The long chains (θ and its
+rounding error, I + aΦ + bΦ²) write their steps into the rows of one work block (``scratch``,
+``columns``) and pick between two forms by the bits (``select_into``): the same operations in
+the same order as written out, without a fresh array per step or a branch per element.
 """
 
 from __future__ import annotations
@@ -33,8 +36,8 @@ def scratch(rows: int, like: np.ndarray) -> np.ndarray:
 
     A batch op of a few dozen numpy steps otherwise allocates a fresh array per step: at 10⁵
     points each is 0.8 MB, which the allocator maps afresh and the kernel faults in page by
-    page, and that cost 5–10× the arithmetic (``tests/benchmarks/test_exemplary_bench.py``).
-    One block of several megabytes is mapped once (numpy asks for huge pages from 4 MB) and the
+    page (``norm3_split`` took 9.5 ms so at 10⁵ points in float64, 2.0 ms in one block). One
+    block of several megabytes is mapped once (numpy asks for huge pages from 4 MB) and the
     steps write into its rows with ``out=``."""
     return np.empty((rows, like.shape[0]), dtype=like.dtype)
 
