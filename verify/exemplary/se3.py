@@ -47,7 +47,7 @@ def _element(r: np.ndarray, t: np.ndarray) -> np.ndarray:
 
 def exp(tau: np.ndarray) -> np.ndarray:
     phi, rho = tau[:, :3], tau[:, 3:]
-    theta, delta, _ = so3.angle(phi)
+    theta, delta = rot.norm3_split(phi)             # ``so3.angle`` without 1/θ
     a, b, c = evaluate_at(("A", "B", "C"), theta, delta)
     out = np.empty((tau.shape[0], 4, 4), dtype=tau.dtype)
     rot.polynomial_in_phi(phi, 1, a, b, outer=so3.cosine(theta, delta, a), out=out[:, :3, :3])

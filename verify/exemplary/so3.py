@@ -40,12 +40,12 @@ def angle(phi: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 def coefficients_of(phi: np.ndarray, *names: str) -> list[np.ndarray]:
     """The named coefficients at θ = ‖φ‖, the rounding of θ corrected."""
-    theta, delta, _ = angle(phi)
+    theta, delta = rot.norm3_split(phi)             # ``angle`` without 1/θ
     return evaluate_at(names, theta, delta)
 
 
 def exp(phi: np.ndarray) -> np.ndarray:
-    theta, delta, _ = angle(phi)
+    theta, delta = rot.norm3_split(phi)             # ``angle`` without 1/θ
     a, b = evaluate_at(("A", "B"), theta, delta)
     return rot.polynomial_in_phi(phi, 1, a, b, outer=cosine(theta, delta, a))
 
