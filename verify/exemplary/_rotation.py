@@ -50,6 +50,16 @@ def columns(v: np.ndarray, rows: np.ndarray | None = None) -> np.ndarray:
     return out
 
 
+def rows_times(v: np.ndarray, k: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+    """k_i v_i for a batch v (n, m) and k (n,), one column at a time: the broadcast
+    ``k[:, None] * v`` runs numpy's inner loop along each row of m, once per point (0.7 ms
+    at 10⁵ points of three against 0.15 ms this way). ``out`` may be v."""
+    out = np.empty_like(v) if out is None else out
+    for j in range(v.shape[1]):
+        np.multiply(v[:, j], k, out=out[:, j])
+    return out
+
+
 def _two_square_into(a, p, e, t, u):
     """a² = p + e exactly (Dekker's product, no FMA needed), into p and e; t, u are work."""
     np.multiply(a, _SPLIT[a.dtype.name], out=t)

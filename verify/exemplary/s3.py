@@ -35,17 +35,17 @@ def exp(phi: np.ndarray) -> np.ndarray:
     k *= t
     k += a
     k /= 2                                      # (A + (2 dh/θ)(cos − A))/2
-    np.multiply(k[:, None], phi, out=q[:, 1:])
+    rot.rows_times(phi, k, out=q[:, 1:])
     return q
 
 
 def log(q: np.ndarray) -> np.ndarray:
     sign = np.where(q[:, 0] < 0, -1, 1).astype(q.dtype)
     w = sign * q[:, 0]
-    v = sign[:, None] * q[:, 1:]
+    v = rot.rows_times(q[:, 1:], sign)
     n = rot.norm3(v)
     k = np.divide(2 * wide.arctan2(n, w), n, out=np.zeros_like(n), where=n > 0)
-    return k[:, None] * v
+    return rot.rows_times(v, k, out=v)
 
 
 jl, jr, jl_inv, jr_inv = so3.jl, so3.jr, so3.jl_inv, so3.jr_inv

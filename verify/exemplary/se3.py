@@ -57,29 +57,31 @@ def exp(tau: np.ndarray) -> np.ndarray:
     far = theta > SINGULAR_FROM
     if far.any():
         along[far] = rot.dot3_accurate(phi[far], rho[far])
-    t = np.multiply(rho, a[:, None])
-    pr *= b[:, None]
-    t += pr
+    t = rot.rows_times(rho, a)
+    t += rot.rows_times(pr, b, out=pr)
     along *= c
-    t += np.multiply(phi, along[:, None], out=pr)   # Aρ + B φ×ρ + (C φ·ρ) φ
-    out[:, :3, 3] = t
-    out[:, 3, :3] = 0
+    t += rot.rows_times(phi, along, out=pr)         # Aρ + B φ×ρ + (C φ·ρ) φ
+    for j in range(3):                             # column by column (``rot.rows_times``)
+        out[:, j, 3] = t[:, j]
+        out[:, 3, j] = 0
     out[:, 3, 3] = 1
     return out.reshape(-1, 16)
 
 
 def log(x: np.ndarray) -> np.ndarray:
-    r, t = _split(x)
-    phi, theta = so3.log_with_angle(r)
+    m = x.reshape(-1, 4, 4)
+    t = m[:, :3, 3]
+    phi, theta = so3.log_with_angle(m[:, :3, :3])
     d = coef("D", theta)
     pt = rot.cross(phi, t)
-    out = np.empty((x.shape[0], 6), dtype=x.dtype)
-    out[:, :3] = phi
     ppt = rot.cross(phi, pt)
-    ppt *= d[:, None]
+    rot.rows_times(ppt, d, out=ppt)
     pt /= 2
-    rho = np.subtract(t, pt, out=out[:, 3:])
-    rho += ppt                                     # t − ½ φ×t + D φ×(φ×t)
+    out = np.empty((x.shape[0], 6), dtype=x.dtype)
+    for j in range(3):                             # column by column (``rot.rows_times``)
+        out[:, j] = phi[:, j]
+        rho = np.subtract(t[:, j], pt[:, j], out=out[:, 3 + j])
+        rho += ppt[:, j]                           # t − ½ φ×t + D φ×(φ×t)
     return out
 
 

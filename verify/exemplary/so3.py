@@ -57,49 +57,55 @@ def cosine(theta: np.ndarray, delta: np.ndarray, a: np.ndarray) -> np.ndarray:
 
 def log_with_angle(r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(φ, θ): the principal Log of R and its angle (callers reuse θ for their coefficients).
+    R is (n, 9), or (n, 3, 3) (a view of the rotation block of a larger element, which is not
+    copied out first).
 
     φ = (θ/‖w‖) w is formed at every point and overwritten where cos θ < 0 (``_log_near_pi``):
     picking out the points with cos θ ≥ 0 first copied most of the batch twice."""
-    w = np.empty((r.shape[0], 3), dtype=r.dtype)
-    np.subtract(r[:, 7], r[:, 5], out=w[:, 0])
-    np.subtract(r[:, 2], r[:, 6], out=w[:, 1])
-    np.subtract(r[:, 3], r[:, 1], out=w[:, 2])
+    m = r.reshape(-1, 3, 3)
+    w = np.empty((m.shape[0], 3), dtype=m.dtype)
+    np.subtract(m[:, 2, 1], m[:, 1, 2], out=w[:, 0])
+    np.subtract(m[:, 0, 2], m[:, 2, 0], out=w[:, 1])
+    np.subtract(m[:, 1, 0], m[:, 0, 1], out=w[:, 2])
     w /= 2
     s = rot.norm3(w)
-    c = r[:, 0] + r[:, 4]
-    c += r[:, 8]
+    c = m[:, 0, 0] + m[:, 1, 1]
+    c += m[:, 2, 2]
     c -= 1
     c /= 2
     theta = wide.arctan2(s, c)
     with np.errstate(divide="ignore", invalid="ignore"):
         k = np.divide(theta, s)
     np.copyto(k, 1, where=np.logical_not(s > 0))          # θ/‖w‖ → 1 at w = 0 (θ = 0)
-    phi = np.multiply(w, k[:, None])
+    phi = rot.rows_times(w, k)
     far = c < 0
     if far.any():
-        phi[far] = _log_near_pi(r[far], c[far], theta[far], w[far])
+        phi[far] = _log_near_pi(m[far], c[far], theta[far], w[far])
     return phi, theta
 
 
-def _log_near_pi(r, c, theta, w):
+def _log_near_pi(m, c, theta, w):
     """The axis from the symmetric part's column through its largest diagonal entry (see the
-    module docstring); only that column of (R + Rᵀ)/2 is formed."""
-    m = r.reshape(-1, 3, 3)
-    diag = r[:, ::4] - c[:, None]                  # R_ii − cos θ
+    module docstring), R as (n, 3, 3); only that column of (R + Rᵀ)/2 is formed."""
+    diag = np.empty((m.shape[0], 3), dtype=m.dtype)
+    for i in range(3):
+        np.subtract(m[:, i, i], c, out=diag[:, i])     # R_ii − cos θ
     k = _first_largest(diag)
-    idx = np.arange(r.shape[0])
+    idx = np.arange(m.shape[0])
     column = (m[idx, :, k] + m[idx, k, :]) / 2
     column[idx, k] = diag[idx, k]
-    u = column / np.sqrt(diag[idx, k] * (1 - c))[:, None]
+    norm = np.sqrt(diag[idx, k] * (1 - c))
+    u = np.empty_like(column)
+    for j in range(3):
+        np.divide(column[:, j], norm, out=u[:, j])
     along = (u[:, 0] * w[:, 0] + u[:, 1] * w[:, 1]) + u[:, 2] * w[:, 2]     # u·w
-    sign = np.where(along < 0, -1, 1).astype(r.dtype)
-    return (sign * theta)[:, None] * u
+    sign = np.where(along < 0, -1, 1).astype(m.dtype)
+    return rot.rows_times(u, sign * theta, out=u)
 
 
 def _first_largest(d: np.ndarray) -> np.ndarray:
-    """``argmax(d, axis=1)`` of an (n, 3) batch by two comparisons (argmax along a row of
-    three costs as much as the whole axis construction); argmax itself where a NaN is present
-    (it picks the NaN)."""
+    """``argmax(d, axis=1)`` of an (n, 3) batch by comparisons (argmax along rows of three
+    took 0.7 ms at 45 000 points); argmax itself where a NaN is present (it picks the NaN)."""
     if np.isnan(d).any():
         return np.argmax(d, axis=1)
     d0, d1, d2 = d[:, 0], d[:, 1], d[:, 2]
