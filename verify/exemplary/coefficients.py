@@ -279,9 +279,10 @@ def evaluate(name: str, theta: np.ndarray) -> np.ndarray:
         return closed(theta)
     if count <= small.size // FEW:
         return _closed_then_series(series, closed, theta, small)
-    out = np.empty_like(theta)
-    ts = theta[small]
-    out[small] = horner(series, ts * ts)
+    # the series (a few products per term) at every point, the closed form picked out where it
+    # applies: each boolean pick of a mixed mask costs about as much as a dozen products
+    with np.errstate(over="ignore", invalid="ignore"):
+        out = horner(series, theta * theta)
     big = ~small
     out[big] = closed(theta[big])
     return out
@@ -290,7 +291,8 @@ def evaluate(name: str, theta: np.ndarray) -> np.ndarray:
 FEW = 8
 """Where at most 1/FEW of the points are below the switch, the closed form is evaluated at all
 points and the few overwritten by the series (the same values): picking out the many above
-the switch would copy them twice."""
+the switch would copy them twice. Otherwise the series is evaluated at all points and
+overwritten above the switch."""
 
 
 def _closed_then_series(series, closed, theta: np.ndarray, small: np.ndarray) -> np.ndarray:
