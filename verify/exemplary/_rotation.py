@@ -36,9 +36,9 @@ def scratch(rows: int, like: np.ndarray) -> np.ndarray:
 
     A batch op of a few dozen numpy steps otherwise allocates a fresh array per step: at 10⁵
     points each is 0.8 MB, which the allocator maps afresh and the kernel faults in page by
-    page (``norm3_split`` took 9.5 ms so at 10⁵ points in float64, 2.0 ms in one block). One
-    block of several megabytes is mapped once (numpy asks for huge pages from 4 MB) and the
-    steps write into its rows with ``out=``."""
+    page (``norm3_split`` at 10⁵ points in float64: 9.5 ms with an array per step, 2.0 ms in
+    one block). One block of several megabytes is mapped once (numpy asks for huge pages from
+    4 MB) and the steps write into its rows with ``out=``."""
     return np.empty((rows, like.shape[0]), dtype=like.dtype)
 
 
@@ -52,8 +52,9 @@ def columns(v: np.ndarray, rows: np.ndarray | None = None) -> np.ndarray:
 
 def rows_times(v: np.ndarray, k: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
     """k_i v_i for a batch v (n, m) and k (n,), one column at a time: the broadcast
-    ``k[:, None] * v`` runs numpy's inner loop along each row of m, once per point (0.7 ms
-    at 10⁵ points of three against 0.15 ms this way). ``out`` may be v."""
+    ``k[:, None] * v`` runs numpy's inner loop along each row of m, once per point (into
+    S³'s (n, 3) vector part at 10⁵ points: 0.52 ms broadcast, 0.20 ms by columns). ``out``
+    may be v."""
     out = np.empty_like(v) if out is None else out
     for j in range(v.shape[1]):
         np.multiply(v[:, j], k, out=out[:, j])
@@ -74,13 +75,6 @@ def _two_square_into(a, p, e, t, u):
     e += ah
     np.multiply(al, al, out=al)
     e += al
-
-
-def _two_square(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """a² = p + e exactly (Dekker's product, no FMA needed)."""
-    w = scratch(4, a)
-    _two_square_into(a, w[0], w[1], w[2], w[3])
-    return w[0], w[1]
 
 
 def _two_sum_into(a, b, s, f, t, u):
@@ -106,8 +100,9 @@ def norm3_split(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     Where the squares underflow (subnormal φ) θ comes out 0: every coefficient there equals its
     value at 0 to well within rounding, so only callers that need θ itself use ``norm3``.
 
-    The steps are those of ``_two_square`` and ``_two_sum`` in the same order, written into the
-    rows of one block (``scratch``); θ and δ are two of its rows."""
+    The steps are Dekker's squares (``_two_square_into``) and Knuth's sums (``_two_sum_into``,
+    the same steps as ``_two_sum``), written into the rows of one block (``scratch``); θ and δ
+    are two of its rows."""
     w = scratch(12, v)
     x = columns(v, w[:3])
     p, e, t, u = w[3:6], w[6:9], w[9], w[10]
