@@ -1,7 +1,10 @@
 """Shared pieces of the rotation groups: norms without underflow, I + aΦ + bΦ², cofactors.
 
 Arrays are batched: a vector batch is (n, 3), a matrix batch (n, 9) row-major, as in
-``reference.ops``. Everything computes in the dtype of its input.
+``reference.ops``. Everything computes in the dtype of its input. The long chains (θ and its
+rounding error, I + aΦ + bΦ²) write their steps into the rows of one work block (``scratch``,
+``columns``) and pick between two forms by the bits (``select_into``): the same operations in
+the same order as written out, without a fresh array per step or a branch per element.
 """
 
 from __future__ import annotations
@@ -28,13 +31,61 @@ def norm3(v: np.ndarray) -> np.ndarray:
 _SPLIT = {"float64": 2.0**27 + 1, "float32": 2.0**12 + 1}
 
 
-def _two_square(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """a² = p + e exactly (Dekker's product, no FMA needed)."""
-    c = a * _SPLIT[a.dtype.name]
-    ah = c - (c - a)
-    al = a - ah
-    p = a * a
-    return p, ((ah * ah - p) + 2 * (ah * al)) + al * al
+def scratch(rows: int, like: np.ndarray) -> np.ndarray:
+    """``rows`` contiguous work vectors of len(like) in its dtype, as one allocation.
+
+    A batch op of a few dozen numpy steps otherwise allocates a fresh array per step: at 10⁵
+    points each is 0.8 MB, which the allocator maps afresh and the kernel faults in page by
+    page (``norm3_split`` at 10⁵ points in float64: 9.5 ms with an array per step, 2.0 ms in
+    one block). One block of several megabytes is mapped once (numpy asks for huge pages from
+    4 MB) and the steps write into its rows with ``out=``."""
+    return np.empty((rows, like.shape[0]), dtype=like.dtype)
+
+
+def columns(v: np.ndarray, rows: np.ndarray | None = None) -> np.ndarray:
+    """The columns of a batch (n, k) as k contiguous rows (into ``rows`` when given): a strided
+    column costs every later step on it half as much again."""
+    out = np.empty((v.shape[1], v.shape[0]), dtype=v.dtype) if rows is None else rows
+    np.copyto(out, v.T)
+    return out
+
+
+def rows_times(v: np.ndarray, k: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+    """k_i v_i for a batch v (n, m) and k (n,), one column at a time: the broadcast
+    ``k[:, None] * v`` runs numpy's inner loop along each row of m, once per point (into
+    S³'s (n, 3) vector part at 10⁵ points: 0.52 ms broadcast, 0.20 ms by columns). ``out``
+    may be v."""
+    out = np.empty_like(v) if out is None else out
+    for j in range(v.shape[1]):
+        np.multiply(v[:, j], k, out=out[:, j])
+    return out
+
+
+def _two_square_into(a, p, e, t, u):
+    """a² = p + e exactly (Dekker's product, no FMA needed), into p and e; t, u are work."""
+    np.multiply(a, _SPLIT[a.dtype.name], out=t)
+    np.subtract(t, a, out=u)
+    ah = np.subtract(t, u, out=t)
+    al = np.subtract(a, ah, out=u)
+    np.multiply(a, a, out=p)
+    np.multiply(ah, ah, out=e)
+    np.subtract(e, p, out=e)
+    np.multiply(ah, al, out=ah)
+    ah *= 2
+    e += ah
+    np.multiply(al, al, out=al)
+    e += al
+
+
+def _two_sum_into(a, b, s, f, t, u):
+    """a + b = s + f exactly (Knuth's two-sum), into s and f (s may be a); t, u are work."""
+    np.add(a, b, out=t)                    # s
+    bb = np.subtract(t, a, out=f)          # bb = s − a
+    np.subtract(t, bb, out=u)              # s − bb
+    np.subtract(a, u, out=u)               # a − (s − bb)
+    np.subtract(b, bb, out=f)              # b − bb
+    np.add(u, f, out=f)
+    np.copyto(s, t)
 
 
 def _two_sum(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -47,18 +98,37 @@ def norm3_split(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(θ, δ) with θ = fl(‖v‖) and θ + δ = ‖v‖ to about eps²: the rounding of θ itself costs
     up to θ·eps/2 in every function of θ, which at θ near 2π is more than an eps of the result.
     Where the squares underflow (subnormal φ) θ comes out 0: every coefficient there equals its
-    value at 0 to well within rounding, so only callers that need θ itself use ``norm3``."""
-    p0, e0 = _two_square(v[:, 0])
-    p1, e1 = _two_square(v[:, 1])
-    p2, e2 = _two_square(v[:, 2])
-    s, f1 = _two_sum(p0, p1)
-    s, f2 = _two_sum(s, p2)
-    err = ((e0 + e1) + (e2 + f1)) + f2
+    value at 0 to well within rounding, so only callers that need θ itself use ``norm3``.
+
+    The steps are Dekker's squares (``_two_square_into``) and Knuth's sums (``_two_sum_into``,
+    the same steps as ``_two_sum``), written into the rows of one block (``scratch``); θ and δ
+    are two of its rows."""
+    w = scratch(12, v)
+    x = columns(v, w[:3])
+    p, e, t, u = w[3:6], w[6:9], w[9], w[10]
+    for i in range(3):
+        _two_square_into(x[i], p[i], e[i], t, u)
+    f1, f2 = x[0], x[1]                    # the components are no longer needed
+    s = p[0]
+    _two_sum_into(p[0], p[1], s, f1, t, u)
+    _two_sum_into(s, p[2], s, f2, t, u)
+    err = e[0]
+    err += e[1]
+    e[2] += f1
+    err += e[2]
+    err += f2                              # ((e0 + e1) + (e2 + f1)) + f2
+    theta, delta = w[11], w[0]
     with np.errstate(invalid="ignore", divide="ignore"):
-        theta = np.sqrt(s)
-        t2, te = _two_square(theta)
-        delta = ((s - t2) - te + err) / (2 * theta)
-    return theta, np.where(theta > 0, delta, 0).astype(v.dtype)
+        np.sqrt(s, out=theta)
+        t2, te = p[1], p[2]
+        _two_square_into(theta, t2, te, t, u)
+        np.subtract(s, t2, out=delta)
+        delta -= te
+        delta += err
+        np.multiply(theta, 2, out=t)
+        delta /= t                         # ((s − t²) − te + err) / (2θ)
+    np.copyto(delta, 0, where=np.logical_not(theta > 0))
+    return theta, delta
 
 
 def _two_product(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -120,6 +190,22 @@ def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return out
 
 
+_BITS = {"float64": np.int64, "float32": np.int32}
+
+
+def select_into(mask: np.ndarray, a: np.ndarray, out: np.ndarray, work: np.ndarray) -> None:
+    """out ← where(mask, a, out), by the bits (out ^= (a ^ out) & −mask): ``np.where`` and
+    masked copies branch per element, and on a mask with no pattern (a random axis picks the
+    diagonal form) the mispredictions cost 15× this. ``work`` is a row of the same size."""
+    bits = _BITS[out.dtype.name]
+    m = work.view(bits)
+    np.copyto(m, mask)
+    np.negative(m, out=m)
+    d = np.bitwise_xor(a.view(bits), out.view(bits))
+    d &= m
+    np.bitwise_xor(out.view(bits), d, out=out.view(bits))
+
+
 def polynomial_in_phi(phi: np.ndarray, c0, c1, c2, outer=None,
                       out: np.ndarray | None = None) -> np.ndarray:
     """c0·I + c1·Φ + c2·Φ² (Φ = φ^), row-major (n, 9); c0 and c1 may be scalars.
@@ -129,22 +215,39 @@ def polynomial_in_phi(phi: np.ndarray, c0, c1, c2, outer=None,
     of θ² is taken as outer + c2 φ_i² instead, so the c2 term on the diagonal never exceeds
     c2θ²/2 (near θ = π, c2(φ_j² + φ_k²) reaches 2 and carries the rounding of c2 twice over).
     ``out``, an (n, 3, 3) array (a view into a larger element, say), receives the matrix.
+
+    The entries are formed from contiguous rows of one block (``scratch``) and written into
+    the matrix as they come: the same operations, one at a time, as on the columns of φ.
     """
-    x, y, z = phi[:, 0], phi[:, 1], phi[:, 2]
-    xx, yy, zz = x * x, y * y, z * z
-    bxy, bxz, byz = c2 * (x * y), c2 * (x * z), c2 * (y * z)
-    ax, ay, az = c1 * x, c1 * y, c1 * z
+    w = scratch(9, phi)
+    x, y, z = columns(phi, w[:3])
+    squares = w[3:6]
+    np.multiply(x, x, out=squares[0])
+    np.multiply(y, y, out=squares[1])
+    np.multiply(z, z, out=squares[2])
+    t, u = w[6], w[7]
     m = np.empty((phi.shape[0], 3, 3), dtype=phi.dtype) if out is None else out
-    for i, (sq, rest) in enumerate(((xx, yy + zz), (yy, xx + zz), (zz, xx + yy))):
-        m[:, i, i] = c0 - c2 * rest
+    for i, (j, k) in enumerate(((1, 2), (0, 2), (0, 1))):
+        rest = np.add(squares[j], squares[k], out=t)
         if outer is not None:
-            m[:, i, i] = np.where(sq < rest, outer + c2 * sq, m[:, i, i])
-    m[:, 0, 1] = bxy - az
-    m[:, 0, 2] = bxz + ay
-    m[:, 1, 0] = bxy + az
-    m[:, 1, 2] = byz - ax
-    m[:, 2, 0] = bxz - ay
-    m[:, 2, 1] = byz + ax
+            # outer + c2 φ_i² where φ_i² < the rest, else c0 − c2·rest
+            mask = squares[i] < rest
+        np.multiply(c2, rest, out=t)
+        ii = np.subtract(c0, t, out=t)
+        if outer is not None:
+            np.multiply(c2, squares[i], out=u)
+            u += outer
+            select_into(mask, u, ii, w[8])
+        m[:, i, i] = ii
+    # the pairs c2·(ab) ± c1·c at (plus, minus): m10, m01 from xy and z; m02, m20 from xz
+    # and y; m21, m12 from yz and x
+    for a, b, c, plus, minus in ((x, y, z, (1, 0), (0, 1)), (x, z, y, (0, 2), (2, 0)),
+                                 (y, z, x, (2, 1), (1, 2))):
+        np.multiply(a, b, out=t)
+        t *= c2
+        np.multiply(c1, c, out=u)
+        np.add(t, u, out=m[:, plus[0], plus[1]])
+        np.subtract(t, u, out=m[:, minus[0], minus[1]])
     return m.reshape(-1, 9) if out is None else out
 
 

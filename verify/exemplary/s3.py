@@ -26,18 +26,26 @@ def exp(phi: np.ndarray) -> np.ndarray:
     cos = wide.cos(half)
     # the rounding of θ corrected to first order: cos′ = −sin h = −hA, A′ = (cos h − A)/h
     q = np.empty((phi.shape[0], 4), dtype=phi.dtype)
-    q[:, 0] = cos - dh * (half * a)
-    q[:, 1:] = ((a + (dh * 2 * inv) * (cos - a)) / 2)[:, None] * phi
+    t = np.multiply(half, a)
+    t *= dh
+    np.subtract(cos, t, out=q[:, 0])            # cos − dh (h A)
+    k = np.subtract(cos, a, out=cos)
+    np.multiply(dh, 2, out=t)
+    t *= inv
+    k *= t
+    k += a
+    k /= 2                                      # (A + (2 dh/θ)(cos − A))/2
+    rot.rows_times(phi, k, out=q[:, 1:])
     return q
 
 
 def log(q: np.ndarray) -> np.ndarray:
     sign = np.where(q[:, 0] < 0, -1, 1).astype(q.dtype)
     w = sign * q[:, 0]
-    v = sign[:, None] * q[:, 1:]
+    v = rot.rows_times(q[:, 1:], sign)
     n = rot.norm3(v)
     k = np.divide(2 * wide.arctan2(n, w), n, out=np.zeros_like(n), where=n > 0)
-    return k[:, None] * v
+    return rot.rows_times(v, k, out=v)
 
 
 jl, jr, jl_inv, jr_inv = so3.jl, so3.jr, so3.jl_inv, so3.jr_inv

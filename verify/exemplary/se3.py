@@ -47,9 +47,9 @@ def _element(r: np.ndarray, t: np.ndarray) -> np.ndarray:
 
 def exp(tau: np.ndarray) -> np.ndarray:
     phi, rho = tau[:, :3], tau[:, 3:]
-    theta, delta, _ = so3.angle(phi)
+    theta, delta = rot.norm3_split(phi)             # ``so3.angle`` without 1/θ
     a, b, c = evaluate_at(("A", "B", "C"), theta, delta)
-    out = np.zeros((tau.shape[0], 4, 4), dtype=tau.dtype)
+    out = np.empty((tau.shape[0], 4, 4), dtype=tau.dtype)
     rot.polynomial_in_phi(phi, 1, a, b, outer=so3.cosine(theta, delta, a), out=out[:, :3, :3])
     pr = rot.cross(phi, rho)
     along = rot.dot3(phi, rho)
@@ -57,19 +57,31 @@ def exp(tau: np.ndarray) -> np.ndarray:
     far = theta > SINGULAR_FROM
     if far.any():
         along[far] = rot.dot3_accurate(phi[far], rho[far])
-    out[:, :3, 3] = a[:, None] * rho + b[:, None] * pr + (c * along)[:, None] * phi
+    t = rot.rows_times(rho, a)
+    t += rot.rows_times(pr, b, out=pr)
+    along *= c
+    t += rot.rows_times(phi, along, out=pr)         # Aρ + B φ×ρ + (C φ·ρ) φ
+    for j in range(3):                             # column by column (``rot.rows_times``)
+        out[:, j, 3] = t[:, j]
+        out[:, 3, j] = 0
     out[:, 3, 3] = 1
     return out.reshape(-1, 16)
 
 
 def log(x: np.ndarray) -> np.ndarray:
-    r, t = _split(x)
-    phi, theta = so3.log_with_angle(r)
+    m = x.reshape(-1, 4, 4)
+    t = m[:, :3, 3]
+    phi, theta = so3.log_with_angle(m[:, :3, :3])
     d = coef("D", theta)
     pt = rot.cross(phi, t)
+    ppt = rot.cross(phi, pt)
+    rot.rows_times(ppt, d, out=ppt)
+    pt /= 2
     out = np.empty((x.shape[0], 6), dtype=x.dtype)
-    out[:, :3] = phi
-    out[:, 3:] = t - pt / 2 + d[:, None] * rot.cross(phi, pt)
+    for j in range(3):                             # column by column (``rot.rows_times``)
+        out[:, j] = phi[:, j]
+        rho = np.subtract(t[:, j], pt[:, j], out=out[:, 3 + j])
+        rho += ppt[:, j]                           # t − ½ φ×t + D φ×(φ×t)
     return out
 
 
