@@ -8,8 +8,8 @@
   certified evaluation in this process on one core (``reference.precise.evaluate``: the C
   kernel where built, ``reference.precise.native``), and the Python path alone; and what
   ``lieverify vectors`` runs (``verify.vectors.sampled``: sampling, the process pool on every
-  core, certification, no cache) with and without 32-digit decimals. Aims (issue: reference
-  throughput): the command within 3× of the raw loop, the core loop faster than it.
+  core, certification, no cache) with and without 32-digit decimals. Aims: the command
+  within 3× of the raw loop, the core loop faster than it.
 * Points per second per operation, 4 000 points each, group ``reference per op``: every op
   the kernel covers on both paths, and ops it does not cover (their Python path) beside them.
 """
