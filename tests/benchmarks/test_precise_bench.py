@@ -39,15 +39,21 @@ def tangents(group: str, n: int = N) -> np.ndarray:
 
 def inputs(group: str, op: str) -> list[np.ndarray]:
     out = []
-    for kind in ops.op(group, op).inputs:
+    sizes = ops.input_sizes(group, op, NOTE)
+    rng = np.random.default_rng(5)
+    for kind, size in zip(ops.op(group, op).inputs, sizes):
         if kind == "tangent":
             out.append(tangents(group))
         elif kind == "element":
             out.append(evaluate(group, "exp", [tangents(group)]).rounded)
         elif kind == "quaternion":
             out.append(evaluate("S3", "exp", [tangents("S3")]).rounded)
-        else:
-            out.append(np.random.default_rng(5).normal(size=(N, ops.group(group).space_dim)))
+        elif kind == "scalar":  # an interpolation parameter
+            out.append(rng.uniform(0, 1, size=(N, size)))
+        elif kind == "angle":
+            out.append(rng.uniform(-np.pi, np.pi, size=(N, size)))
+        else:  # a point, an axis, Euler angles
+            out.append(rng.normal(size=(N, size)))
     if op == "compose":
         out[1] = out[1][::-1].copy()
     return out

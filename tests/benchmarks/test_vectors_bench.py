@@ -91,7 +91,7 @@ def test_vectors_sampled(benchmark, digits):
 
 _PER_OP = [(g, o, "kernel") for g, o in sorted(native.COVERED)] + \
     [(g, o, "python") for g, o in sorted(native.COVERED)] + \
-    [("SO3", "log", "python"), ("SE3", "exp", "python"), ("SE3", "log", "python")]
+    [("SO3", "log", "python"), ("SE3", "log", "python"), ("Sim3", "exp", "python")]
 
 
 @pytest.mark.parametrize("group,op,path", _PER_OP)
