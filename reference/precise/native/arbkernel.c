@@ -62,7 +62,7 @@ static int read_tape(PyObject *obj, Py_buffer *view, tape_t *tape, Py_ssize_t ns
         if (op < OP_ADD || op > OP_COPY || in[1] < 0 || in[2] < 0 || in[3] < 0 || in[4] < 0
             || ((op != OP_JUMP && op != OP_JUMP_IF_LARGE) && in[1] >= nslots)
             || ((op == OP_JUMP || op == OP_JUMP_IF_LARGE) && in[1] > tape->len)
-            || (op != OP_CONST && op != OP_SERIES && op != OP_JUMP && in[2] >= nslots)
+            || (op != OP_CONST && op != OP_JUMP && in[2] >= nslots)
             || ((op == OP_ADD || op == OP_SUB || op == OP_MUL || op == OP_DIV || op == OP_POW
                  || op == OP_SIN_COS) && in[3] >= nslots)) {
             PyBuffer_Release(view);
