@@ -407,13 +407,16 @@ def _truth_sets(sample_sets: Sequence[SampleSet], settings: Settings, cache_dir,
 
 
 def _prepare(jobs: Sequence[SampleSet]) -> None:
-    """The reference's C kernels of these jobs' ops (``reference.precise.native``), made here
-    before a pool forks from this process: each worker inherits them rather than translating
-    the same programs again (0.2 s an op, as long as a 20 000-point SO(3) Exp takes)."""
+    """The reference's C kernels of these jobs' ops (``reference.precise.native``), made and
+    prepared here before a pool forks from this process: each worker inherits them rather than
+    translating the same programs again (0.2 s an op, as long as a 20 000-point SO(3) Exp
+    takes) and making the same series."""
     from reference.precise import native
 
     for s in jobs:
-        native.kernel(s.case.group, s.case.op, s.case.convention)
+        k = native.kernel(s.case.group, s.case.op, s.case.convention)
+        if k is not None:
+            k.prepare()
 
 
 def _compute(jobs: list[SampleSet], settings: Settings, executor: Executor | None,

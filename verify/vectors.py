@@ -262,11 +262,12 @@ def npz_arrays(truth: TruthSet) -> dict[str, np.ndarray]:
     arrays["output"] = out
     dec = truth.decimal if truth.decimal is not None else np.full(out.shape, "", dtype="<U1")
     dec = np.where((truth.status == Status.CERTIFIED)[:, None], dec, "")
-    arrays["output_decimal"] = np.char.encode(np.asarray(dec, dtype=str), "ascii")
+    # ASCII by construction (digits, sign, point, exponent): the cast is the encoding, in C
+    arrays["output_decimal"] = np.asarray(dec, dtype=str).astype(np.bytes_)
     arrays["radius"] = truth.radius.astype(np.float64)
     arrays["status"] = truth.status.astype(np.int8)
     arrays["branch_cut"] = truth.branch_cut.astype(np.uint8)
-    arrays["regime"] = np.char.encode(np.asarray(s.regimes, dtype=str), "ascii")
+    arrays["regime"] = np.asarray(s.regimes, dtype=str).astype(np.bytes_)
     return arrays
 
 

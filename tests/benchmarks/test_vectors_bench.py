@@ -108,4 +108,5 @@ def test_reference_per_op(benchmark, group, op, path):
     t = benchmark.pedantic(lambda: evaluate(group, op, inputs, Convention(), native=use),
                            rounds=3, iterations=1)
     assert (t.status == 0).mean() > 0.99
-    benchmark.extra_info["points_per_s"] = PER_OP / benchmark.stats.stats.median
+    if benchmark.stats is not None:  # None where benchmarks are disabled (under xdist)
+        benchmark.extra_info["points_per_s"] = PER_OP / benchmark.stats.stats.median

@@ -208,6 +208,16 @@ class Kernel:
         self.m = len(outputs)
         self.prologue, self.body = tape.packed()
 
+    def prepare(self) -> None:
+        """Make what a first call needs (each series' Cauchy bound and its exact coefficients
+        to the order the first precision can need), so that processes forked after this
+        inherit it rather than each making it: a fresh pool's SO(3) Exp of 20 000 points
+        0.128 → 0.095 s."""
+        from reference.precise import certify, taylor
+
+        if self.tape.series:
+            self.series_data(certify.FIRST_PREC, np.array([taylor.R_MAX]))
+
     def series_data(self, bits: int, thetas: np.ndarray) -> list[tuple[bool, float, list[str]]]:
         """Each series' exact coefficients to the order ``taylor.order_for`` prepares for
         the largest |θ| ≤ 2⁻⁶ among ``thetas`` (floats of θ, a little above the balls'
