@@ -8,10 +8,12 @@ series with the same number of terms and the same tail bound, chosen by the same
 |θ| ≤ 2⁻⁶ on the ball — are translated into a tape of Arb calls (``Tape``) that the C module
 ``_arbkernel`` (``arbkernel.c``, built by ``make native`` against Debian's Arb) runs for every
 point of a chunk, and hands back as the floats ``certify.run`` certifies: hi, lo and a radius.
-Nothing is rounded between the steps that the Python path would not round, so each output is
-an enclosure of the exact value, and the certification is the Python path's own; where the
-floats leave a component open (a value on a rounding boundary, a ball too wide), that point
-goes back to the Python path for this precision (``certify.run``).
+Every step is an Arb ball operation (SE(3)'s V·ρ as products and sums where the Python path
+takes an ``arb_mat`` product, so the radii may differ in their last bits, never the enclosure),
+so each output encloses the exact value, and the certification is the Python path's own; where
+the floats leave a component open (a value on a rounding boundary, an exact zero whose ball is
+not exact, a radius below the float range), that point goes back to the Python path for this
+precision (``certify.run``).
 
 ``kernel(group, op, convention)`` returns the ``Kernel`` of an op the tape covers, or None
 (the Python path): SO(3) exp, jl, jr, jl_inv, jr_inv, S³ exp and SE(3) exp, jl, jr, jl_inv,
