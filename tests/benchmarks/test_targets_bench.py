@@ -48,6 +48,11 @@ def _target_names() -> list[str]:
     return ["exemplary", *libs, *drivers()]
 
 
+class Refused(RuntimeError):
+    """The library raised on these inputs (its own check, say Sophus' SOPHUS_ENSURE on a scale
+    below epsilon): nothing to time there. The accuracy run reports it as a finding."""
+
+
 class Runner:
     """Calls one target: in process when it lives in this interpreter, else via a worker."""
 
@@ -87,7 +92,8 @@ class Runner:
             return self.target.run(group, op, inputs, dtype), None
         res = self.client.call(group, op, inputs, dtype)
         if not res.ok:
-            raise RuntimeError(f"{self.name} {group}.{op} {dtype}: {res.kind}: {res.failure}")
+            error = Refused if res.kind == "exception" else RuntimeError
+            raise error(f"{self.name} {group}.{op} {dtype}: {res.kind}: {res.failure}")
         return res.output, res.worker_seconds
 
     def close(self):
@@ -98,6 +104,14 @@ class Runner:
 _RUNNERS: dict[str, Runner] = {}
 _INPUTS: dict[tuple, list[np.ndarray]] = {}
 _COPY: dict[tuple, float] = {}
+
+
+def probe(r: Runner, group: str, op: str, inputs: list[np.ndarray], dtype: str):
+    """One call on ``inputs``; a library that refuses them is skipped, with its message."""
+    try:
+        return r(group, op, inputs, dtype)
+    except Refused as e:
+        pytest.skip(f"refuses the benchmark's inputs: {str(e).splitlines()[0][:200]}")
 
 
 def runner(name: str) -> Runner:
@@ -148,6 +162,7 @@ def test_latency(benchmark, name, group, op, dtype):
     r = runner(name)
     _offered(r, group, op, dtype)
     one = [a[:1] for a in distinct_inputs(group, op, dtype, r.info.convention)]
+    probe(r, group, op, one, dtype)
     benchmark.group = f"latency {group}.{op} {dtype}"
     benchmark.extra_info.update(target=name, version=r.info.version, mode=r.mode, points=1)
     out, _ = benchmark.pedantic(r, args=(group, op, one, dtype), rounds=200, iterations=1,
@@ -158,7 +173,7 @@ def test_latency(benchmark, name, group, op, dtype):
 def _batch_size(r: Runner, group, op, dtype, base) -> int:
     """10⁵, or the largest power of ten done in about a second by a per-element target."""
     start = time.perf_counter()
-    r(group, op, tiled(base, 1000), dtype)
+    probe(r, group, op, tiled(base, 1000), dtype)
     per_point = (time.perf_counter() - start) / 1000
     n = N_BATCH
     while n > 1000 and n * per_point > 1.0:
