@@ -15,16 +15,11 @@ TARGET  := _arbkernel$(EXT)
 .PHONY: all clean
 all: $(TARGET)
 
-APT := DEBIAN_FRONTEND=noninteractive apt-get -qq -y --no-install-recommends
+# Debian's packages, installed quietly as root (or through sudo) when missing; apt and dpkg
+# take one lock, so builds that run side by side take their turns (verify/drivers/apt-install.sh).
 APT_LOCK ?= flock /tmp/lieverify-apt.lock
 $(ARB_H):
-	@pkgs=libflint-arb-dev; command -v $(CC) >/dev/null 2>&1 || pkgs="$$pkgs gcc"; \
-	if [ "$$(id -u)" = 0 ]; then sudo=; elif command -v sudo >/dev/null 2>&1; then sudo="sudo -n"; \
-	else echo "reference kernel: $@ is missing and this user cannot install $$pkgs (need root)"; exit 1; fi; \
-	echo "reference kernel: installing $$pkgs"; \
-	$$sudo $(APT_LOCK) env $(APT) install $$pkgs >/dev/null 2>&1 || \
-	{ $$sudo $(APT_LOCK) apt-get -qq update >/dev/null && $$sudo $(APT_LOCK) env $(APT) install $$pkgs >/dev/null; }; \
-	test -f $@ || { echo "reference kernel: $@ still missing after installing $$pkgs"; exit 1; }
+	@APT_LOCK='$(APT_LOCK)' sh ../../../verify/drivers/apt-install.sh "reference kernel" $@ $(CC) gcc libflint-arb-dev
 
 $(TARGET): arbkernel.c Makefile | $(ARB_H)
 	$(CC) $(CFLAGS) $(WARN) -shared -fPIC -I$(PYINC) -I/usr/include/flint -o $@.tmp arbkernel.c \

@@ -18,18 +18,11 @@ SOURCES   := driver.cpp $(PROTOCOL)/protocol.hpp Makefile
 .PHONY: all clean
 all: $(BUILD)/ceres $(BUILD)/ceres.json
 
-# Debian's packages, installed quietly as root (or through sudo) when missing.
-APT := DEBIAN_FRONTEND=noninteractive apt-get -qq -y --no-install-recommends
-# apt and dpkg take one lock: driver builds that run side by side take their turns here
+# Debian's packages, installed quietly as root (or through sudo) when missing; apt and dpkg
+# take one lock, so builds that run side by side take their turns (../apt-install.sh).
 APT_LOCK ?= flock /tmp/lieverify-apt.lock
 $(CERES_H):
-	@command -v $(CXX) >/dev/null 2>&1 && pkgs=libceres-dev || pkgs="libceres-dev g++"; \
-	if [ "$$(id -u)" = 0 ]; then sudo=; elif command -v sudo >/dev/null 2>&1; then sudo="sudo -n"; \
-	else echo "ceres driver: $@ is missing and this user cannot install $$pkgs (need root)"; exit 1; fi; \
-	echo "ceres driver: installing $$pkgs"; \
-	$$sudo $(APT_LOCK) env $(APT) install $$pkgs >/dev/null 2>&1 || \
-	{ $$sudo $(APT_LOCK) apt-get -qq update >/dev/null && $$sudo $(APT_LOCK) env $(APT) install $$pkgs >/dev/null; }; \
-	test -f $@ || { echo "ceres driver: $@ still missing after installing $$pkgs"; exit 1; }
+	@APT_LOCK='$(APT_LOCK)' sh ../apt-install.sh "ceres driver" $@ $(CXX) g++ libceres-dev
 
 $(BUILD):
 	mkdir -p $@

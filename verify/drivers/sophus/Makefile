@@ -40,18 +40,11 @@ NOT_HERE  := cannot be cloned either (GitHub is not reachable from here)
 %: %.cpp  # no built-in rule: `make manif` means the driver, not a compile of manif.cpp here
 all: sophus-cpp manif
 
-# Debian's packages, installed quietly as root (or through sudo) when missing.
-APT := DEBIAN_FRONTEND=noninteractive apt-get -qq -y --no-install-recommends
-# apt and dpkg take one lock: driver builds that run side by side take their turns here
+# Debian's packages, installed quietly as root (or through sudo) when missing; apt and dpkg
+# take one lock, so builds that run side by side take their turns (../apt-install.sh).
 APT_LOCK ?= flock /tmp/lieverify-apt.lock
 $(EIGEN_INC)/Eigen/Geometry:
-	@command -v $(CXX) >/dev/null 2>&1 && pkgs=libeigen3-dev || pkgs="libeigen3-dev g++"; \
-	if [ "$$(id -u)" = 0 ]; then sudo=; elif command -v sudo >/dev/null 2>&1; then sudo="sudo -n"; \
-	else echo "sophus/manif drivers: $@ is missing and this user cannot install $$pkgs (need root)"; exit 1; fi; \
-	echo "sophus/manif drivers: installing $$pkgs"; \
-	$$sudo $(APT_LOCK) env $(APT) install $$pkgs >/dev/null 2>&1 || \
-	{ $$sudo $(APT_LOCK) apt-get -qq update >/dev/null && $$sudo $(APT_LOCK) env $(APT) install $$pkgs >/dev/null; }; \
-	test -f $@ || { echo "sophus/manif drivers: $@ still missing after installing $$pkgs"; exit 1; }
+	@APT_LOCK='$(APT_LOCK)' sh ../apt-install.sh "sophus/manif drivers" $@ $(CXX) g++ libeigen3-dev
 
 $(BUILD):
 	mkdir -p $@
