@@ -42,10 +42,12 @@ drivers: $(DRIVER_JOBS)
 $(DRIVER_JOBS): driver-%:
 	$(MAKE) -C verify/drivers/$*
 
-# The reference's C kernel (reference/precise/native: closed forms on Arb balls, a batch of
-# points per call), built against Debian's Arb for the venv's interpreter.
+# The C kernels, for the venv's interpreter: the reference's (reference/precise/native:
+# closed forms on Arb balls, a batch of points per call, against Debian's Arb) and the
+# exemplary's (verify/exemplary/native: SO(3) and S³ Exp, numpy's steps in C, libm only).
 native: setup
 	$(MAKE) -C reference/precise/native PY=$(abspath $(PY))
+	$(MAKE) -C verify/exemplary/native PY=$(abspath $(PY))
 
 # The Python set-up (mostly downloads) and the driver builds (compilers) run side by side.
 # Then the tests that compare float outputs with stored ones (marked `dispatch`) run again as
@@ -88,3 +90,4 @@ bench: setup native
 clean:
 	rm -rf $(VENV) .venvs .pytest_cache .ruff_cache .benchmarks
 	$(MAKE) -C reference/precise/native clean
+	$(MAKE) -C verify/exemplary/native clean

@@ -69,6 +69,14 @@ SHORTFALL: dict[tuple[str, str, str], tuple[float, str]] = {
     ("Sim3", "jr_inv_log", "float64"): (4.0, "Log then J_r⁻¹ near π with λ = 4: 3.41"),
 }
 
+TIGHTER: dict[tuple[str, str], tuple[float, str]] = {
+    ("SO3", "exp"): (1.0, "sin and cos of θ + δ to 0.75 ulp and the quotients A, (sin h)/h "
+                     "rounded once (verify.exemplary._trig): 0.70 eps at worst over seeds 0–3, "
+                     "the same bits on every CPU"),
+    ("S3", "exp"): (1.0, "as SO(3): 0.63 eps at worst"),
+}
+"""Ops held below the aim, both dtypes: what they reach, so that a regression shows."""
+
 BY_EXCESS = ("rplus", "lplus", "rminus", "lminus", "interpolate", "slerp", "to_axis_angle")
 """Judged by their excess over κ, not by a normwise bound: ⊖ of nearby elements is
 ill-conditioned (κ ≈ 1/‖Y ⊖ X‖), and so is the axis of a small rotation (κ ≈ 1/θ), so no
@@ -99,6 +107,8 @@ def test_shortfalls_are_real():
 
 
 def bound(group: str, op: str, dtype: str) -> float:
+    if (group, op) in TIGHTER:
+        return TIGHTER[(group, op)][0]
     return SHORTFALL.get((group, op, dtype), (AIM, ""))[0]
 
 

@@ -1,6 +1,7 @@
 """Unit quaternions S³ in batched numpy: tangent φ (n, 3), element q = (w, x, y, z) (n, 4).
 
-exp       q = (cos(θ/2), ½ A(θ/2) φ)                   (A(h) = sin h/h)
+exp       q = (cos(θ/2), ½ A(θ/2) φ)                   (A(h) = sin h/h), at θ + δ as SO(3)'s
+          (``exp_coefficients``, ``_trig``), in C where the kernel is built (``native``)
 log       with w ≥ 0 (q and −q are one rotation): φ = (2 atan2(‖v‖, w)/‖v‖) v, scale-free, so a
           quaternion that is not exactly unit is read as q/‖q‖
 jl, ...   those of SO(3): the tangent is the same rotation vector
@@ -14,12 +15,61 @@ from __future__ import annotations
 import numpy as np
 
 from verify.exemplary import _rotation as rot
+from verify.exemplary import _trig, native, so3
 from verify.exemplary import _wide as wide
-from verify.exemplary import so3
 from verify.exemplary.coefficients import evaluate as coef
 
 
 def exp(phi: np.ndarray) -> np.ndarray:
+    """By the C kernel where it is built (``verify.exemplary.native``: the same bits), else
+    ``exp_numpy``."""
+    got = native.exp("S3", phi)
+    if got is None:
+        return exp_numpy(phi)
+    q, left = got
+    if left:
+        so3._fill_far(q, phi, _exp_far)
+    return q
+
+
+def exp_numpy(phi: np.ndarray) -> np.ndarray:
+    """Exp by numpy's steps (what ``exp`` runs without the C kernel), ``so3.CHUNK`` points at a
+    time."""
+    return so3.chunked(_exp_numpy, phi, 4)
+
+
+def _exp_numpy(phi: np.ndarray) -> np.ndarray:
+    theta, delta = rot.norm3_split(phi)
+    k, cos = exp_coefficients(theta, delta)
+    q = np.empty((phi.shape[0], 4), dtype=phi.dtype)
+    q[:, 0] = cos
+    rot.rows_times(phi, k, out=q[:, 1:])
+    so3._fill_far(q, phi, _exp_far, theta)
+    return q
+
+
+def exp_coefficients(theta: np.ndarray, delta: np.ndarray):
+    """(½ A(h), cos h) at h = (θ + δ)/2, in θ's dtype: sin and cos of h from ``_trig``
+    (float64, rounded once for float32), (sin h)/h by ``_trig.over`` (rounded once);
+    ½ and 1 at θ = 0. Meaningless where θ is not ``_trig.small`` (``_exp_far`` there)."""
+    t = np.asarray(theta, np.float64)
+    d = np.asarray(delta, np.float64)
+    h = t * 0.5
+    sin, sin_lo, cos, cos_lo = _trig.sin_cos_parts(h, d * 0.5)
+    cos += cos_lo
+    with np.errstate(divide="ignore", invalid="ignore"):
+        k, lo = _trig.over(sin, sin_lo, h, d * 0.5)
+        k += lo
+    k *= 0.5
+    zero = np.logical_not(t > 0)
+    np.copyto(k, 0.5, where=zero)
+    dtype = theta.dtype
+    return k.astype(dtype, copy=False), cos.astype(dtype, copy=False)
+
+
+def _exp_far(phi: np.ndarray) -> np.ndarray:
+    """Exp at θ ≥ ``_trig.LARGE`` (and NaN, ∞): A(θ/2) and cos(θ/2) by numpy's sin and cos,
+    θ's rounding corrected to first order."""
     theta, delta, inv = so3.angle(phi)
     half, dh = theta / 2, delta / 2
     a = coef("A", half)

@@ -1,7 +1,10 @@
 """SO(3) in batched numpy: tangent φ (n, 3), element R (n, 9) row-major, θ = ‖φ‖.
 
 exp       R = I + A Φ + B Φ²                     (A = sin θ/θ, B = (1 − cos θ)/θ²), a diagonal
-          entry as cos θ + B φ_i² where φ_i² < θ²/2 (the B term stays ≤ Bθ²/2)
+          entry as cos θ + B φ_i² where φ_i² < θ²/2 (the B term stays ≤ Bθ²/2); A, B and
+          cos θ at θ + δ, δ the rounding error of θ, by ``exp_coefficients`` (``_trig``: sin
+          and cos of the double-double angle from + − × ÷ alone, the same on every CPU), in C
+          where the exemplary's kernel is built (``native``: the same bits)
 log       θ = atan2(‖w‖, (tr R − 1)/2), w = (R − Rᵀ)^∨/2; φ = (θ/‖w‖) w while cos θ ≥ 0, and
           for cos θ < 0, where θ/‖w‖ amplifies the rounding of w as 1/sin θ, the axis from the
           symmetric part (1 − cos θ) uuᵀ = (R + Rᵀ)/2 − cos θ I, through its largest diagonal
@@ -13,7 +16,7 @@ compose   R₁R₂; inverse Rᵀ; act R p
 to_quaternion    Shepperd's method (the largest of 1 + tr R, 1 + 2R_ii − tr R), then w ≥ 0
 from_quaternion  R(q/‖q‖) = I + (2/‖q‖²)(w v^ + v^²), quaternion wxyz
 
-The coefficients come from ``verify.exemplary.coefficients`` (measured switch points).
+The other coefficients come from ``verify.exemplary.coefficients`` (measured switch points).
 """
 
 from __future__ import annotations
@@ -21,6 +24,7 @@ from __future__ import annotations
 import numpy as np
 
 from verify.exemplary import _rotation as rot
+from verify.exemplary import _trig, native
 from verify.exemplary import _wide as wide
 from verify.exemplary.coefficients import evaluate_at
 
@@ -45,7 +49,90 @@ def coefficients_of(phi: np.ndarray, *names: str) -> list[np.ndarray]:
 
 
 def exp(phi: np.ndarray) -> np.ndarray:
+    """By the C kernel where it is built (``verify.exemplary.native``: the same bits), else
+    ``exp_numpy``."""
+    got = native.exp("SO3", phi)
+    if got is None:
+        return exp_numpy(phi)
+    r, left = got
+    if left:
+        _fill_far(r, phi, _exp_far)
+    return r
+
+
+CHUNK = 16_384
+"""``exp_numpy`` takes a batch this many points at a time: its few hundred steps then work
+in blocks of a few MB that stay mapped and in cache (at 10⁵ points in one go the allocator
+maps some 40 MB afresh per call, and faulting it in took longer than the arithmetic: 23 ms
+against 9 ms in chunks, here). Every step is elementwise, so the chunks change no bit."""
+
+
+def exp_numpy(phi: np.ndarray) -> np.ndarray:
+    """Exp by numpy's steps (what ``exp`` runs without the C kernel), ``CHUNK`` points at a time."""
+    return chunked(_exp_numpy, phi, 9)
+
+
+def chunked(f, phi: np.ndarray, width: int) -> np.ndarray:
+    """f on ``CHUNK`` rows of φ at a time, into one (n, width) result."""
+    if phi.shape[0] <= CHUNK:
+        return f(phi)
+    out = np.empty((phi.shape[0], width), dtype=phi.dtype)
+    for start in range(0, phi.shape[0], CHUNK):
+        out[start:start + CHUNK] = f(phi[start:start + CHUNK])
+    return out
+
+
+def _exp_numpy(phi: np.ndarray) -> np.ndarray:
     theta, delta = rot.norm3_split(phi)             # ``angle`` without 1/θ
+    a, b, cos = exp_coefficients(theta, delta)
+    r = rot.polynomial_in_phi(phi, 1, a, b, outer=cos)
+    _fill_far(r, phi, _exp_far, theta)
+    return r
+
+
+def _fill_far(out: np.ndarray, phi: np.ndarray, far_exp, theta: np.ndarray | None = None):
+    """out[i] ← far_exp(φ[i]) where θ is not ``_trig.small``."""
+    if theta is None:
+        theta = rot.norm3_split(phi)[0]
+    far = np.logical_not(_trig.small(theta))
+    if far.any():
+        out[far] = far_exp(phi[far])
+
+
+def exp_coefficients(theta: np.ndarray, delta: np.ndarray):
+    """(A, B, cos) at θ + δ, in θ's dtype: sin and cos of θ + δ and sin of h + δ/2 (h = θ/2)
+    from ``_trig`` (float64, rounded once for float32); A = sin/(θ + δ) and u = (sin h)/(h + δ/2)
+    by ``_trig.over`` from the kernels' unrounded sums (each quotient rounded once), B = ½u²
+    with the square's rounding error kept; A = 1, B = ½ at θ = 0. Meaningless where θ is not
+    ``_trig.small`` (the caller takes ``_exp_far`` there)."""
+    t = np.asarray(theta, np.float64)
+    d = np.asarray(delta, np.float64)
+    sin, sin_lo, cos, cos_lo = _trig.sin_cos_parts(t, d)
+    cos += cos_lo
+    h = t * 0.5
+    dh = d * 0.5
+    sin_h, sin_h_lo, _, _ = _trig.sin_cos_parts(h, dh, cos=False)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        a, lo = _trig.over(sin, sin_lo, t, d)
+        a += lo
+        u, lo = _trig.over(sin_h, sin_h_lo, h, dh)
+    p, e = rot._two_product(u, u)
+    lo *= 2
+    lo *= u
+    lo += e
+    b = np.add(p, lo, out=p)                       # u² + 2u·lo, rounded once
+    b *= 0.5
+    zero = np.logical_not(t > 0)
+    np.copyto(a, 1.0, where=zero)
+    np.copyto(b, 0.5, where=zero)
+    dtype = theta.dtype
+    return a.astype(dtype, copy=False), b.astype(dtype, copy=False), cos.astype(dtype, copy=False)
+
+
+def _exp_far(phi: np.ndarray) -> np.ndarray:
+    """Exp at θ ≥ ``_trig.LARGE`` (and NaN, ∞): the coefficients by numpy's sin and cos
+    (``coefficients``), θ's rounding corrected to first order."""
+    theta, delta = rot.norm3_split(phi)
     a, b = evaluate_at(("A", "B"), theta, delta)
     return rot.polynomial_in_phi(phi, 1, a, b, outer=cosine(theta, delta, a))
 
