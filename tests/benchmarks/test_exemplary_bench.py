@@ -6,7 +6,11 @@ One benchmark group per (op, dtype) holds three benchmarks on the same inputs, m
 rounds of one call each (after a warm-up round):
 
 ``exemplary``  the ``verify.exemplary`` op on the (n, k) batch, returning (n, m) in the input's
-               dtype (float32 is computed as ``verify.exemplary._wide`` says).
+               dtype (float32 is computed as ``verify.exemplary._wide`` says). SO(3) and S³
+               Exp run in the exemplary's C kernel (``verify.exemplary.native``, ``make
+               native``) at the best instruction-set level the CPU has; skipped unbuilt.
+``exemplary-numpy``  SO(3) and S³ Exp by numpy's path (``exp_numpy``, the same bits: what
+               runs from a wheel).
 ``scipy``      scipy 1.17's nearest equivalent, returning the same numbers (checked below to a
                loose tolerance on generic points) in its own layout:
 
@@ -47,7 +51,7 @@ import pytest
 
 scipy_transform = pytest.importorskip("scipy.spatial.transform")
 
-from verify.exemplary import s3, se3, so3  # noqa: E402
+from verify.exemplary import native, s3, se3, so3  # noqa: E402
 
 N = 100_000
 ROUNDS = 7
@@ -102,7 +106,12 @@ def _timed(benchmark, fn, *args):
     return benchmark.pedantic(fn, args=args, rounds=ROUNDS, iterations=1, warmup_rounds=1)
 
 
-@pytest.mark.parametrize("side", ["exemplary", "scipy", "copy"])
+NUMPY_PATH = {"SO3.exp": so3.exp_numpy, "S3.exp": s3.exp_numpy}
+"""The ops the exemplary's C kernel runs (``verify.exemplary.native``, ``make native``), and
+numpy's path for them (the same bits: what runs from a wheel, or with ``LIEVERIFY_NATIVE=0``)."""
+
+
+@pytest.mark.parametrize("side", ["exemplary", "exemplary-numpy", "scipy", "copy"])
 @pytest.mark.parametrize("dtype", [np.float64, np.float32], ids=["float64", "float32"])
 @pytest.mark.parametrize("op", list(OPS))
 def test_exemplary_beside_scipy(benchmark, batches, op, dtype, side):
@@ -110,6 +119,12 @@ def test_exemplary_beside_scipy(benchmark, batches, op, dtype, side):
     x = batches[dtype][key]
     benchmark.group = f"{op} {np.dtype(dtype).name} 1e5"
     benchmark.extra_info.update(points=N, side=side, op=op, dtype=np.dtype(dtype).name)
+    if side == "exemplary-numpy":
+        if op not in NUMPY_PATH:
+            pytest.skip(f"{op}: the exemplary has only numpy's path")
+        exemplary, side = NUMPY_PATH[op], "exemplary"
+    elif side == "exemplary" and op in NUMPY_PATH and not native.available():
+        pytest.skip("the exemplary's C kernel is not built (make native)")
     if side == "copy":
         src = np.ones((N, WIDTH[op]), dtype=dtype)
         dst = np.empty_like(src)
