@@ -90,13 +90,19 @@ def test_sin_cos_any_angle(x, frac):
     assert ws <= ULP_BOUND and wc <= ULP_BOUND, (x, frac, ws, wc)
 
 
+def _two_sum(a, b):
+    s = a + b
+    bb = s - a
+    return s, (a - (s - bb)) + (b - bb)
+
+
 def _naive_reduce(x, dx, w=None):
     """The reduction with its tail rounded as it is summed, before y₀ + y₁ cancels."""
     n = np.rint(x * _trig.TWO_OVER_PI)
     r1 = x - n * _trig.P1
-    hi, lo = _trig._two_sum(r1, -(n * _trig.P2))
+    hi, lo = _two_sum(r1, -(n * _trig.P2))
     lo = (lo - n * _trig.P3) + dx
-    y0, y1 = _trig._two_sum(hi, lo)
+    y0, y1 = _two_sum(hi, lo)
     return n - 4 * np.floor(n * 0.25), y0, y1
 
 

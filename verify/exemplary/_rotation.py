@@ -131,17 +131,40 @@ def norm3_split(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return theta, delta
 
 
+def two_product_into(a, b, p, e, w):
+    """a·b = p + e exactly (Dekker, no FMA; a and b not near overflow), into the rows p and e
+    (distinct from a and b), with w four work rows::
+
+        c = a·s;  ah = c − (c − a);  al = a − ah;  d = b·s;  bh = d − (d − b);  bl = b − bh
+        p = a·b;  e = (((ah·bh − p) + ah·bl) + al·bh) + al·bl          (s: ``_SPLIT``)
+    """
+    split = _SPLIT[np.result_type(a, b).name]
+    ah, al, t, acc = w[:4]
+    np.multiply(a, split, out=t)
+    np.subtract(t, a, out=ah)
+    np.subtract(t, ah, out=ah)                   # c − (c − a)
+    np.subtract(a, ah, out=al)
+    np.multiply(b, split, out=t)
+    np.subtract(t, b, out=e)
+    np.subtract(t, e, out=t)                     # bh = d − (d − b)
+    np.subtract(b, t, out=e)                     # bl
+    np.multiply(a, b, out=p)
+    np.multiply(ah, t, out=acc)                  # ah·bh
+    acc -= p
+    ah *= e                                      # ah·bl
+    acc += ah
+    t *= al                                      # al·bh
+    acc += t
+    al *= e                                      # al·bl
+    np.add(acc, al, out=e)
+    return p, e
+
+
 def _two_product(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """a·b = p + e exactly (Dekker, no FMA); a and b must not be near overflow."""
-    split = _SPLIT[a.dtype.name]
-    c = a * split
-    ah = c - (c - a)
-    al = a - ah
-    d = b * split
-    bh = d - (d - b)
-    bl = b - bh
-    p = a * b
-    return p, ((ah * bh - p) + ah * bl + al * bh) + al * bl
+    shape = np.broadcast_shapes(np.shape(a), np.shape(b))
+    w = np.empty((6, *shape), dtype=np.result_type(a, b))
+    return two_product_into(a, b, w[0], w[1], w[2:])
 
 
 def dot3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -197,10 +220,21 @@ def select_into(mask: np.ndarray, a: np.ndarray, out: np.ndarray, work: np.ndarr
     """out ← where(mask, a, out), by the bits (out ^= (a ^ out) & −mask): ``np.where`` and
     masked copies branch per element, and on a mask with no pattern (a random axis picks the
     diagonal form) the mispredictions cost 15× this. ``work`` is a row of the same size."""
-    bits = _BITS[out.dtype.name]
-    m = work.view(bits)
+    select_bits(bit_mask(mask, work), a, out)
+
+
+def bit_mask(mask: np.ndarray, work: np.ndarray) -> np.ndarray:
+    """−mask as integers as wide as ``work``'s floats (all ones where mask), in ``work``: for
+    ``select_bits``, once for several selects on one mask."""
+    m = work.view(_BITS[work.dtype.name])
     np.copyto(m, mask)
     np.negative(m, out=m)
+    return m
+
+
+def select_bits(m: np.ndarray, a: np.ndarray, out: np.ndarray) -> None:
+    """out ← a where the ``bit_mask`` m is set, out elsewhere."""
+    bits = m.dtype
     d = np.bitwise_xor(a.view(bits), out.view(bits))
     d &= m
     np.bitwise_xor(out.view(bits), d, out=out.view(bits))

@@ -27,6 +27,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from verify.exemplary import _rotation as rot
+
 LARGE = 2.0**20
 """The reduction is exact for x below this (n < 2²⁰)."""
 
@@ -60,56 +62,35 @@ def small(x: np.ndarray) -> np.ndarray:
 # maps and the kernel faults in afresh, which cost more than the arithmetic. The steps are the
 # expressions in the comments, in their order; the C kernel writes them as expressions.
 
-def _two_sum_into(a, b, s, e, t):
-    """s + e = a + b exactly (Knuth): s = a + b, e = (a − (s − bb)) + (b − bb), bb = s − a.
-    s, e and t are rows distinct from a and b."""
-    np.add(a, b, out=s)
-    np.subtract(s, a, out=t)                     # bb
-    np.subtract(s, t, out=e)
-    np.subtract(a, e, out=e)                     # a − (s − bb)
-    np.subtract(b, t, out=t)                     # b − bb
-    e += t
-
-
-def _two_sum(a, b):
-    s = a + b
-    bb = s - a
-    return s, (a - (s - bb)) + (b - bb)
-
-
 def reduce(x: np.ndarray, dx: np.ndarray, w: np.ndarray | None = None):
     """(q, y₀, y₁): x + dx = n·π/2 + y₀ + y₁ with q = n mod 4 (as floats 0..3); rows of ``w``
-    (11 rows, or a fresh block)::
+    (12 rows, or a fresh block)::
 
         n = rint(x·(2/π));  r₁ = x − n·P₁ (exact)
         hi, e₁ = two_sum(r₁, −(n·P₂));  hi, e₂ = two_sum(hi, −(n·P₃));  hi, e₃ = two_sum(hi, dx)
         y₀, y₁ = two_sum(hi, (e₁ + e₂) + e₃);  q = n − 4·⌊n·¼⌋
     """
-    w = _block(11, x) if w is None else w
-    n, t, r1, hi, e1, u, e2, e3, y0, y1, q = w[:11]
+    w = rot.scratch(12, x) if w is None else w
+    n, t, r1, hi, e1, u, e2, e3, y0, y1, q, v = w[:12]
     np.multiply(x, TWO_OVER_PI, out=n)
     np.rint(n, out=n)
     np.multiply(n, P1, out=t)
     np.subtract(x, t, out=r1)
     np.multiply(n, P2, out=t)
     np.negative(t, out=t)
-    _two_sum_into(r1, t, hi, e1, u)
+    rot._two_sum_into(r1, t, hi, e1, u, v)
     np.multiply(n, P3, out=t)
     np.negative(t, out=t)
-    _two_sum_into(hi, t, r1, e2, u)              # hi now in r1
-    _two_sum_into(r1, dx, hi, e3, u)             # and back in hi
+    rot._two_sum_into(hi, t, r1, e2, u, v)       # hi now in r1
+    rot._two_sum_into(r1, dx, hi, e3, u, v)      # and back in hi
     e1 += e2
     e1 += e3
-    _two_sum_into(hi, e1, y0, y1, u)
+    rot._two_sum_into(hi, e1, y0, y1, u, v)
     np.multiply(n, 0.25, out=q)
     np.floor(q, out=q)
     q *= 4
     np.subtract(n, q, out=q)
     return q, y0, y1
-
-
-def _block(rows: int, like: np.ndarray) -> np.ndarray:
-    return np.empty((rows, like.shape[0]), dtype=np.float64)
 
 
 def kernel_sin(y0, y1, w: np.ndarray | None = None):
@@ -119,7 +100,7 @@ def kernel_sin(y0, y1, w: np.ndarray | None = None):
         z = y₀²;  v = z·y₀;  r = S₂ + z(S₃ + z(S₄ + z(S₅ + z·S₆)))
         lo = −((z·(½y₁ − v·r) − y₁) − v·S₁)
     """
-    w = _block(4, y0) if w is None else w
+    w = rot.scratch(4, y0) if w is None else w
     z, v, r, lo = w[:4]
     np.multiply(y0, y0, out=z)
     np.multiply(z, y0, out=v)
@@ -145,7 +126,7 @@ def kernel_cos(y0, y1, w: np.ndarray | None = None):
         z = y₀²;  w = z²;  r = z(C₁ + z(C₂ + z·C₃)) + (w·w)(C₄ + z(C₅ + z·C₆))
         hz = ½z;  hi = 1 − hz;  lo = ((1 − hi) − hz) + (z·r − y₀·y₁)
     """
-    w = _block(5, y0) if w is None else w
+    w = rot.scratch(5, y0) if w is None else w
     z, p, r, hi, lo = w[:5]
     np.multiply(y0, y0, out=z)
     np.multiply(z, C3, out=r)
@@ -172,42 +153,35 @@ def kernel_cos(y0, y1, w: np.ndarray | None = None):
     return hi, lo
 
 
-def _pick_into(mask: np.ndarray, a: np.ndarray, b: np.ndarray, out: np.ndarray) -> np.ndarray:
-    """out = b where the int64 ``mask`` is −1, a where 0, by the bits (a ^ ((a ^ b) & mask)):
-    ``np.where`` on a mask with no pattern branches per element."""
-    o = out.view(np.int64)
-    np.bitwise_xor(a.view(np.int64), b.view(np.int64), out=o)
-    o &= mask
-    np.bitwise_xor(a.view(np.int64), o, out=o)
-    return out
-
-
 def sin_cos_parts(x: np.ndarray, dx: np.ndarray, cos: bool = True):
     """(sin_hi, sin_lo, cos_hi, cos_lo): sin(x + dx) = sin_hi + sin_lo and cos likewise, each
     pair the kernel's before its last rounding, for float64 x in [0, LARGE) (cos_hi and cos_lo
     None unless ``cos``). A quotient sin/(x + dx) near 1 (small x) takes the pair (``over``):
     rounded first, sin would carry dx's share of its rounding into the quotient, up to an ulp
     of 1. The quadrant q picks (sin, cos) = (s, c), (c, −s), (−s, −c), (−c, s)."""
-    w = _block(26, x)
+    w = rot.scratch(27, x)
     with np.errstate(invalid="ignore", over="ignore"):    # the points past LARGE, ∞, NaN
-        q, y0, y1 = reduce(x, dx, w[:11])
-        sh, sl = kernel_sin(y0, y1, w[11:15])
-        ch, cl = kernel_cos(y0, y1, w[15:20])
-    odd, sign, out = w[20].view(np.int64), w[21], w[22:26]
-    np.copyto(odd, (q == 1) | (q == 3))                     # q odd, as −1 and 0
-    np.negative(odd, out=odd)
+        q, y0, y1 = reduce(x, dx, w[:12])
+        sh, sl = kernel_sin(y0, y1, w[12:16])
+        ch, cl = kernel_cos(y0, y1, w[16:21])
+    odd = rot.bit_mask((q == 1) | (q == 3), w[21])          # picks by the bits, not branches
+    sign, out = w[22], w[23:27]
+
+    def pick(k, a, b):                                      # out[k] = b where q is odd, else a
+        np.copyto(out[k], a)
+        rot.select_bits(odd, b, out[k])
+        out[k] *= sign
+
     np.multiply(q >= 2, -2.0, out=sign)                     # + + − −
     sign += 1.0
-    for k, (a, b) in enumerate(((sh, ch), (sl, cl))):       # s, c, s, c
-        _pick_into(odd, a, b, out[k])
-        out[k] *= sign
+    pick(0, sh, ch)                                         # s, c, s, c
+    pick(1, sl, cl)
     if not cos:
         return out[0], out[1], None, None
     np.multiply((q == 1) | (q == 2), -2.0, out=sign)        # + − − +
     sign += 1.0
-    for k, (a, b) in enumerate(((ch, sh), (cl, sl)), start=2):  # c, s, c, s
-        _pick_into(odd, a, b, out[k])
-        out[k] *= sign
+    pick(2, ch, sh)                                         # c, s, c, s
+    pick(3, cl, sl)
     return out[0], out[1], out[2], out[3]
 
 
@@ -227,11 +201,11 @@ def over(num: np.ndarray, num_lo: np.ndarray, x: np.ndarray,
         hi = (num + num_lo)/x;  p, e = two_product(hi, x)
         lo = ((((num − p) + num_lo) − e) − hi·dx)/x
     """
-    w = _block(8, x)
+    w = rot.scratch(8, x)
     hi, lo, p, e = w[:4]
     np.add(num, num_lo, out=hi)
     hi /= x
-    two_product_into(hi, x, p, e, w[4:8])
+    rot.two_product_into(hi, x, p, e, w[4:8])
     np.subtract(num, p, out=lo)
     lo += num_lo
     lo -= e
@@ -239,40 +213,3 @@ def over(num: np.ndarray, num_lo: np.ndarray, x: np.ndarray,
     lo -= p
     lo /= x
     return hi, lo
-
-
-def two_product_into(a, b, p, e, w):
-    """a·b = p + e exactly (Dekker, no FMA), as ``_rotation._two_product``; w: 3 work rows::
-
-        c = a·s;  ah = c − (c − a);  al = a − ah;  d = b·s;  bh = d − (d − b);  bl = b − bh
-        p = a·b;  e = (((ah·bh − p) + ah·bl) + al·bh) + al·bl          (s = 2²⁷ + 1)
-
-    p and e are rows distinct from a and b; w has 4 rows.
-    """
-    ah, al, t, acc = w[:4]
-    split = 134217729.0
-    np.multiply(a, split, out=t)
-    np.subtract(t, a, out=ah)
-    np.subtract(t, ah, out=ah)                   # c − (c − a)
-    np.subtract(a, ah, out=al)
-    np.multiply(b, split, out=t)
-    np.subtract(t, b, out=e)
-    np.subtract(t, e, out=t)                     # bh = d − (d − b)
-    np.subtract(b, t, out=e)                     # bl
-    np.multiply(a, b, out=p)
-    # e = (((ah·bh − p) + ah·bl) + al·bh) + al·bl, with bh in t and bl in e
-    bl = e
-    np.multiply(ah, t, out=acc)
-    acc -= p
-    ah *= bl                                     # ah·bl
-    acc += ah
-    t *= al                                      # al·bh
-    acc += t
-    al *= bl                                     # al·bl
-    np.add(acc, al, out=e)
-    return p, e
-
-
-def sin(x: np.ndarray, dx: np.ndarray) -> np.ndarray:
-    """sin(x + dx) for float64 x in [0, LARGE)."""
-    return sin_cos(x, dx)[0]

@@ -15,21 +15,13 @@ from __future__ import annotations
 import numpy as np
 
 from verify.exemplary import _rotation as rot
-from verify.exemplary import _trig, native, so3
+from verify.exemplary import _trig, so3
 from verify.exemplary import _wide as wide
 from verify.exemplary.coefficients import evaluate as coef
 
 
 def exp(phi: np.ndarray) -> np.ndarray:
-    """By the C kernel where it is built (``verify.exemplary.native``: the same bits), else
-    ``exp_numpy``."""
-    got = native.exp("S3", phi)
-    if got is None:
-        return exp_numpy(phi)
-    q, left = got
-    if left:
-        so3._fill_far(q, phi, _exp_far)
-    return q
+    return so3.by_kernel("S3", phi, exp_numpy, _exp_far)
 
 
 def exp_numpy(phi: np.ndarray) -> np.ndarray:

@@ -49,15 +49,19 @@ def coefficients_of(phi: np.ndarray, *names: str) -> list[np.ndarray]:
 
 
 def exp(phi: np.ndarray) -> np.ndarray:
-    """By the C kernel where it is built (``verify.exemplary.native``: the same bits), else
-    ``exp_numpy``."""
-    got = native.exp("SO3", phi)
+    return by_kernel("SO3", phi, exp_numpy, _exp_far)
+
+
+def by_kernel(group: str, phi: np.ndarray, exp_numpy, exp_far) -> np.ndarray:
+    """``group``'s Exp by the C kernel where it is built (``verify.exemplary.native``: the same
+    bits as ``exp_numpy``), ``exp_far`` at the points it leaves; else ``exp_numpy``."""
+    got = native.exp(group, phi)
     if got is None:
         return exp_numpy(phi)
-    r, left = got
+    out, left = got
     if left:
-        _fill_far(r, phi, _exp_far)
-    return r
+        _fill_far(out, phi, exp_far)
+    return out
 
 
 CHUNK = 16_384

@@ -15,7 +15,7 @@ TARGET  := _exemplarykernel$(EXT)
 .PHONY: all clean
 all: $(TARGET)
 
-$(TARGET): exemplarykernel.c exemplary_t.h Makefile
+$(TARGET): exemplarykernel.c exemplary_t.h exemplary_levels.h Makefile
 	$(CC) $(CFLAGS) -ffp-contract=off -fno-math-errno -fno-trapping-math $(WARN) -shared -fPIC -I$(PYINC) \
 	  -o $@.tmp exemplarykernel.c -lm
 	mv -f $@.tmp $@

@@ -152,50 +152,22 @@ static inline void s3_coefficients(double t, double d, double *K, double *cos_) 
 #define T double
 #define SPLIT 134217729.0
 #define SQRT sqrt
-#define TARGET
-#define F(name) name##_f64
-#include "exemplary_t.h"
-#undef F
-#undef TARGET
-#ifdef HAVE_LEVELS
-#define TARGET __attribute__((target("arch=x86-64-v3")))
-#define F(name) name##_f64_v3
-#include "exemplary_t.h"
-#undef F
-#undef TARGET
-#define TARGET __attribute__((target("arch=x86-64-v4")))
-#define F(name) name##_f64_v4
-#include "exemplary_t.h"
-#undef F
-#undef TARGET
-#endif
+#define DT _f64
+#include "exemplary_levels.h"
 #undef T
 #undef SPLIT
 #undef SQRT
+#undef DT
 
 #define T float
 #define SPLIT 4097.0f
 #define SQRT sqrtf
-#define TARGET
-#define F(name) name##_f32
-#include "exemplary_t.h"
-#undef F
-#undef TARGET
-#ifdef HAVE_LEVELS
-#define TARGET __attribute__((target("arch=x86-64-v3")))
-#define F(name) name##_f32_v3
-#include "exemplary_t.h"
-#undef F
-#undef TARGET
-#define TARGET __attribute__((target("arch=x86-64-v4")))
-#define F(name) name##_f32_v4
-#include "exemplary_t.h"
-#undef F
-#undef TARGET
-#endif
+#define DT _f32
+#include "exemplary_levels.h"
 #undef T
 #undef SPLIT
 #undef SQRT
+#undef DT
 
 typedef Py_ssize_t (*loop64)(const double *, double *, Py_ssize_t);
 typedef Py_ssize_t (*loop32)(const float *, float *, Py_ssize_t);
